@@ -90,22 +90,34 @@ ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o,
 }
 
 void ShapeProblem::set_directions(const Eigen::Matrix3d& rot) {
-  dir_ = fibonacci_nodes(o_.rays);
-  for (auto& d : dir_) d = rot * d;
+  // Directions are stored cell by cell, so a cone is a few contiguous index ranges: the per-
+  // direction state a trial touches is then read nearly sequentially, and cone lists come out
+  // sorted, which lets a trial visit the union of the old and new cone by a merge.
+  std::vector<Eigen::Vector3d> fib = fibonacci_nodes(o_.rays);
+  std::vector<std::pair<int, std::uint32_t>> order(fib.size());
+  for (std::uint32_t i = 0; i < fib.size(); ++i) {
+    fib[i] = rot * fib[i];
+    order[i] = {cell_of(fib[i]), i};
+  }
+  std::sort(order.begin(), order.end());
+  dir_.resize(fib.size());
   cells_.assign(6 * kGrid * kGrid, Cell{});
+  for (std::uint32_t u = 0; u < fib.size(); ++u) {
+    dir_[u] = fib[order[u].second];
+    Cell& c = cells_[order[u].first];
+    if (c.end == 0) c.begin = u;
+    c.end = u + 1;
+  }
   cell_radius_ = 0;
-  for (std::uint32_t u = 0; u < dir_.size(); ++u) cells_[cell_of(dir_[u])].dirs.push_back(u);
   for (auto& c : cells_) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (auto u : c.dirs) m += dir_[u];
+    for (auto u = c.begin; u < c.end; ++u) m += dir_[u];
     c.centre = m.norm() > 0 ? Eigen::Vector3d(m.normalized()) : Eigen::Vector3d::UnitZ();
     double cr = 1.0;
-    for (auto u : c.dirs) cr = std::min(cr, c.centre.dot(dir_[u]));
-    c.cos_radius = cr;
-    cell_radius_ = std::max(cell_radius_, std::acos(std::clamp(cr, -1.0, 1.0)) + 1e-12);
+    for (auto u = c.begin; u < c.end; ++u) cr = std::min(cr, c.centre.dot(dir_[u]));
+    c.radius = std::acos(std::clamp(cr, -1.0, 1.0)) + 1e-12;
+    cell_radius_ = std::max(cell_radius_, c.radius);
   }
-  stamp_.assign(dir_.size(), 0);
-  stamp_id_ = 0;
 }
 
 void ShapeProblem::refresh(std::uint64_t epoch) {
@@ -132,11 +144,6 @@ PackedSphere ShapeProblem::sphere_of(std::size_t k, std::span<const double> v) c
   return {a * d.x(), a * d.y(), a * d.z(), r};
 }
 
-double ShapeProblem::exit_eff(std::size_t u, const PackedSphere& s) const {
-  const double rho = sphere_exit(dir_[u].x(), dir_[u].y(), dir_[u].z(), s);
-  return rho >= threshold_ ? rho : -1.0;
-}
-
 int ShapeProblem::bin_of(double rho) const {
   const int B = int(ref_.p.size());
   if (rho < 0) return B + 1;  // deep (beyond r_min) or a hole
@@ -161,12 +168,19 @@ void ShapeProblem::cone_dirs(const PackedSphere& s, std::vector<std::uint32_t>& 
   }
   const double g = std::acos(cos_g) + kConeMargin;
   const double cg = g >= std::numbers::pi ? -2.0 : std::cos(g);
-  // A cell can hold cone directions only if its centre is within γ + (largest cell radius).
+  // A cell can hold cone directions only if its centre is within γ + (largest cell radius);
+  // a cell whose whole disc lies inside the cone is taken without testing its directions.
   const double reach = g + cell_radius_;
   const double c_reach = reach >= std::numbers::pi ? -2.0 : std::cos(reach);
   for (const Cell& c : cells_) {
-    if (c.dirs.empty() || c.centre.dot(axis) < c_reach) continue;
-    for (auto u : c.dirs)
+    if (c.begin == c.end) continue;
+    const double d = c.centre.dot(axis);
+    if (d < c_reach) continue;
+    if (g - c.radius > 0 && d >= std::cos(g - c.radius) + 1e-12) {
+      for (auto u = c.begin; u < c.end; ++u) out.push_back(u);
+      continue;
+    }
+    for (auto u = c.begin; u < c.end; ++u)
       if (dir_[u].dot(axis) >= cg) out.push_back(u);
   }
 }
@@ -283,10 +297,7 @@ std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const doubl
   if (was_touching && !touches && touching_ == 1) return std::nullopt;
   cone_dirs(trial_sphere_, trial_cone_);
   trial_counts_ = counts_;
-  const std::uint32_t id = ++stamp_id_;
   auto visit = [&](std::uint32_t u) {
-    if (stamp_[u] == id) return;
-    stamp_[u] = id;
     const double rk = exit_eff(u, trial_sphere_);
     Change c{u, best_[u], second_[u], owner_[u], second_owner_[u]};
     bool recompute = false;
@@ -332,8 +343,15 @@ std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const doubl
     }
     changes_.push_back(c);
   };
-  for (auto u : cone_[k]) visit(u);
-  for (auto u : trial_cone_) visit(u);
+  // Both cone lists are sorted: visit their union once each, in index order.
+  const auto& a = cone_[k];
+  const auto& b = trial_cone_;
+  std::size_t i = 0, j = 0;
+  while (i < a.size() || j < b.size()) {
+    if (j == b.size() || (i < a.size() && a[i] < b[j])) visit(a[i++]);
+    else if (i == a.size() || b[j] < a[i]) visit(b[j++]);
+    else { visit(a[i++]); ++j; }
+  }
   if (trial_counts_.back() != 0) return std::nullopt;  // a dent below r_min, or a hole
   trial_goal_ = goal_of(trial_counts_);
   // The exact hole, cliff and overhang checks cost far more than the goal: a trial the optimiser

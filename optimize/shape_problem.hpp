@@ -79,7 +79,10 @@ class ShapeProblem final : public BlockProblem {
 
  private:
   PackedSphere sphere_of(std::size_t k, std::span<const double> v) const;
-  double exit_eff(std::size_t u, const PackedSphere& s) const;
+  double exit_eff(std::size_t u, const PackedSphere& s) const {  // inline: the hot loop's kernel
+    const double rho = sphere_exit(dir_[u].x(), dir_[u].y(), dir_[u].z(), s);
+    return rho >= threshold_ ? rho : -1.0;
+  }
   int bin_of(double rho) const;
   void cone_dirs(const PackedSphere& s, std::vector<std::uint32_t>& out) const;
   bool silhouettes_ok(std::size_t k, const PackedSphere& trial) const;
@@ -101,9 +104,9 @@ class ShapeProblem final : public BlockProblem {
   std::vector<std::uint32_t> owner_, second_owner_;
   std::vector<std::vector<std::uint32_t>> cover_, cone_;
   struct Cell {
-    Eigen::Vector3d centre;
-    double cos_radius;
-    std::vector<std::uint32_t> dirs;
+    Eigen::Vector3d centre = Eigen::Vector3d::UnitZ();
+    double radius = 0;                 // angular radius of the cell's directions about centre
+    std::uint32_t begin = 0, end = 0;  // its directions are dir_[begin, end)
   };
   std::vector<Cell> cells_;
   double cell_radius_ = 0;  // largest angular radius of a cell
@@ -125,8 +128,6 @@ class ShapeProblem final : public BlockProblem {
   double trial_goal_ = 0;
   mutable std::vector<Sphere> scratch_spheres_;
   mutable std::vector<const Sphere*> scratch_others_;
-  mutable std::vector<std::uint32_t> stamp_;
-  mutable std::uint32_t stamp_id_ = 0;
 };
 
 }  // namespace qsphere::optimize
