@@ -29,10 +29,11 @@ find_package(GSL REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
 add_subdirectory(geometry)
 add_subdirectory(optimize)
-# dem/ gets its target with its issue (see dem/README.md).
+add_subdirectory(dem)
 add_subdirectory(tools)
 
 if(QSPHERE_BUILD_TESTS)

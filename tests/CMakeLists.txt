@@ -12,10 +12,12 @@ add_executable(qsphere_tests
   test_surface_mesh.cpp
   test_clump_export.cpp
   test_optimize.cpp
+  test_dem.cpp
+  test_scene.cpp
   test_cli.cpp
 )
 target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize GTest::gtest_main GSL::gsl TBB::tbb)
+target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem GTest::gtest_main GSL::gsl TBB::tbb)
 target_compile_definitions(qsphere_tests PRIVATE
   QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   QSPHERE_BIN="$<TARGET_FILE:qsphere>")

@@ -282,3 +282,51 @@ TEST_F(Cli, HelpDescribesTheMeasures) {
   EXPECT_NE(r.out.find("solid-angle"), std::string::npos);
   EXPECT_NE(r.out.find("paper-angles"), std::string::npos);
 }
+
+TEST_F(Cli, ImpactIsByteIdenticalAtAnyThreadCount) {
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  ASSERT_EQ(run("--threads 1 impact '" + scene + "' --count 300 --seed 5 -o one").code, 0);
+  const Outcome r = run("--threads 2 impact '" + scene + "' --count 300 --seed 5 -o two");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = slurp(dir_ / "one/impacts.csv");
+  EXPECT_EQ(csv, slurp(dir_ / "two/impacts.csv"));
+  auto s1 = nlohmann::json::parse(slurp(dir_ / "one/summary.json")), s2 = nlohmann::json::parse(slurp(dir_ / "two/summary.json"));
+  EXPECT_EQ(s1["run"]["threads"], 1);
+  EXPECT_EQ(s2["run"]["threads"], 2);
+  s1.erase("run");
+  s2.erase("run");
+  EXPECT_EQ(s1, s2);  // all but the wall time and thread count
+  EXPECT_EQ(s1["seed"], 5);
+  // The fixed columns, one row per impact, and the summary's mean recomputed from the rows.
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("index,qw,qx,qy,qz,contacts_max,contacts_distinct,f_max,t_contact,t_in_contact,contact_phases,"
+                       "vx,vy,vz,wx,wy,wz,restitution,rotational_energy_fraction,energy_error,steps", 0), 0u);
+  double sum = 0;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    std::istringstream cells(line);
+    std::string c;
+    for (int i = 0; i <= 7; ++i) std::getline(cells, c, ',');
+    sum += std::stod(c);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 300);
+  // Shortest round-trip numbers: the mean from the file equals the summary's to rounding.
+  EXPECT_NEAR(sum / rows, double(s1["statistics"]["f_max"]["mean"]), 1e-12 * sum / rows);
+}
+
+TEST_F(Cli, ImpactBadSceneNamesKeyAndWritesNothing) {
+  struct Case {
+    std::string file, expect;
+  };
+  for (const Case& c : {Case{"scene_unknown_key.toml", "effects.dampning (line 15): unknown key"},
+                        Case{"scene_bad_poisson.toml", "wall.nu (line 11): Poisson's ratio must be in (-1, 0.5)"}}) {
+    const Outcome r = run("impact '" + invalid(c.file) + "' -o out");
+    EXPECT_EQ(r.code, 2) << c.file;
+    EXPECT_NE(r.err.find(c.file), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out"));
+  }
+}

@@ -45,6 +45,8 @@ double slope(const std::vector<Row>& rows, const std::string& method, bool vs_ti
 
 }  // namespace
 
+void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action);
+
 void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto* bench = app.add_subcommand("bench", "measurements of accuracy against time");
   bench->require_subcommand(1);
@@ -148,6 +150,7 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
       return 0;
     };
   });
+  add_bench_dem(*bench, g, action);
 }
 
 }  // namespace qsphere::cli

@@ -21,5 +21,6 @@ void add_export(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_bench(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_table1(CLI::App& app, const GlobalOptions& g, Action& action);
+void add_impact(CLI::App& app, const GlobalOptions& g, Action& action);
 
 }  // namespace qsphere::cli

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   cli::add_bench(app, g, action);
   cli::add_optimize(app, g, action);
   cli::add_table1(app, g, action);
+  cli::add_impact(app, g, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,14 @@
+# qsphere::dem — rigid multi-sphere normal impacts on a wall (the paper's section 4).
+# Depends on Eigen, TBB, GSL and toml++ only: never on Embree or CGAL, nor on the geometry
+# library (it shares two header-only files with it: geometry/error.hpp, geometry/counter_rng.hpp).
+add_library(qsphere_dem
+  viscoelastic.cpp
+  impact.cpp
+  ensemble.cpp
+  scene.cpp
+)
+add_library(qsphere::dem ALIAS qsphere_dem)
+target_include_directories(qsphere_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qsphere_dem
+  PUBLIC Eigen3::Eigen TBB::tbb
+  PRIVATE GSL::gsl tomlplusplus::tomlplusplus)

@@ -1,0 +1,311 @@
+// TOML scene parsing with strict checking (toml++). SI units. Thread-safety: pure functions.
+#include "dem/scene.hpp"
+
+#include <toml++/toml.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "geometry/error.hpp"
+
+namespace qsphere::dem {
+
+namespace {
+
+std::string where(const std::string& key, const toml::node* n) {
+  if (n && n->source().begin.line > 0) return key + " (line " + std::to_string(n->source().begin.line) + ")";
+  return key;
+}
+
+// One TOML table being read: every key must be taken by a getter, so what is left is unknown.
+class Section {
+ public:
+  Section(const toml::table* t, std::string name, const std::string& source, const toml::node* self)
+      : t_(t), name_(std::move(name)), source_(source), self_(self) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& rule) const {
+    throw InputError(source_, where(full(key), node(key)), rule);
+  }
+  bool has(const std::string& key) const { return t_ && t_->contains(key); }
+  const toml::node* node(const std::string& key) const { return t_ ? t_->get(key) : nullptr; }
+  std::string full(const std::string& key) const { return name_.empty() ? key : name_ + "." + key; }
+
+  double number(const std::string& key, std::optional<double> fallback = std::nullopt) {
+    used_.insert(key);
+    const toml::node* n = node(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      missing(key);
+    }
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
+      if (!std::isfinite(*v)) fail(key, "must be a finite number");
+      return *v;
+    }
+    fail(key, "must be a number");
+  }
+  std::uint64_t integer(const std::string& key, std::uint64_t fallback, std::uint64_t lo, std::uint64_t hi) {
+    used_.insert(key);
+    const toml::node* n = node(key);
+    if (!n) return fallback;
+    if (!n->is_integer()) fail(key, "must be an integer");
+    const auto v = n->value<std::int64_t>().value();
+    if (v < 0 || std::uint64_t(v) < lo || std::uint64_t(v) > hi)
+      fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return std::uint64_t(v);
+  }
+  std::string text(const std::string& key, std::optional<std::string> fallback = std::nullopt) {
+    used_.insert(key);
+    const toml::node* n = node(key);
+    if (!n) {
+      if (fallback) return *fallback;
+      missing(key);
+    }
+    if (!n->is_string()) fail(key, "must be a string");
+    return n->value<std::string>().value();
+  }
+  bool flag(const std::string& key, bool fallback) {
+    used_.insert(key);
+    const toml::node* n = node(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) fail(key, "must be true or false");
+    return n->value<bool>().value();
+  }
+  std::vector<double> numbers(const std::string& key) {
+    used_.insert(key);
+    const toml::node* n = node(key);
+    if (!n) missing(key);
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "must be an array of numbers");
+    std::vector<double> out;
+    for (const auto& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !(e.is_integer() || e.is_floating_point()) || !std::isfinite(*v)) fail(key, "must be an array of finite numbers");
+      out.push_back(*v);
+    }
+    return out;
+  }
+  template <class E>
+  E choice(const std::string& key, const std::map<std::string, E>& options, E fallback) {
+    if (!has(key)) {
+      used_.insert(key);
+      return fallback;
+    }
+    const std::string v = text(key);
+    const auto it = options.find(v);
+    if (it == options.end()) {
+      std::string list;
+      for (const auto& [k, _] : options) list += (list.empty() ? "" : " | ") + k;
+      fail(key, "unknown value \"" + v + "\" (one of: " + list + ")");
+    }
+    return it->second;
+  }
+  Section sub(const std::string& key, bool required) {
+    used_.insert(key);
+    const toml::node* n = node(key);
+    if (!n) {
+      if (required) missing(key);
+      return Section(nullptr, full(key), source_, nullptr);
+    }
+    if (!n->is_table()) fail(key, "must be a table");
+    return Section(n->as_table(), full(key), source_, n);
+  }
+  /// Unknown keys are errors: a misspelt effect must not silently fall back to a default.
+  void done() const {
+    if (!t_) return;
+    for (const auto& [k, v] : *t_)
+      if (!used_.count(std::string(k.str())))
+        throw InputError(source_, where(full(std::string(k.str())), &v), "unknown key");
+  }
+
+ private:
+  [[noreturn]] void missing(const std::string& key) const {
+    throw InputError(source_, where(name_.empty() ? key : name_, self_), "missing required key \"" + key + "\"");
+  }
+  const toml::table* t_;
+  std::string name_;
+  const std::string& source_;
+  const toml::node* self_;
+  std::set<std::string> used_;
+};
+
+void read_material(Section& m, Material& out, bool needs_density) {
+  out.rigid = m.flag("rigid", false);
+  if (out.rigid) {
+    if (m.has("E") || m.has("nu")) m.fail(m.has("E") ? "E" : "nu", "a rigid material takes no elastic constants");
+  } else {
+    out.E = m.number("E");
+    if (!(out.E > 0)) m.fail("E", "Young's modulus must be > 0 Pa");
+    out.nu = m.number("nu");
+    if (!(out.nu > -1 && out.nu < 0.5)) m.fail("nu", "Poisson's ratio must be in (-1, 0.5)");
+  }
+  if (needs_density) {
+    out.density = m.number("density");
+    if (!(out.density > 0)) m.fail("density", "density must be > 0 kg/m^3");
+  }
+  m.done();
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(source, "line " + std::to_string(e.source().begin.line), std::string(e.description()));
+  }
+  Scene s;
+  s.source = source;
+  Section top(&root, "", s.source, nullptr);
+
+  Section part = top.sub("particle", true);
+  if (part.has("file")) {
+    const std::filesystem::path f = part.text("file");
+    s.particle_file = f.is_absolute() ? f.string() : (std::filesystem::path(source).parent_path() / f).lexically_normal().string();
+  }
+  s.scale = part.number("scale");
+  if (!(s.scale > 0)) part.fail("scale", "the enveloping radius R must be > 0 m");
+  s.mass_model = part.choice<MassModel>("mass", {{"enveloping-sphere", MassModel::enveloping_sphere},
+                                                 {"solid", MassModel::solid}, {"given", MassModel::given}},
+                                        MassModel::enveloping_sphere);
+  const bool given = s.mass_model == MassModel::given;
+  if (given) {
+    s.given_mass = part.number("mass_kg");
+    if (!(s.given_mass > 0)) part.fail("mass_kg", "mass must be > 0 kg");
+    const std::vector<double> I = part.numbers("inertia");
+    if (I.size() == 3) s.given_inertia = Eigen::Vector3d(I[0], I[1], I[2]).asDiagonal();
+    else if (I.size() == 6) s.given_inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+    else part.fail("inertia", "must be [Ixx, Iyy, Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (kg m^2)");
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(s.given_inertia);
+    const Eigen::Vector3d ev = es.eigenvalues();
+    if (!(ev[0] > 0) || ev[0] + ev[1] < ev[2] * (1 - 1e-12))
+      part.fail("inertia", "must be positive definite with principal moments obeying the triangle inequality");
+    if (part.has("centre_of_mass")) {
+      const std::vector<double> c = part.numbers("centre_of_mass");
+      if (c.size() != 3) part.fail("centre_of_mass", "must be [x, y, z] (m, body frame)");
+      s.given_centre = Eigen::Vector3d(c[0], c[1], c[2]);
+    }
+  } else {
+    for (const char* k : {"mass_kg", "inertia", "centre_of_mass"})
+      if (part.has(k)) part.fail(k, "only with mass = \"given\"");
+  }
+  {
+    Section mat = part.sub("material", true);
+    read_material(mat, s.particle, !given);
+  }
+  part.done();
+  {
+    Section wall = top.sub("wall", true);
+    read_material(wall, s.wall, false);
+  }
+
+  Section imp = top.sub("impacts", true);
+  s.v0 = imp.number("v0");
+  if (!(s.v0 > 0)) imp.fail("v0", "impact speed must be > 0 m/s");
+  s.count = imp.integer("count", 10000, 1, 100'000'000);
+  s.seed = imp.integer("seed", 1, 0, std::uint64_t(INT64_MAX));
+  if (imp.has("orientation_file")) {
+    if (imp.has("orientation")) imp.fail("orientation", "give either orientation or orientation_file");
+    const std::filesystem::path f = imp.text("orientation_file");
+    s.orientation_file = f.is_absolute() ? f.string() : (std::filesystem::path(source).parent_path() / f).lexically_normal().string();
+  }
+  s.orientation = imp.choice<OrientationSampling>(
+      "orientation", {{"uniform", OrientationSampling::uniform}, {"paper-angles", OrientationSampling::paper_angles}},
+      OrientationSampling::uniform);
+  imp.done();
+
+  Section fx = top.sub("effects", false);
+  fx.choice<int>("normal", {{"hertz", 0}}, 0);
+  auto& e = s.effects;
+  e.damping = fx.choice<Damping>("damping", {{"none", Damping::none}, {"viscoelastic", Damping::viscoelastic}}, Damping::none);
+  if (e.damping == Damping::viscoelastic) {
+    e.restitution = fx.number("restitution");
+    if (!(e.restitution > 0 && e.restitution <= 1)) fx.fail("restitution", "must be in (0, 1]");
+  } else if (fx.has("restitution")) {
+    fx.fail("restitution", "only with damping = \"viscoelastic\"");
+  }
+  e.tangential = fx.choice<Tangential>("tangential", {{"none", Tangential::none}, {"coulomb", Tangential::coulomb}}, Tangential::none);
+  if (e.tangential == Tangential::coulomb) {
+    e.friction = fx.number("friction");
+    if (!(e.friction >= 0)) fx.fail("friction", "friction coefficient must be >= 0");
+  } else if (fx.has("friction")) {
+    fx.fail("friction", "only with tangential = \"coulomb\"");
+  }
+  if (fx.has("gravity")) {
+    const std::vector<double> g = fx.numbers("gravity");
+    if (g.size() != 3) fx.fail("gravity", "must be [gx, gy, gz] (m/s^2)");
+    e.gravity = true;
+    e.g = Eigen::Vector3d(g[0], g[1], g[2]);
+  }
+  e.rotation = fx.choice<Rotation>("rotation", {{"none", Rotation::none}, {"isotropic", Rotation::isotropic}, {"full", Rotation::full}},
+                                   Rotation::isotropic);
+  if (e.tangential == Tangential::coulomb && e.rotation == Rotation::none)
+    fx.fail("rotation", "coulomb friction needs rotation: its torque would be dropped");
+  fx.done();
+
+  Section in = top.sub("integrator", false);
+  in.choice<int>("scheme", {{"velocity-verlet", 0}}, 0);
+  if (in.has("dt")) {
+    const toml::node* n = in.node("dt");
+    if (n->is_string()) {
+      if (in.text("dt") != "auto") in.fail("dt", "must be a step in s or \"auto\"");
+      s.integrator.dt = 0;
+    } else {
+      s.integrator.dt = in.number("dt");
+      if (!(s.integrator.dt > 0 && s.integrator.dt < 1)) in.fail("dt", "time step must be in (0, 1) s");
+    }
+  } else {
+    in.number("dt", 1e-7);
+  }
+  s.integrator.auto_fraction = in.number("auto_fraction", 1.0 / 200);
+  if (!(s.integrator.auto_fraction > 0 && s.integrator.auto_fraction <= 0.1)) in.fail("auto_fraction", "must be in (0, 0.1]");
+  if (in.has("auto_fraction") && s.integrator.dt > 0) in.fail("auto_fraction", "only with dt = \"auto\"");
+  s.integrator.max_time = in.number("max_time", 0.0);
+  if (!(s.integrator.max_time >= 0)) in.fail("max_time", "must be >= 0 s (0: 50 single-contact times)");
+  in.done();
+
+  Section out = top.sub("output", false);
+  s.histogram_bins = out.integer("histogram_bins", 40, 1, 10000);
+  out.done();
+  top.done();
+  return s;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(path, "", "cannot read the scene file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_scene(ss.str(), path);
+}
+
+std::vector<Eigen::Quaterniond> read_orientations(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path, "", "cannot read the orientation file");
+  std::vector<Eigen::Quaterniond> q;
+  std::string line;
+  for (std::size_t no = 1; std::getline(f, line); ++no) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (q.empty() && std::isalpha(static_cast<unsigned char>(line[first]))) continue;  // header
+    double v[4];
+    std::istringstream is(line);
+    for (int i = 0; i < 4; ++i) {
+      if (!(is >> v[i])) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz");
+      if (i < 3 && !(is.peek() == ',' && is.get())) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz");
+    }
+    const Eigen::Quaterniond qq(v[0], v[1], v[2], v[3]);
+    if (!qq.coeffs().allFinite() || qq.norm() < 1e-12) throw InputError(path, "line " + std::to_string(no), "quaternion must be finite and non-zero");
+    q.push_back(qq.normalized());
+  }
+  if (q.empty()) throw InputError(path, "", "no orientations");
+  return q;
+}
+
+}  // namespace qsphere::dem

@@ -1,0 +1,360 @@
+// Tests of the DEM impact engine against analytic Hertz impacts (Johnson 1985; Chung & Ooi 2011
+// tests 1, 2, 4), conservation laws, hard cases and determinism. SI units throughout.
+#include <gtest/gtest.h>
+#include <gsl/gsl_integration.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "dem/coulomb_friction.hpp"
+#include "dem/ensemble.hpp"
+#include "dem/hertz.hpp"
+#include "dem/impact.hpp"
+#include "dem/orientation.hpp"
+#include "dem/viscoelastic.hpp"
+#include "geometry/regular_particle.hpp"
+#include "test_support.hpp"
+
+namespace qsphere::dem {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const Material kSilica{71e9, 0.17, 2200};
+
+// A single sphere of radius r (m) at the centre of mass, its own mass and inertia.
+ImpactOptions single_sphere(double r, const Material& mat, const Material& wall, double v0, double dt) {
+  ImpactOptions o;
+  o.spheres = {{Eigen::Vector3d::Zero(), r}};
+  o.mass.mass = mat.density * 4.0 / 3.0 * kPi * r * r * r;
+  o.mass.inertia = Eigen::Matrix3d::Identity() * 0.4 * o.mass.mass * r * r;
+  o.particle = mat;
+  o.wall = wall;
+  o.v0 = v0;
+  o.integrator.dt = dt;
+  return o;
+}
+
+ImpactOptions paper_reference(double dt = 1e-7) {
+  const double R = 2.5e-3;
+  const ParticleFile ref = generate_regular_particle({});
+  ImpactOptions o = single_sphere(R, kSilica, kSilica, 1.0, dt);
+  o.spheres.clear();
+  for (const auto& s : ref.particle.spheres) o.spheres.push_back({s.centre * R, s.radius * R});
+  return o;
+}
+
+HertzImpact analytic(const ImpactOptions& o, double R_eff) {
+  return hertz_impact(hertz_stiffness(effective_modulus(o.particle, o.wall), R_eff), o.mass.mass, o.v0);
+}
+
+TEST(Hertz, DurationFactorMatchesQuadrature) {
+  // 2∫₀¹ (1 − x^{5/2})^{-1/2} dx with the endpoint singularity as a QAWS weight (1 − x)^{-1/2}:
+  // the remaining factor √((1 − x)/(1 − x^{5/2})) is smooth, so GSL reaches ~1e-13.
+  gsl_integration_workspace* w = gsl_integration_workspace_alloc(200);
+  gsl_integration_qaws_table* t = gsl_integration_qaws_table_alloc(0.0, -0.5, 0, 0);
+  gsl_function f;
+  f.function = [](double x, void*) { return x < 1 ? std::sqrt((1 - x) / (1 - std::pow(x, 2.5))) : std::sqrt(0.4); };
+  f.params = nullptr;
+  double value = 0, err = 0;
+  gsl_integration_qaws(&f, 0, 1, t, 1e-14, 1e-13, 200, w, &value, &err);
+  gsl_integration_qaws_table_free(t);
+  gsl_integration_workspace_free(w);
+  EXPECT_NEAR(hertz_duration_factor(), 2 * value, 1e-11);
+  EXPECT_NEAR(hertz_duration_factor(), 2.9432751843, 1e-9);
+}
+
+TEST(Hertz, PaperSphereGivesPublishedFiveDigits) {
+  // The paper's single sphere at its dt = 1e-7 s: F_max = 32.203 N and T_c = 16.450 µs to five
+  // significant digits, as the analytic 32.2028 N and 16.4505 µs.
+  const ImpactOptions o = single_sphere(2.5e-3, kSilica, kSilica, 1.0, 1e-7);
+  const HertzImpact a = analytic(o, 2.5e-3);
+  EXPECT_NEAR(a.f_max, 32.2028, 1e-4);
+  EXPECT_NEAR(a.t_contact * 1e6, 16.4505, 1e-4);
+  EXPECT_NEAR(effective_modulus(kSilica, kSilica) / 1e9, 36.55, 0.01);
+  const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
+  EXPECT_NEAR(r.f_max, 32.203, 5e-4);
+  EXPECT_NEAR(r.t_contact * 1e6, 16.450, 5e-4);
+  EXPECT_EQ(r.contacts_max, 1);
+  EXPECT_EQ(r.contact_phases, 1);
+  EXPECT_DOUBLE_EQ(r.t_in_contact, r.t_contact);
+  EXPECT_TRUE(r.complete);
+}
+
+TEST(Hertz, FineStepWithinOnePpmAndSecondOrder) {
+  const ImpactOptions base = single_sphere(2.5e-3, kSilica, kSilica, 1.0, 1e-7);
+  const HertzImpact a = analytic(base, 2.5e-3);
+  std::vector<double> ef, et;
+  for (double dt : {4e-8, 2e-8, 1e-8, 1e-9}) {
+    ImpactOptions o = base;
+    o.integrator.dt = dt;
+    const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
+    ef.push_back(std::abs(r.f_max / a.f_max - 1));
+    et.push_back(std::abs(r.t_contact / a.t_contact - 1));
+  }
+  EXPECT_LE(ef.back(), 1e-6);
+  EXPECT_LE(et.back(), 1e-6);
+  // Velocity Verlet is second order: each halving of dt divides the duration error by ~4. (The
+  // sampled peak force also converges, but not monotonically: where the samples fall on the
+  // peak varies with dt.)
+  for (int i = 0; i + 1 < 3; ++i) EXPECT_NEAR(std::log2(et[i] / et[i + 1]), 2.0, 0.3) << "dt step " << i;
+}
+
+TEST(ChungOoi, Test1TwoIdenticalSpheresGlassAndLimestone) {
+  // Two identical spheres R = 0.01 m meeting at 10 m/s: the relative motion is one body of the
+  // reduced mass m/2 with R* = R/2 and E* = E/(2(1 − ν²)), which is what the engine integrates
+  // for a subsphere of radius R/2 and mass m/2 against a wall of the same material.
+  for (const Material& mat : {Material{4.8e10, 0.20, 2800}, Material{2.0e10, 0.25, 2500}}) {
+    const double R = 0.01, m = mat.density * 4.0 / 3.0 * kPi * R * R * R;
+    ImpactOptions o = single_sphere(R / 2, mat, mat, 10.0, 0);
+    o.mass.mass = m / 2;
+    o.integrator.auto_fraction = 1.0 / 2000;  // errors ~(π/2000)²/24 ≈ 1e-7
+    const HertzImpact a = analytic(o, R / 2);
+    const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
+    EXPECT_NEAR(r.f_max / a.f_max, 1, 1e-6);
+    EXPECT_NEAR(r.t_contact / a.t_contact, 1, 1e-6);
+    EXPECT_NEAR(r.restitution, 1, 1e-6);
+  }
+}
+
+TEST(ChungOoi, Test2SphereOnRigidPlaneAluminiumAndMagnesium) {
+  for (const Material& mat : {Material{7.0e10, 0.33, 2699}, Material{4.0e10, 0.35, 1800}}) {
+    Material rigid;
+    rigid.rigid = true;
+    ImpactOptions o = single_sphere(0.1, mat, rigid, 0.2, 0);
+    o.integrator.auto_fraction = 1.0 / 2000;
+    EXPECT_DOUBLE_EQ(effective_modulus(mat, rigid), mat.E / (1 - mat.nu * mat.nu));
+    const HertzImpact a = analytic(o, 0.1);
+    const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
+    EXPECT_NEAR(r.f_max / a.f_max, 1, 1e-6);
+    EXPECT_NEAR(r.t_contact / a.t_contact, 1, 1e-6);
+  }
+}
+
+TEST(Viscoelastic, CalibrationReproducesRestitution) {
+  for (double e : {0.1, 0.5, 0.9, 0.99}) EXPECT_NEAR(tsuji_restitution(tsuji_alpha(e)), e, 1e-9);
+  EXPECT_EQ(tsuji_alpha(1.0), 0.0);
+  EXPECT_THROW(tsuji_alpha(0.0), std::invalid_argument);
+  EXPECT_THROW(tsuji_alpha(1.1), std::invalid_argument);
+}
+
+TEST(Viscoelastic, ReboundGivesTargetRestitutionAtAnySpeed) {
+  // Tsuji's form makes e independent of v0; the engine's e differs from the target only by the
+  // integration error. The δ^(1/4) onset singularity limits Verlet to order ~1.2 here: measured
+  // ~1e-5 at 1/5000 of the contact time.
+  for (double e : {0.3, 0.8}) {
+    for (double v0 : {0.1, 1.0, 10.0}) {
+      ImpactOptions o = single_sphere(2.5e-3, kSilica, kSilica, v0, 0);
+      o.effects.damping = Damping::viscoelastic;
+      o.effects.restitution = e;
+      o.integrator.auto_fraction = 1.0 / 5000;
+      const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
+      EXPECT_NEAR(r.restitution, e, 2e-5) << "e " << e << " v0 " << v0;
+      EXPECT_LE(std::abs(r.energy_error), 1e-5);
+    }
+  }
+}
+
+ImpactResult oblique(double vt, double vn, double mu) {
+  // Chung & Ooi test 4: alumina sphere R = 2.5 mm on an alumina wall, μ = 0.092.
+  const Material alumina{3.8e11, 0.23, 4000};
+  ImpactOptions o = single_sphere(2.5e-3, alumina, alumina, vn, 0);
+  o.effects.tangential = Tangential::coulomb;
+  o.effects.friction = mu;
+  o.integrator.auto_fraction = 1.0 / 2000;
+  o.v_tangential = Eigen::Vector2d(vt, 0);
+  return simulate_impact(o, Eigen::Quaterniond::Identity());
+}
+
+TEST(CoulombFriction, GrossSlidingMatchesRigidBodyImpulse) {
+  // Above tan θ = 7μ(1 + e)/2 the sphere slides throughout: Δv_t = −μ(1 + e) v_n and
+  // ω R = (5/2) μ (1 + e) v_n with e = 1 (no damping). Tolerance 2e-3: the tangential spring
+  // sticks for the first few steps before the Coulomb limit takes over.
+  const double vn = 3.9, mu = 0.092, R = 2.5e-3;
+  const ImpactResult r = oblique(3 * vn, vn, mu);
+  EXPECT_NEAR(r.v.x(), 3 * vn - 2 * mu * vn, 2e-3 * 2 * mu * vn);
+  EXPECT_NEAR(std::abs(r.w.y()) * R, 5 * mu * vn, 2e-3 * 5 * mu * vn);
+  EXPECT_NEAR(r.restitution, 1, 1e-3);
+  EXPECT_LE(std::abs(r.energy_error), 1e-6);
+}
+
+TEST(CoulombFriction, SmallAngleSticksAndOnlyDissipates) {
+  // Far below the sliding threshold the contact sticks: the tangential impulse stays well inside
+  // the Coulomb bound μ(1 + e) m v_n, the spin stays below the sliding value, the outcome barely
+  // depends on μ (only the unloading at the very end, where F_n → 0, can slip), and friction
+  // never adds energy.
+  const double vn = 3.9, R = 2.5e-3, vt = 0.02 * vn;
+  const ImpactResult r = oblique(vt, vn, 0.092), stuck = oblique(vt, vn, 10.0);
+  EXPECT_LT(std::abs(r.v.x() - vt), 0.5 * 2 * 0.092 * vn);
+  EXPECT_LT(std::abs(r.w.y()) * R, 5 * 0.092 * vn);
+  EXPECT_NEAR(r.v.x(), stuck.v.x(), 0.05 * vt);
+  EXPECT_NEAR(r.w.y(), stuck.w.y(), 0.05 * vt / R);
+  const double E0 = 0.5 * (vt * vt + vn * vn);  // per unit mass; I/m = 2/5 R²
+  for (const ImpactResult& x : {r, stuck}) {
+    EXPECT_LE(0.5 * x.v.squaredNorm() + 0.5 * 0.4 * R * R * x.w.squaredNorm(), E0 * (1 + 1e-9));
+    EXPECT_LE(std::abs(x.energy_error), 1e-9);
+  }
+}
+
+TEST(Conservation, ReferenceParticleEnergyErrorOrderFiveHalves) {
+  // Velocity Verlet conserves a shadow energy for smooth forces, but F = K δ^(3/2) is not smooth
+  // at δ = 0: each contact onset and separation leaves an O(dt^(5/2)) energy error whose size
+  // depends on where the steps fall. Measured on 1e4 impacts: max 6.1e-6 at dt = 1e-7 s, 8.8e-7
+  // at 5e-8 s. The 1e-6 at 1e-7 s is therefore not reached by Verlet; 5e-8 s reaches it.
+  auto energy_errors = [](double dt) {
+    const ImpactEngine engine(paper_reference(dt));
+    std::vector<double> e;
+    int multi = 0;
+    for (std::uint64_t i = 0; i < 300; ++i) {
+      const ImpactResult r = engine.run(ensemble_orientation(OrientationSampling::uniform, 7, i));
+      EXPECT_TRUE(r.complete);
+      EXPECT_LE(r.t_in_contact, r.t_contact * (1 + 1e-12));
+      EXPECT_GE(r.contacts_distinct, r.contacts_max);
+      e.push_back(std::abs(r.energy_error));
+      multi += r.contacts_max > 1;
+    }
+    EXPECT_GT(multi, 10);  // the ensemble does exercise multiple contacts
+    std::sort(e.begin(), e.end());
+    return e;
+  };
+  const auto coarse = energy_errors(1e-7), fine = energy_errors(5e-8);
+  EXPECT_LE(coarse.back(), 1e-5);
+  EXPECT_LE(fine.back(), 1e-6);
+  // Halving dt divides the typical (median) error by 2^(5/2) ≈ 5.7.
+  EXPECT_NEAR(std::log2(coarse[150] / fine[150]), 2.5, 0.5);
+}
+
+TEST(Conservation, DumbbellLandingFlatGivesTwiceTheForce) {
+  // Two equal subspheres touching the wall at the same instant: each carries half the mass, so
+  // the force is twice that of one sphere of radius r with mass m/2 and the duration is its.
+  const double r = 1e-3, a = 1.5e-3;
+  ImpactOptions o = single_sphere(r, kSilica, kSilica, 1.0, 1e-9);
+  o.spheres = {{Eigen::Vector3d(a, 0, 0), r}, {Eigen::Vector3d(-a, 0, 0), r}};
+  o.mass.mass *= 2;
+  o.mass.inertia = Eigen::Vector3d(1e-10, 2e-10, 2e-10).asDiagonal();
+  o.effects.rotation = Rotation::full;
+  const ImpactResult two = simulate_impact(o, Eigen::Quaterniond::Identity());
+  ImpactOptions one = single_sphere(r, kSilica, kSilica, 1.0, 1e-9);
+  const ImpactResult single = simulate_impact(one, Eigen::Quaterniond::Identity());
+  EXPECT_EQ(two.contacts_max, 2);
+  EXPECT_EQ(two.contacts_distinct, 2);
+  // Same motion in exact arithmetic; both sides integrate it with the same steps.
+  EXPECT_NEAR(two.f_max / (2 * single.f_max), 1, 1e-12);
+  EXPECT_NEAR(two.t_contact / single.t_contact, 1, 1e-12);
+  EXPECT_EQ(two.w.norm(), 0.0);
+}
+
+TEST(HardCases, LaterContactOnsetLocatedWithinTheStep) {
+  // A tilted dumbbell: the second ball meets the wall mid-impact. Its onset is interpolated, so
+  // t_contact converges at second order; with a coarse and a fine step the results agree to
+  // the expected O(dt²).
+  const double r = 1e-3, a = 1.5e-3;
+  auto run = [&](double dt) {
+    ImpactOptions o = single_sphere(r, kSilica, kSilica, 1.0, dt);
+    o.spheres = {{Eigen::Vector3d(a, 0, 0), r}, {Eigen::Vector3d(-a, 0, 0), r}};
+    o.mass.mass *= 2;
+    const Eigen::Quaterniond tilt(Eigen::AngleAxisd(2e-3, Eigen::Vector3d::UnitY()));
+    return simulate_impact(o, tilt);
+  };
+  const ImpactResult c = run(1e-8), f = run(1e-9);
+  EXPECT_EQ(f.contacts_distinct, 2);
+  EXPECT_NEAR(c.t_contact / f.t_contact, 1, 1e-3);
+  EXPECT_NEAR(c.f_max / f.f_max, 1, 1e-3);
+  EXPECT_LE(std::abs(f.energy_error), 1e-8);  // measured 2e-9 at dt = 1e-9 s
+}
+
+TEST(HardCases, HundredThousandSubspheres) {
+  // N = 1e5: placement and candidate lists are O(N) once; the impact itself touches a few.
+  const Particle p = test::random_particle(5, 100000, 0.01, 0.05);
+  ImpactOptions o = paper_reference();
+  o.spheres.clear();
+  for (const auto& s : p.spheres) o.spheres.push_back({s.centre * 2.5e-3, s.radius * 2.5e-3});
+  const ImpactResult r = ImpactEngine(o).run(Eigen::Quaterniond::Identity());
+  EXPECT_TRUE(r.complete);
+  EXPECT_GE(r.contacts_max, 1);
+  EXPECT_LE(std::abs(r.energy_error), 1e-5);
+}
+
+TEST(Effects, FullTensorOfASphereEqualsIsotropic) {
+  ImpactOptions o = paper_reference();
+  const ImpactEngine iso(o);
+  o.effects.rotation = Rotation::full;
+  const ImpactEngine full(o);
+  for (std::uint64_t i = 0; i < 20; ++i) {
+    const auto q = ensemble_orientation(OrientationSampling::uniform, 3, i);
+    const ImpactResult a = iso.run(q), b = full.run(q);
+    EXPECT_NEAR(a.f_max, b.f_max, 1e-9 * a.f_max);
+    EXPECT_NEAR(a.t_contact, b.t_contact, 1e-9 * a.t_contact);
+  }
+}
+
+TEST(Effects, GravityKeepsTheEnergyBalance) {
+  ImpactOptions o = single_sphere(2.5e-3, kSilica, kSilica, 1.0, 1e-8);
+  o.effects.gravity = true;
+  const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
+  EXPECT_TRUE(r.complete);
+  EXPECT_LE(std::abs(r.energy_error), 1e-6);
+  // Gravity adds ~m g to the peak force, tiny beside 32 N.
+  EXPECT_NEAR(r.f_max, 32.2028, 0.01);
+}
+
+TEST(Determinism, SameResultsAtAnyThreadCount) {
+  const ImpactEngine engine(paper_reference());
+  std::vector<Eigen::Quaterniond> q;
+  for (std::uint64_t i = 0; i < 400; ++i) q.push_back(ensemble_orientation(OrientationSampling::paper_angles, 11, i));
+  std::vector<ImpactResult> one, two;
+  tbb::task_arena(1).execute([&] { one = run_ensemble(engine, q); });
+  tbb::task_arena(2).execute([&] { two = run_ensemble(engine, q); });
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].f_max, two[i].f_max);
+    EXPECT_EQ(one[i].t_contact, two[i].t_contact);
+    EXPECT_EQ(one[i].v, two[i].v);
+    EXPECT_EQ(one[i].steps, two[i].steps);
+  }
+}
+
+TEST(Orientation, UniformIsHaarAndPaperAnglesFaceTheWall) {
+  // E[(R e)_z] = 0 and E[(R e)_z²] = 1/3 for Haar rotations; 4e4 samples: σ ≈ 0.003 and 0.0015.
+  double m1 = 0, m2 = 0;
+  const int n = 40000;
+  for (int i = 0; i < n; ++i) {
+    const double z = (ensemble_orientation(OrientationSampling::uniform, 2, i) * Eigen::Vector3d(0.6, 0, 0.8)).z();
+    m1 += z / n;
+    m2 += z * z / n;
+  }
+  EXPECT_NEAR(m1, 0, 0.015);
+  EXPECT_NEAR(m2, 1.0 / 3.0, 0.008);
+  const Eigen::Quaterniond q = paper_angles_rotation(1.0, 2.0);
+  const Eigen::Vector3d d(std::sin(1.0) * std::cos(2.0), std::sin(1.0) * std::sin(2.0), std::cos(1.0));
+  EXPECT_NEAR((q * d - Eigen::Vector3d(0, 0, -1)).norm(), 0, 1e-14);
+}
+
+TEST(InvalidInput, EngineRejectsNonsense) {
+  ImpactOptions o = single_sphere(2.5e-3, kSilica, kSilica, 1.0, 1e-7);
+  auto bad = [&](auto edit) {
+    ImpactOptions b = o;
+    edit(b);
+    EXPECT_THROW(ImpactEngine{b}, std::invalid_argument);
+  };
+  bad([](ImpactOptions& b) { b.particle.nu = 0.5; });
+  bad([](ImpactOptions& b) { b.wall.E = 0; });
+  bad([](ImpactOptions& b) { b.v0 = 0; });
+  bad([](ImpactOptions& b) { b.mass.mass = -1; });
+  bad([](ImpactOptions& b) { b.spheres.clear(); });
+  bad([](ImpactOptions& b) { b.spheres[0].radius = 0; });
+  bad([](ImpactOptions& b) { b.mass.inertia(0, 1) = 1; });
+  bad([](ImpactOptions& b) {
+    b.effects.tangential = Tangential::coulomb;
+    b.effects.friction = 0.3;
+    b.effects.rotation = Rotation::none;
+  });
+  bad([](ImpactOptions& b) {
+    b.effects.damping = Damping::viscoelastic;
+    b.effects.restitution = 0;
+  });
+}
+
+}  // namespace
+}  // namespace qsphere::dem

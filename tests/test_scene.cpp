@@ -1,0 +1,129 @@
+// Tests of the TOML impact scenes: the shipped scenes parse, and every rule breaks with a message
+// that names the file, the key with its line, and the rule.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "dem/scene.hpp"
+#include "geometry/error.hpp"
+
+namespace qsphere::dem {
+namespace {
+
+const std::string kMinimal = R"([particle]
+file = "p.json"
+scale = 2.5e-3
+[particle.material]
+E = 71e9
+nu = 0.17
+density = 2200
+[wall]
+E = 71e9
+nu = 0.17
+[impacts]
+v0 = 1
+count = 100
+)";
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scene(text, "scene.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scene, MinimalSceneTakesDefaults) {
+  const Scene s = parse_scene(kMinimal, "dir/scene.toml");
+  EXPECT_EQ(s.particle_file, "dir/p.json");
+  EXPECT_EQ(s.count, 100u);
+  EXPECT_EQ(s.v0, 1.0);  // an integer where a number is expected is fine
+  EXPECT_EQ(s.mass_model, MassModel::enveloping_sphere);
+  EXPECT_EQ(s.orientation, OrientationSampling::uniform);
+  EXPECT_EQ(s.effects.rotation, Rotation::isotropic);
+  EXPECT_EQ(s.effects.damping, Damping::none);
+  EXPECT_FALSE(s.effects.gravity);
+  EXPECT_EQ(s.integrator.dt, 1e-7);
+}
+
+TEST(Scene, ShippedScenesParse) {
+  int n = 0;
+  for (const auto& f : std::filesystem::directory_iterator(std::string(QSPHERE_DATA_DIR) + "/scenes")) {
+    if (f.path().extension() != ".toml") continue;
+    const Scene s = load_scene(f.path().string());
+    EXPECT_TRUE(std::filesystem::exists(s.particle_file)) << f.path();
+    ++n;
+  }
+  EXPECT_GE(n, 3);
+  const Scene p = load_scene(std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml");
+  EXPECT_EQ(p.count, 10000u);
+  EXPECT_EQ(p.orientation, OrientationSampling::paper_angles);
+  EXPECT_EQ(p.integrator.dt, 1e-7);
+  EXPECT_EQ(p.scale, 2.5e-3);
+}
+
+TEST(Scene, EveryRuleNamesKeyAndLine) {
+  struct Case {
+    std::string text, expect;
+  };
+  const std::vector<Case> cases = {
+      {kMinimal + "[effects]\ndamping = \"none\"\nfrction = 0.3\n", "effects.frction (line 16): unknown key"},
+      {kMinimal + "typo = 1\n", "impacts.typo (line 14): unknown key"},
+      {std::string(R"([particle]
+scale = 1e-3
+[particle.material]
+E = 71e9
+nu = 0.7
+density = 2200
+[wall]
+E = 71e9
+nu = 0.17
+[impacts]
+v0 = 1
+)"),
+       "particle.material.nu (line 5): Poisson's ratio must be in (-1, 0.5)"},
+      {std::string(R"([particle]
+scale = 1e-3
+[particle.material]
+E = -1
+nu = 0.1
+density = 2200
+[wall]
+E = 71e9
+nu = 0.17
+[impacts]
+v0 = 1
+)"),
+       "particle.material.E (line 4): Young's modulus must be > 0 Pa"},
+      {std::string(R"([particle]
+scale = 1e-3
+[particle.material]
+E = 1e9
+nu = 0.1
+density = 2200
+[impacts]
+v0 = 1
+)"),
+       "missing required key \"wall\""},
+      {kMinimal + "[effects]\nrestitution = 0.5\n", "effects.restitution (line 15): only with damping = \"viscoelastic\""},
+      {kMinimal + "[effects]\ndamping = \"viscoelastic\"\n", "missing required key \"restitution\""},
+      {kMinimal + "[effects]\ndamping = \"viscous\"\n", "effects.damping (line 15): unknown value \"viscous\""},
+      {kMinimal + "[effects]\ntangential = \"coulomb\"\nfriction = 0.3\nrotation = \"none\"\n",
+       "effects.rotation (line 17): coulomb friction needs rotation"},
+      {kMinimal + "[integrator]\ndt = \"fast\"\n", "integrator.dt (line 15): must be a step in s or \"auto\""},
+      {kMinimal + "[integrator]\ndt = -1e-7\n", "integrator.dt (line 15): time step must be in (0, 1) s"},
+      {kMinimal + "seed = -3\n", "impacts.seed (line 14): must be in"},
+      {kMinimal + "[effects]\ngravity = [0, -9.81]\n", "effects.gravity (line 15): must be [gx, gy, gz]"},
+      {"[particle\n", "scene.toml: line 1:"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = error_of(c.text);
+    EXPECT_NE(e.find("scene.toml"), std::string::npos) << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e << "\nwanted: " << c.expect;
+  }
+}
+
+}  // namespace
+}  // namespace qsphere::dem
