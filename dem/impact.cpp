@@ -21,11 +21,13 @@ struct ImpactEngine::Setup {
   std::size_t n = 0;
   std::vector<Eigen::Vector3d> body;  // subsphere centres, body frame
   std::vector<double> r, K, eta, shear;  // radius, Hertz K, Tsuji η, 8 G* √r (k_t = shear·√δ)
-  double m = 0, inv_m = 0, I_iso = 0, I_min = 0, mu = 0, v0 = 0;
+  std::vector<double> dist;              // |centre|
+  double m = 0, inv_m = 0, I_iso = 0, inv_I_iso = 0, I_min = 0, mu = 0, v0 = 0;
   Eigen::Vector2d vt = Eigen::Vector2d::Zero();
   Eigen::Matrix3d inv_I_body = Eigen::Matrix3d::Zero();
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   double dt = 0, max_time = 0, skin = 0, reach = 0;  // reach: largest |centre| of a subsphere
+  bool brute_force = false;
   std::vector<double> t_single;
   ImpactResult (*loop)(const Setup&, const Eigen::Quaterniond&, Workspace&) = nullptr;
 };
@@ -35,12 +37,20 @@ namespace {
 using Eigen::Vector3d;
 using Eigen::Quaterniond;
 
-constexpr std::uint8_t kTouching = 1, kTouched = 2;
+constexpr std::uint8_t kTouching = 1, kTouched = 2, kListed = 4;
 
-Quaterniond exp_map(const Vector3d& rotation_vector) {
-  const double a = rotation_vector.norm();
-  if (a < 1e-300) return Quaterniond::Identity();
-  return Quaterniond(Eigen::AngleAxisd(a, rotation_vector / a));
+// The rotation by the vector θ (angle |θ|, axis θ/|θ|) as a unit quaternion. A step turns by
+// |ω|·dt ≪ 1, where the series of cos(a/2) and sin(a/2)/a to a⁶ are exact in double (next terms
+// < 1e-17 for a < 1e-2) and save the libm call that otherwise dominates a step.
+Quaterniond exp_map(const Vector3d& theta) {
+  const double a2 = theta.squaredNorm();
+  if (a2 < 1e-4) {
+    const double c = 1 - a2 / 8 * (1 - a2 / 48 * (1 - a2 / 120));
+    const double sa = 0.5 * (1 - a2 / 24 * (1 - a2 / 80 * (1 - a2 / 168)));
+    return Quaterniond(c, sa * theta.x(), sa * theta.y(), sa * theta.z());
+  }
+  const double a = std::sqrt(a2);
+  return Quaterniond(Eigen::AngleAxisd(a, theta / a));
 }
 
 // True if a subsphere may still reach the wall, from bounds: gap (m) now, the fastest its height
@@ -94,7 +104,7 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
   }
   Vector3d x(0, 0, -low), v(s.vt.x(), s.vt.y(), -s.v0), L = Vector3d::Zero(), omega = Vector3d::Zero();
   auto world_omega = [&](const Eigen::Matrix3d& Rm, const Vector3d& Lw) -> Vector3d {
-    if constexpr (kRot == Rotation::isotropic) return Lw / s.I_iso;
+    if constexpr (kRot == Rotation::isotropic) return Lw * s.inv_I_iso;
     else return Rm * (s.inv_I_body * (Rm.transpose() * Lw));
   };
   // Candidates: the subspheres within `skin` of the wall. A subsphere not listed was farther
@@ -106,9 +116,12 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
     for (std::size_t k = 0; k < s.n; ++k) {
       if (!fresh && kSpin) w.offset[k] = R * s.body[k];
       const double gap = x.z() + (w.offset[k].z() - s.r[k]);
-      if (gap <= s.skin || (w.state[k] & kTouching)) {
+      w.gap[k] = gap;  // for the unlisted: a lower bound is gap − moved later on
+      if (gap <= s.skin || (w.state[k] & kTouching) || s.brute_force) {
         w.candidates.push_back(std::uint32_t(k));
-        w.gap[k] = gap;
+        w.state[k] |= kListed;
+      } else {
+        w.state[k] &= std::uint8_t(~kListed);
       }
     }
     moved = 0;
@@ -134,8 +147,9 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
     if constexpr (kSpin) L_half = L + T * h;
     double spin_bound = 0;
     if constexpr (kRot == Rotation::isotropic) {
-      w_half = L_half / s.I_iso;
-      spin_bound = w_half.norm();
+      w_half = L_half * s.inv_I_iso;
+      // |ω|₁ ≥ |ω|₂: a bound without a square root on the step's critical path.
+      spin_bound = std::abs(w_half.x()) + std::abs(w_half.y()) + std::abs(w_half.z());
     } else if constexpr (kRot == Rotation::full) {
       spin_bound = L_half.norm() / s.I_min;
     }
@@ -143,7 +157,8 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
       W_diss += F_diss.dot(v + v_half) * (0.5 * h);
       if constexpr (kSpin) W_diss += T_diss.dot(omega + world_omega(R, L_half)) * (0.5 * h);
     }
-    if (moved + (std::abs(v_half.z()) + spin_bound * s.reach) * dt >= s.skin) rebuild(false);
+    // (The skin is at least 4 steps of the fastest possible motion, so one rebuild suffices.)
+    if (moved + (std::abs(v_half.z()) + spin_bound * s.reach) * dt >= s.skin && !s.brute_force) rebuild(false);
     x += v_half * dt;
     if constexpr (kSpin) {
       if constexpr (kRot == Rotation::full) {
@@ -152,7 +167,10 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
         const Eigen::Matrix3d R_mid = (exp_map(w0 * h) * q).toRotationMatrix();
         w_half = world_omega(R_mid, L_half);
       }
-      q = (exp_map(w_half * dt) * q).normalized();
+      // The product of unit quaternions drifts from unit length by rounding only; one Newton step
+      // q·(3 − |q|²)/2 restores it to O(ε²) without a square root or division.
+      q = exp_map(w_half * dt) * q;
+      q.coeffs() *= 0.5 * (3 - q.squaredNorm());
       R = q.toRotationMatrix();
     }
     moved += (std::abs(v_half.z()) + spin_bound * s.reach) * dt;
@@ -252,7 +270,7 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
 
     // Done when no subsphere can come back to the wall (for gravity: before the centre's apex,
     // where the rise v_z t − g t²/2 is at least v_z t / 2).
-    if (count == 0 && res.contact_phases > 0 && v.z() > 0) {
+    if (count == 0 && res.contact_phases > 0 && v.z() > 0 && !s.brute_force) {
       const double vz = kGrav ? 0.5 * v.z() : v.z();
       const double wn = omega.norm();
       // Bound on the angular speed until then: constant for isotropic, |L|/I_min for the full
@@ -271,6 +289,9 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
         // Constant ω (or none) in free flight: every centre circles the axis; checked exactly
         // for all subspheres, listed or not.
         for (std::size_t k = 0; k < s.n && !again; ++k) {
+          // An unlisted subsphere is cleared first by a bound (gap ≥ gap at the rebuild − moved,
+          // speed ≤ |ω| |X_k|, drop ≤ 2|X_k|), without rotating it.
+          if (!(w.state[k] & kListed) && !may_return(w.gap[k] - moved, vz, wn * s.dist[k], 2 * s.dist[k])) continue;
           const Vector3d o = kSpin ? Vector3d(R * s.body[k]) : w.offset[k];
           again = orbit_may_return(x.z() + (o.z() - s.r[k]), vz, o, omega);
         }
@@ -278,7 +299,7 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
       if (!again) break;
     }
   }
-  res.complete = step < max_steps;
+  res.complete = step < max_steps || (s.brute_force && in_contact == 0);
   res.steps = step + (res.complete ? 1 : 0);
   res.t_contact = last_separation;
   res.v = v;
@@ -357,6 +378,7 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
     require(ev.minCoeff() > 0, "inertia tensor must be positive definite");
     require(ev[0] + ev[1] >= ev[2] * (1 - 1e-12), "principal moments must satisfy the triangle inequality");
     s->I_iso = I.trace() / 3;
+    s->inv_I_iso = 1 / s->I_iso;
     s->I_min = e.rotation == Rotation::isotropic ? s->I_iso : ev.minCoeff();
     s->inv_I_body = I.inverse();
   }
@@ -384,18 +406,26 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
     s->shear.push_back(8 * G_eff * std::sqrt(sp.radius));
     s->t_single.push_back(hertz_impact(K, s->m, o.v0).t_contact);
     s->reach = std::max(s->reach, sp.centre.norm());
+    s->dist.push_back(sp.centre.norm());
     K_min = std::min(K_min, K);
   }
   const double t_min = *std::min_element(s->t_single.begin(), s->t_single.end());
   const double t_max = *std::max_element(s->t_single.begin(), s->t_single.end());
   const auto& in = o.integrator;
   require(in.dt >= 0 && std::isfinite(in.dt), "dt must be > 0 or auto");
+  require(in.max_time >= 0 && std::isfinite(in.max_time), "max_time must be >= 0 (0: 50 single-contact times)");
   require(in.dt > 0 || (in.auto_fraction > 0 && in.auto_fraction <= 0.1), "auto dt fraction must be in (0, 0.1]");
   s->dt = in.dt > 0 ? in.dt : in.auto_fraction * t_min;
   s->max_time = in.max_time > 0 ? in.max_time : 50 * t_max;
   require(s->dt < s->max_time, "dt must be shorter than the impact time limit");
-  // Skin: twice the deepest overlap any one subsphere could reach with all the kinetic energy.
-  s->skin = 2 * std::pow(5 * s->m * (o.v0 * o.v0 + o.v_tangential.squaredNorm()) / (4 * K_min), 0.4);
+  // Skin: twice the deepest overlap any one subsphere could reach with all the kinetic energy,
+  // and at least four steps of the fastest motion energy allows (speed v_max, plus gravity over
+  // the whole time limit, and spin ω_max = v_max √(m/I_min) at distance `reach`).
+  const double v2 = o.v0 * o.v0 + o.v_tangential.squaredNorm();
+  const double v_max = std::sqrt(v2) + (e.gravity ? e.g.norm() * s->max_time : 0.0);
+  const double w_max = e.rotation == Rotation::none ? 0.0 : v_max * std::sqrt(s->m / s->I_min);
+  s->skin = std::max(2 * std::pow(5 * s->m * v2 / (4 * K_min), 0.4), 4 * (v_max + w_max * s->reach) * s->dt);
+  s->brute_force = in.brute_force;
   s->loop = pick_loop(e);
   s_ = std::move(s);
 }

@@ -49,6 +49,9 @@ struct IntegratorOptions {
   /// the particle's mass (1/200: f_max and t_c to ~1e-5, see `qsphere bench dem`).
   double auto_fraction = 1.0 / 200;
   double max_time = 0;  ///< s; 0 = 50 × the longest single-subsphere contact time
+  /// Test reference: every subsphere is tested every step (no candidate list) and the impact
+  /// runs to max_time (no early end), so the shortcuts can be checked against it.
+  bool brute_force = false;
 };
 
 /// Everything one impact needs: the particle, its mass, both materials, the speed and effects.
@@ -68,7 +71,7 @@ struct ImpactResult {
   int contacts_max = 0;       ///< most subspheres in contact at one step
   int contacts_distinct = 0;  ///< subspheres that touched at all
   int contact_phases = 0;     ///< separate intervals with at least one contact
-  double f_max = 0;           ///< largest total normal force (N), peak interpolated between steps
+  double f_max = 0;           ///< largest total normal force (N) at a step
   double t_contact = 0;       ///< first touch (t = 0) to final separation, s
   double t_in_contact = 0;    ///< time with at least one contact (excludes free flight between phases), s
   Eigen::Vector3d v = Eigen::Vector3d::Zero();  ///< rebound velocity (m/s, world)

@@ -125,7 +125,7 @@ class Section {
 
  private:
   [[noreturn]] void missing(const std::string& key) const {
-    throw InputError(source_, where(name_.empty() ? key : name_, self_), "missing required key \"" + key + "\"");
+    throw InputError(source_, where(name_.empty() ? key : name_, self_), "missing required key \"" + full(key) + "\"");
   }
   const toml::table* t_;
   std::string name_;
@@ -147,6 +147,8 @@ void read_material(Section& m, Material& out, bool needs_density) {
   if (needs_density) {
     out.density = m.number("density");
     if (!(out.density > 0)) m.fail("density", "density must be > 0 kg/m^3");
+  } else if (m.has("density")) {
+    m.fail("density", "not used with mass = \"given\" (mass_kg sets the mass)");
   }
   m.done();
 }
@@ -211,7 +213,8 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   s.count = imp.integer("count", 10000, 1, 100'000'000);
   s.seed = imp.integer("seed", 1, 0, std::uint64_t(INT64_MAX));
   if (imp.has("orientation_file")) {
-    if (imp.has("orientation")) imp.fail("orientation", "give either orientation or orientation_file");
+    for (const char* k : {"orientation", "count", "seed"})
+      if (imp.has(k)) imp.fail(k, "not used with orientation_file (the file gives the orientations)");
     const std::filesystem::path f = imp.text("orientation_file");
     s.orientation_file = f.is_absolute() ? f.string() : (std::filesystem::path(source).parent_path() / f).lexically_normal().string();
   }
@@ -293,13 +296,15 @@ std::vector<Eigen::Quaterniond> read_orientations(const std::string& path) {
   for (std::size_t no = 1; std::getline(f, line); ++no) {
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    if (q.empty() && std::isalpha(static_cast<unsigned char>(line[first]))) continue;  // header
+    if (q.empty() && line.compare(first, 2, "qw") == 0) continue;  // the header
     double v[4];
     std::istringstream is(line);
     for (int i = 0; i < 4; ++i) {
       if (!(is >> v[i])) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz");
       if (i < 3 && !(is.peek() == ',' && is.get())) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz");
     }
+    std::string rest;
+    if (is >> rest) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz and nothing after");
     const Eigen::Quaterniond qq(v[0], v[1], v[2], v[3]);
     if (!qq.coeffs().allFinite() || qq.norm() < 1e-12) throw InputError(path, "line " + std::to_string(no), "quaternion must be finite and non-zero");
     q.push_back(qq.normalized());

@@ -46,7 +46,8 @@ struct Scene {
 Scene parse_scene(std::string_view text, const std::string& source);
 Scene load_scene(const std::string& path);
 
-/// Reads orientations, one `qw,qx,qy,qz` per line (a header line and # comments allowed);
+/// Reads orientations, one `qw,qx,qy,qz` per line (a first line starting `qw` and # comments
+/// allowed);
 /// each is normalised; a zero or non-finite quaternion is an InputError naming the line.
 std::vector<Eigen::Quaterniond> read_orientations(const std::string& path);
 

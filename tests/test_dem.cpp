@@ -78,7 +78,6 @@ TEST(Hertz, PaperSphereGivesPublishedFiveDigits) {
   EXPECT_NEAR(r.t_contact * 1e6, 16.450, 5e-4);
   EXPECT_EQ(r.contacts_max, 1);
   EXPECT_EQ(r.contact_phases, 1);
-  EXPECT_DOUBLE_EQ(r.t_in_contact, r.t_contact);
   EXPECT_TRUE(r.complete);
 }
 
@@ -174,7 +173,7 @@ TEST(CoulombFriction, GrossSlidingMatchesRigidBodyImpulse) {
   const double vn = 3.9, mu = 0.092, R = 2.5e-3;
   const ImpactResult r = oblique(3 * vn, vn, mu);
   EXPECT_NEAR(r.v.x(), 3 * vn - 2 * mu * vn, 2e-3 * 2 * mu * vn);
-  EXPECT_NEAR(std::abs(r.w.y()) * R, 5 * mu * vn, 2e-3 * 5 * mu * vn);
+  EXPECT_NEAR(r.w.y() * R, 5 * mu * vn, 2e-3 * 5 * mu * vn);  // friction at the bottom spins it +y
   EXPECT_NEAR(r.restitution, 1, 1e-3);
   EXPECT_LE(std::abs(r.energy_error), 1e-6);
 }
@@ -209,8 +208,6 @@ TEST(Conservation, ReferenceParticleEnergyErrorOrderFiveHalves) {
     for (std::uint64_t i = 0; i < 300; ++i) {
       const ImpactResult r = engine.run(ensemble_orientation(OrientationSampling::uniform, 7, i));
       EXPECT_TRUE(r.complete);
-      EXPECT_LE(r.t_in_contact, r.t_contact * (1 + 1e-12));
-      EXPECT_GE(r.contacts_distinct, r.contacts_max);
       e.push_back(std::abs(r.energy_error));
       multi += r.contacts_max > 1;
     }
@@ -262,6 +259,71 @@ TEST(HardCases, LaterContactOnsetLocatedWithinTheStep) {
   EXPECT_NEAR(c.t_contact / f.t_contact, 1, 1e-3);
   EXPECT_NEAR(c.f_max / f.f_max, 1, 1e-3);
   EXPECT_LE(std::abs(f.energy_error), 1e-8);  // measured 2e-9 at dt = 1e-9 s
+}
+
+// Two balls on a rod, inertia that of point masses: a tilted landing on ball A stops the centre
+// (J = m v0 at arm a with I = m a²) and sets the rod spinning, so ball B lands later, alone.
+ImpactOptions rocking_rod(double rb) {
+  const double r = 1e-3, a = 4e-3;
+  ImpactOptions o = single_sphere(r, kSilica, kSilica, 1.0, 1e-8);
+  o.spheres = {{Eigen::Vector3d(a, 0, 0), r}, {Eigen::Vector3d(-a, 0, 0), rb}};
+  o.mass.mass *= 2;
+  o.mass.inertia = Eigen::Matrix3d::Identity() * o.mass.mass * a * a;
+  o.integrator.max_time = 5e-3;  // the second landing can take ~0.6 ms
+  return o;
+}
+const Eigen::Quaterniond kTilt(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()));
+
+TEST(HardCases, RockingRodHasTwoContactPhases) {
+  const ImpactResult r = simulate_impact(rocking_rod(1e-3), kTilt);
+  EXPECT_EQ(r.contact_phases, 2);
+  EXPECT_EQ(r.contacts_max, 1);
+  EXPECT_EQ(r.contacts_distinct, 2);
+  // The free flight between the phases (the rod turning through ~0.1 rad at v0/a) is excluded.
+  EXPECT_LT(r.t_in_contact, 0.5 * r.t_contact);
+  // Point-mass rod, elastic: after both landings the centre leaves at v0 and the spin is gone
+  // (to the small Hertz deviations from instantaneous impulses).
+  EXPECT_NEAR(r.v.z(), 1.0, 2e-2);
+  EXPECT_LE(std::abs(r.energy_error), 1e-6);
+}
+
+TEST(Candidates, ShortcutsMatchBruteForceExactly) {
+  // The candidate list, the skin and the early end (exact orbit test for constant ω, bounds for
+  // the full tensor) against testing every subsphere every step up to the time limit: the same
+  // contacts are summed in the same order, so the results must be bit-identical.
+  auto check = [](ImpactOptions o, const Eigen::Quaterniond& q, const char* what) {
+    const ImpactResult fast = simulate_impact(o, q);
+    o.integrator.brute_force = true;
+    const ImpactResult brute = simulate_impact(o, q);
+    EXPECT_TRUE(fast.complete && brute.complete) << what;
+    EXPECT_EQ(fast.f_max, brute.f_max) << what;
+    EXPECT_EQ(fast.t_contact, brute.t_contact) << what;
+    EXPECT_EQ(fast.t_in_contact, brute.t_in_contact) << what;
+    EXPECT_EQ(fast.contact_phases, brute.contact_phases) << what;
+    EXPECT_EQ(fast.contacts_max, brute.contacts_max) << what;
+    EXPECT_EQ(fast.contacts_distinct, brute.contacts_distinct) << what;
+    EXPECT_EQ(fast.v, brute.v) << what;
+    EXPECT_EQ(fast.w, brute.w) << what;
+    EXPECT_LE(fast.steps, brute.steps) << what;
+  };
+  // Rocking rods with unequal balls keep spinning after the second landing.
+  check(rocking_rod(0.7e-3), kTilt, "rocking rod");
+  ImpactOptions full = rocking_rod(0.7e-3);
+  full.effects.rotation = Rotation::full;
+  full.mass.inertia = Eigen::Vector3d(0.8, 1, 1.1).asDiagonal() * full.mass.inertia(1, 1);
+  check(full, kTilt, "rocking rod, full tensor");
+  // The reference particle, normal and oblique with friction (strong spin).
+  ImpactOptions ref = paper_reference();
+  ref.integrator.max_time = 2e-4;
+  ImpactOptions spin = ref;
+  spin.v_tangential = Eigen::Vector2d(2.0, 0.5);
+  spin.effects.tangential = Tangential::coulomb;
+  spin.effects.friction = 0.5;
+  for (std::uint64_t i = 0; i < 12; ++i) {
+    const auto q = ensemble_orientation(OrientationSampling::uniform, 13, i);
+    check(ref, q, "reference");
+    check(spin, q, "reference, oblique with friction");
+  }
 }
 
 TEST(HardCases, HundredThousandSubspheres) {

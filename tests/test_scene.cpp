@@ -107,8 +107,9 @@ density = 2200
 v0 = 1
 )"),
        "missing required key \"wall\""},
+      {kMinimal + "orientation_file = \"q.csv\"\n", "impacts.count (line 13): not used with orientation_file"},
       {kMinimal + "[effects]\nrestitution = 0.5\n", "effects.restitution (line 15): only with damping = \"viscoelastic\""},
-      {kMinimal + "[effects]\ndamping = \"viscoelastic\"\n", "missing required key \"restitution\""},
+      {kMinimal + "[effects]\ndamping = \"viscoelastic\"\n", "effects (line 14): missing required key \"effects.restitution\""},
       {kMinimal + "[effects]\ndamping = \"viscous\"\n", "effects.damping (line 15): unknown value \"viscous\""},
       {kMinimal + "[effects]\ntangential = \"coulomb\"\nfriction = 0.3\nrotation = \"none\"\n",
        "effects.rotation (line 17): coulomb friction needs rotation"},

@@ -37,7 +37,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
     action = [a, &g] {
       const dem::Scene s = dem::load_scene(a->scene);
       dem::ImpactOptions base = impact_options(s, a->particle);
-      const auto q = impact_orientations(s, std::max(a->count, a->timing), s.seed);
+      const auto q = impact_orientations(s, s.orientation_file.empty() ? std::max(a->count, a->timing) : 0, s.seed);
       const std::vector<Eigen::Quaterniond> qc(q.begin(), q.begin() + std::min<std::size_t>(a->count, q.size()));
       const std::vector<Eigen::Quaterniond> qt(q.begin(), q.begin() + std::min<std::size_t>(a->timing, q.size()));
       Progress bar("bench dem", g);

@@ -46,7 +46,12 @@ nlohmann::json stat_json(const dem::Statistic& s) {
 
 nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, const dem::ImpactEngine& engine,
                               const std::string& particle, std::uint64_t seed,
-                              std::span<const dem::ImpactResult> r) {
+                              std::span<const dem::ImpactResult> all) {
+  // Statistics over the impacts that ended (an incomplete one hit the time limit mid-flight:
+  // its durations are not final); their number is reported.
+  std::vector<dem::ImpactResult> r;
+  for (const auto& x : all)
+    if (x.complete) r.push_back(x);
   std::vector<double> col(r.size());
   auto column = [&](auto get) {
     for (std::size_t i = 0; i < r.size(); ++i) col[i] = double(get(r[i]));
@@ -82,8 +87,7 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
   };
   hist["f_max"] = hist_of([](const auto& x) { return x.f_max; });
   hist["t_contact"] = hist_of([](const auto& x) { return x.t_contact; });
-  std::uint64_t incomplete = 0;
-  for (const auto& x : r) incomplete += !x.complete;
+  const std::uint64_t incomplete = all.size() - r.size();
 
   const auto& e = s.effects;
   nlohmann::json effects = {{"normal", "hertz"}, {"damping", name_of(e.damping)}, {"tangential", name_of(e.tangential)},
@@ -109,7 +113,7 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
           {"version", kVersion},
           {"seed", seed},
           {"rng", kCounterRngName},
-          {"count", r.size()},
+          {"count", all.size()},
           {"incomplete", incomplete},
           {"scene", scene},
           {"statistics", stats},
@@ -129,17 +133,34 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
     std::string scene, particle, out;
     std::uint64_t count = 0, seed = 0;
     bool seed_given = false;
+    std::string orientation, mass, rotation;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("scene", a->scene, "scene file (TOML)")->required();
   cmd->add_option("--particle", a->particle, "particle file (overrides the scene's particle.file)");
   cmd->add_option("--count", a->count, "number of impacts (overrides impacts.count)")->check(CLI::Range(std::uint64_t(1), std::uint64_t(100'000'000)));
   auto* seed_opt = cmd->add_option("--seed", a->seed, "orientation seed (overrides impacts.seed)");
+  cmd->add_option("--orientation", a->orientation, "uniform | paper-angles (overrides impacts.orientation)")
+      ->check(CLI::IsMember({"uniform", "paper-angles"}));
+  cmd->add_option("--mass", a->mass, "enveloping-sphere | solid (overrides particle.mass)")
+      ->check(CLI::IsMember({"enveloping-sphere", "solid"}));
+  cmd->add_option("--rotation", a->rotation, "none | isotropic | full (overrides effects.rotation)")
+      ->check(CLI::IsMember({"none", "isotropic", "full"}));
   cmd->add_option("-o,--output", a->out, "output directory")->required();
   cmd->callback([a, seed_opt, &g, &action] {
     a->seed_given = seed_opt->count() > 0;
     action = [a, &g] {
-      const dem::Scene s = dem::load_scene(a->scene);
+      dem::Scene s = dem::load_scene(a->scene);
+      if (!a->orientation.empty()) {
+        if (!s.orientation_file.empty()) throw InputError("--orientation", "", "the scene reads its orientations from a file");
+        s.orientation = a->orientation == "uniform" ? dem::OrientationSampling::uniform : dem::OrientationSampling::paper_angles;
+      }
+      if (!a->mass.empty()) {
+        if (s.mass_model == dem::MassModel::given) throw InputError("--mass", "", "the scene gives its own mass properties");
+        s.mass_model = a->mass == "solid" ? dem::MassModel::solid : dem::MassModel::enveloping_sphere;
+      }
+      if (!a->rotation.empty())
+        s.effects.rotation = a->rotation == "none" ? dem::Rotation::none : a->rotation == "full" ? dem::Rotation::full : dem::Rotation::isotropic;
       const dem::ImpactOptions o = impact_options(s, a->particle);
       const std::string particle = a->particle.empty() ? s.particle_file : a->particle;
       dem::ImpactEngine engine = [&] {
@@ -149,8 +170,10 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
           throw InputError(a->scene, "", e.what());
         }
       }();
+      if (a->seed_given && !s.orientation_file.empty())
+        throw InputError("--seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
       const std::uint64_t seed = a->seed_given ? a->seed : s.seed;
-      const std::uint64_t count = a->count ? a->count : s.count;
+      const std::uint64_t count = a->count ? a->count : (s.orientation_file.empty() ? s.count : 0);
       const auto q = impact_orientations(s, count, seed);
       std::filesystem::create_directories(a->out);
       Progress bar("impact", g);

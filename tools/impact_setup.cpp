@@ -48,7 +48,13 @@ dem::ImpactOptions impact_options(const dem::Scene& s, const std::string& partic
 }
 
 std::vector<Eigen::Quaterniond> impact_orientations(const dem::Scene& s, std::uint64_t count, std::uint64_t seed) {
-  if (!s.orientation_file.empty()) return dem::read_orientations(s.orientation_file);
+  if (!s.orientation_file.empty()) {
+    std::vector<Eigen::Quaterniond> q = dem::read_orientations(s.orientation_file);
+    if (count > q.size())
+      throw InputError("--count", "", "the orientation file " + s.orientation_file + " has only " + std::to_string(q.size()) + " orientations");
+    if (count) q.resize(count);
+    return q;
+  }
   std::vector<Eigen::Quaterniond> q(count);
   for (std::uint64_t i = 0; i < count; ++i) q[i] = dem::ensemble_orientation(s.orientation, seed, i);
   return q;

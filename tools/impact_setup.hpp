@@ -18,7 +18,8 @@ namespace qsphere::cli {
 /// not a closed radial graph.
 dem::ImpactOptions impact_options(const dem::Scene& scene, const std::string& particle_path);
 
-/// The orientations of the ensemble: the scene's file, or `count` samples under `seed`.
+/// The orientations of the ensemble: the scene's file (its first `count` if count > 0), or
+/// `count` samples under `seed`.
 std::vector<Eigen::Quaterniond> impact_orientations(const dem::Scene& scene, std::uint64_t count, std::uint64_t seed);
 
 /// impacts.csv: one row per impact (columns fixed, see the README), shortest round-trip numbers.
