@@ -1,6 +1,7 @@
 // `qsphere optimize` (statistically similar irregular particles, the paper's section 3) and
 // `qsphere table1` (the paper's Table 1 recomputed from files). Normalised units (R = 1).
 // Thread-safety: single-threaded CLI; SIGINT/SIGTERM only set an atomic flag.
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
 #include "geometry/error.hpp"
@@ -57,7 +59,7 @@ double histogram_error(const std::vector<double>& a, const std::vector<double>& 
 struct OptimizeArgs {
   std::string reference, output, checkpoint;
   std::size_t n = 160;
-  std::uint64_t seed = 1, rays = 200000, max_evals = 0, stall = 0, refresh = 4000, starts = 4;
+  std::uint64_t seed = 1, rays = 0, max_evals = 0, stall = 0, refresh = 4000, starts = 4;
   int bins = 20;
   double max_seconds = 55, target = 0, r_min = 0, r_max = 0, sink_max = 0;
   bool free_directions = false;
@@ -101,7 +103,9 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--n", a->n, "number of subspheres")->capture_default_str()->check(CLI::Range(4, 100000));
   cmd->add_option("--seed", a->seed, "random seed (written into the output)")->capture_default_str();
   cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(CLI::Range(2, 1000));
-  cmd->add_option("--rays", a->rays, "training directions")->capture_default_str()->check(CLI::Range(1000, 100000000));
+  cmd->add_option("--rays", a->rays, "training directions (0: 10000 N within [200000, 800000])")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t(0), std::uint64_t(100000000)));
   cmd->add_option("--max-evals", a->max_evals, "evaluation budget (0: none)")->capture_default_str();
   cmd->add_option("--max-seconds", a->max_seconds, "time budget (0: none)")->capture_default_str();
   cmd->add_option("--target", a->target, "stop when the training goal g is at most this")->capture_default_str();
@@ -112,7 +116,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--sink-max", a->sink_max, "upper bound of s_k /R (0: default)")->capture_default_str();
   cmd->add_flag("--free-directions", a->free_directions, "allow a tangential displacement of each centre");
   cmd->add_option("--starts", a->starts,
-                  "independent starts run concurrently for the first 40 % of a time budget; the best continues")
+                  "independent starts run concurrently for the first 40 % of a time budget; the best two continue, one per thread, and the better is kept")
       ->capture_default_str()->check(CLI::Range(1, 64));
   cmd->add_option("--checkpoint", a->checkpoint, "state file for interrupt and resume");
   cmd->add_option("-o,--output", a->output, "output particle file")->required();
@@ -125,13 +129,19 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       const optimize::ReferenceHistogram h = reference_histogram(ref, a->reference, a->bins);
       optimize::ShapeOptions so;
       so.n = a->n;
+      // Enough rays that the training histogram's noise (Fibonacci sets under a rotation) stays
+      // well below the 0.5 % target: with 2e5 the held-out error ran 0.1-0.2 % above the training
+      // error; 8e5 closed the gap at N >= 80. Small N has large cones, so fewer rays keep the
+      // evaluation rate up (each trial visits ~rays/N directions).
+      if (a->rays == 0) a->rays = std::clamp<std::uint64_t>(10000 * a->n, 200000, 800000);
+      if (a->rays < 1000) throw InputError("--rays", "", "at least 1000 training directions");
       so.rays = a->rays;
       so.r_min = a->r_min;
       so.r_max = a->r_max;
       so.sink_max = a->sink_max;
       so.free_directions = a->free_directions;
-      // Several starts (seeds derived from --seed) compete for the first 30 % of a time budget;
-      // the best continues: a few random starts avoid most of the poor basins a single one
+      // Several starts (seeds derived from --seed) compete for the first 40 % of a time budget;
+      // the best two continue: a few random starts avoid most of the poor basins a single one
       // can fall into. Without a time budget, or when resuming, one start.
       const bool resuming = !a->checkpoint.empty() && std::filesystem::exists(a->checkpoint);
       nlohmann::json cj;
@@ -147,8 +157,8 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       const std::uint64_t starts = (a->max_seconds > 0 && !resuming) ? a->starts : 1;
       std::signal(SIGINT, on_signal);  // from here on an interrupt stops cleanly
       std::signal(SIGTERM, on_signal);
-      std::uint64_t chosen = 0;
-      std::unique_ptr<optimize::HroState> head_start;
+      std::uint64_t chosen = 0, second = 0;
+      std::unique_ptr<optimize::HroState> head_start, runner_up;
       double start_seconds = 0;
       std::uint64_t start_evals = 0;
       if (starts > 1) {
@@ -156,6 +166,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
         // each start getting its share of the machine's threads.
         const auto w0 = std::chrono::steady_clock::now();
         const double threads = double(tbb::this_task_arena::max_concurrency());
+        const bool spare_thread = threads >= 2;
         const double per_start = 0.4 * a->max_seconds * std::min(threads, double(starts)) / double(starts);
         std::vector<optimize::HroState> results(starts);
         tbb::parallel_for(std::uint64_t(0), starts, [&](std::uint64_t i) {
@@ -173,29 +184,36 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
           if (results[i].goal < results[chosen].goal) chosen = i;
         }
         head_start = std::make_unique<optimize::HroState>(results[chosen]);
+        // The second-best start continues too, on the other thread, and the better one is kept:
+        // otherwise a core idles for the remaining 60 % while one chain finishes.
+        second = chosen == 0 ? 1 : 0;
+        for (std::uint64_t i = 0; i < starts; ++i)
+          if (i != chosen && results[i].goal < results[second].goal) second = i;
+        if (spare_thread) runner_up = std::make_unique<optimize::HroState>(results[second]);
       }
       // The chain that continues: the chosen start's seed, or the checkpoint's.
-      const std::uint64_t run_seed = resuming ? cj["run_seed"].get<std::uint64_t>()
-                                              : (starts > 1 ? a->seed * 1000003 + chosen : a->seed);
-      optimize::ShapeProblem problem(h, so, run_seed);
+      std::uint64_t run_seed = resuming ? cj["run_seed"].get<std::uint64_t>()
+                                        : (starts > 1 ? a->seed * 1000003 + chosen : a->seed);
+      auto problem_ptr = std::make_unique<optimize::ShapeProblem>(h, so, run_seed);
+      optimize::ShapeProblem& problem0 = *problem_ptr;
       const nlohmann::json params = {{"n", a->n}, {"bins", a->bins}, {"rays", a->rays}, {"refresh", a->refresh},
-                                     {"r_min", problem.r_min()}, {"r_max", problem.r_max()},
-                                     {"sink_max", problem.sink_max()}, {"free_directions", a->free_directions},
+                                     {"r_min", problem0.r_min()}, {"r_max", problem0.r_max()},
+                                     {"sink_max", problem0.sink_max()}, {"free_directions", a->free_directions},
                                      {"reference", particle_to_json(rf)}};
       std::unique_ptr<optimize::HroState> resume;
       // Wall time and evaluations spent on the starts beyond the chosen chain's own.
-      const double lost_seconds = head_start ? start_seconds - head_start->seconds : 0.0;
-      const std::uint64_t lost_evals = head_start ? start_evals - head_start->evals : 0;
+      double lost_seconds = head_start ? start_seconds - head_start->seconds : 0.0;
+      std::uint64_t lost_evals = head_start ? start_evals - head_start->evals : 0;
       if (head_start) {
         resume = std::move(head_start);
-        if (a->refresh && resume->evals >= a->refresh) problem.refresh(resume->evals / a->refresh);
+        if (a->refresh && resume->evals >= a->refresh) problem0.refresh(resume->evals / a->refresh);
       }
       if (resuming) {
         if (cj.value("format", "") != "qsphere-checkpoint/1" || cj["parameters"] != params || cj["seed"] != a->seed)
           throw InputError(a->checkpoint, "", "checkpoint was written by a different run (reference, options or seed)");
         resume = std::make_unique<optimize::HroState>(state_from(cj["state"]));
         // Each refresh depends only on its epoch: restore the rays of the epoch in progress.
-        if (a->refresh && resume->evals >= a->refresh) problem.refresh(resume->evals / a->refresh);
+        if (a->refresh && resume->evals >= a->refresh) problem0.refresh(resume->evals / a->refresh);
       }
       optimize::HroOptions ho;
       ho.seed = run_seed;
@@ -214,7 +232,33 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
         else if (a->max_evals)
           bar.update(evals, a->max_evals);
       };
-      const optimize::HroResult r = optimize::heuristic_random_optimize(problem, ho, resume.get());
+      optimize::HroResult r;
+      if (runner_up) {
+        const std::uint64_t seed2 = a->seed * 1000003 + second;
+        auto problem2 = std::make_unique<optimize::ShapeProblem>(h, so, seed2);
+        if (a->refresh && runner_up->evals >= a->refresh) problem2->refresh(runner_up->evals / a->refresh);
+        optimize::HroOptions ho2 = ho;
+        ho2.seed = seed2;
+        ho2.progress = {};
+        const double lost2 = start_seconds - runner_up->seconds;
+        ho2.max_seconds = std::max(1e-3, a->max_seconds - lost2);
+        optimize::HroResult r2;
+        const std::uint64_t before = resume->evals + runner_up->evals;
+        tbb::parallel_invoke([&] { r = optimize::heuristic_random_optimize(*problem_ptr, ho, resume.get()); },
+                             [&] { r2 = optimize::heuristic_random_optimize(*problem2, ho2, runner_up.get()); });
+        const std::uint64_t all_evals = start_evals + r.state.evals + r2.state.evals - before;
+        if (r2.state.goal < r.state.goal) {
+          std::swap(r, r2);
+          problem_ptr = std::move(problem2);
+          run_seed = seed2;
+          chosen = second;
+          lost_seconds = lost2;
+        }
+        lost_evals = all_evals - r.state.evals;
+      } else {
+        r = optimize::heuristic_random_optimize(*problem_ptr, ho, resume.get());
+      }
+      optimize::ShapeProblem& problem = *problem_ptr;
       std::signal(SIGINT, SIG_DFL);
       std::signal(SIGTERM, SIG_DFL);
       if (r.stop_reason == "interrupted") {
