@@ -2,6 +2,9 @@
 # Embree and CGAL are private: no public header includes them.
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/geometry/version.hpp @ONLY)
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)
+
 add_library(qsphere_geometry
   particle.cpp
   particle_io.cpp
@@ -19,10 +22,11 @@ add_library(qsphere_geometry
   surface_mesh_cgal.cpp
   mesh_integrals.cpp
   clump_export.cpp
+  render.cpp
 )
 add_library(qsphere::geometry ALIAS qsphere_geometry)
 target_include_directories(qsphere_geometry PUBLIC
   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
 target_link_libraries(qsphere_geometry
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb GSL::gsl
-  PRIVATE embree CGAL::CGAL)
+  PRIVATE embree CGAL::CGAL PkgConfig::stb)

@@ -330,3 +330,85 @@ TEST_F(Cli, ImpactBadSceneNamesKeyAndWritesNothing) {
     EXPECT_FALSE(fs::exists(dir_ / "out"));
   }
 }
+
+TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
+  const Outcome r = run("reproduce --impacts 40 --optimize-seconds 1 --rays 20000 -o study");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path s = dir_ / "study";
+  // Every output exists and parses.
+  for (const char* p : {"reference", "a", "b", "c", "d", "sphere"}) {
+    EXPECT_NO_THROW(qsphere::read_particle((s / "particles" / (std::string(p) + ".json")).string())) << p;
+    EXPECT_EQ(slurp(s / "impacts" / p / "impacts.csv").substr(0, 6), "index,") << p;
+    EXPECT_EQ(nlohmann::json::parse(slurp(s / "impacts" / p / "summary.json"))["count"], 40) << p;
+  }
+  for (const char* p : {"reference", "a", "b", "c", "d"}) {
+    const std::string n = p;
+    EXPECT_EQ(nlohmann::json::parse(slurp(s / "profiles" / (n + ".json")))["format"], "qsphere-exact-profile/1");
+    EXPECT_EQ(slurp(s / "meshes" / (n + ".ply")).substr(0, 3), "ply");
+    EXPECT_GT(fs::file_size(s / "meshes" / (n + ".stl")), 84u);
+    EXPECT_GT(fs::file_size(s / "clumps" / (n + ".xyzr")), 0u);
+    EXPECT_GT(fs::file_size(s / "clumps" / (n + ".liggghts")), 0u);
+    EXPECT_EQ(slurp(s / "figures" / ("render_" + n + ".png")).substr(1, 3), "PNG");
+  }
+  for (const char* f : {"fig2b_reference_pz", "fig3_particles", "fig4_pz", "fig5_contacts", "fig6_fmax", "fig7_tc"}) {
+    EXPECT_EQ(slurp(s / "figures" / (std::string(f) + ".png")).substr(1, 3), "PNG") << f;
+    EXPECT_NE(slurp(s / "figures" / (std::string(f) + ".svg")).find("<svg"), std::string::npos) << f;
+  }
+  const std::string report = slurp(s / "report.md");
+  for (const char* h : {"## 1. The particles", "## 2. The impacts", "## 3. What the paper's modelling choices do", "## 4. Are the particles"})
+    EXPECT_NE(report.find(h), std::string::npos) << h;
+  // Table 2's means equal those recomputed from impacts.csv; Table 1's z_mean those of the profiles.
+  std::istringstream t2(slurp(s / "table2.csv"));
+  std::string line;
+  std::getline(t2, line);
+  int rows = 0;
+  while (std::getline(t2, line)) {
+    std::vector<std::string> c;
+    std::istringstream cells(line);
+    for (std::string x; std::getline(cells, x, ',');) c.push_back(x);
+    ASSERT_GE(c.size(), 9u);
+    std::istringstream csv(slurp(s / "impacts" / c[0] / "impacts.csv"));
+    std::string row;
+    std::getline(csv, row);
+    double f = 0, t = 0;
+    int n = 0;
+    while (std::getline(csv, row)) {
+      std::vector<std::string> v;
+      std::istringstream rc(row);
+      for (std::string x; std::getline(rc, x, ',');) v.push_back(x);
+      f += std::stod(v[7]);
+      t += std::stod(v[8]);
+      ++n;
+    }
+    EXPECT_NEAR(std::stod(c[2]), f / n, 1e-12 * f / n) << c[0];
+    EXPECT_NEAR(std::stod(c[5]), 1e6 * t / n, 1e-12 * 1e6 * t / n) << c[0];
+    ++rows;
+  }
+  EXPECT_EQ(rows, 6);
+  std::istringstream t1(slurp(s / "table1.csv"));
+  std::getline(t1, line);
+  while (std::getline(t1, line)) {
+    std::vector<std::string> c;
+    std::istringstream cells(line);
+    for (std::string x; std::getline(cells, x, ',');) c.push_back(x);
+    const auto prof = nlohmann::json::parse(slurp(s / "profiles" / (c[0] + ".json")));
+    EXPECT_NEAR(std::stod(c[4]), 100 * double(prof["solid_angle"]["z_mean"]), 1e-6) << c[0];  // 6 decimals printed
+  }
+  // A second run with unchanged inputs skips every step.
+  const Outcome again = run("reproduce --impacts 40 --optimize-seconds 1 --rays 20000 -o study");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(again.err.find("done in"), std::string::npos) << again.err;
+  // Changing only the impact count reruns the impacts and what depends on them, not the particles.
+  const Outcome more = run("reproduce --impacts 50 --optimize-seconds 1 --rays 20000 -o study");
+  ASSERT_EQ(more.code, 0) << more.err;
+  auto status_of = [&](const std::string& step) {
+    std::istringstream lines(more.err);
+    for (std::string l; std::getline(lines, l);)
+      if (l.rfind(step + " ", 0) == 0) return l.find("unchanged") != std::string::npos ? std::string("skipped") : std::string("ran");
+    return std::string("missing");
+  };
+  EXPECT_EQ(status_of("impact-reference"), "ran") << more.err;
+  EXPECT_EQ(status_of("table2"), "ran") << more.err;
+  for (const char* s2 : {"reference", "optimize-a", "optimize-d", "profile-a", "mesh-a-ply", "render-a", "table1-md"})
+    EXPECT_EQ(status_of(s2), "skipped") << s2 << "\n" << more.err;
+}

@@ -3,7 +3,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
+#include <filesystem>
 #include <functional>
+#include <string>
 
 #include "tools/cli_support.hpp"
 
@@ -22,5 +25,11 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_table1(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_impact(CLI::App& app, const GlobalOptions& g, Action& action);
+void add_render(CLI::App& app, const GlobalOptions& g, Action& action);
+void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action);
+
+/// report.md of a reproduction in `out` (see tools/study_report.cpp).
+std::string study_report(const std::filesystem::path& out, const std::string& scene, std::uint64_t seed,
+                         std::uint64_t impacts, double optimize_seconds, bool plots);
 
 }  // namespace qsphere::cli

@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   cli::add_optimize(app, g, action);
   cli::add_table1(app, g, action);
   cli::add_impact(app, g, action);
+  cli::add_render(app, g, action);
+  cli::add_reproduce(app, g, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,344 @@
+// `qsphere reproduce`: the paper's study end to end — reference, optimised particles a–d, exact
+// statistics, meshes, clump files, renders, impact ensembles, Tables 1–2, figures and a report.
+// Each step runs this executable's own subcommand; a step whose inputs and parameters hash as
+// before is skipped. Units as the subcommands'. Thread-safety: single-threaded driver.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "dem/ensemble.hpp"
+#include "geometry/error.hpp"
+#include "geometry/version.hpp"
+#include "tools/commands.hpp"
+
+extern char** environ;
+
+namespace qsphere::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// FNV-1a, 64 bit: a content fingerprint for skipping unchanged steps (not a security hash).
+struct Fnv {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  void add(std::string_view s) {
+    for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
+    h = (h ^ 0xff) * 0x100000001b3ull;  // separator, so ("ab","c") ≠ ("a","bc")
+  }
+  std::string hex() const {
+    char b[17];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+    return b;
+  }
+};
+
+std::string slurp(const fs::path& p) { return read_text(p.string()); }
+
+struct Step {
+  std::string name;
+  std::vector<std::string> args;     // a qsphere subcommand line, or a program for `program`
+  std::vector<fs::path> inputs;      // files whose contents the outputs depend on
+  std::vector<fs::path> outputs;     // files the step writes (all must exist to skip)
+  fs::path stdout_to;                // the step's stdout goes here (atomically), if set
+  std::string program;               // empty: this qsphere executable
+};
+
+class Runner {
+ public:
+  Runner(fs::path out, bool quiet) : out_(std::move(out)), quiet_(quiet) { fs::create_directories(out_ / ".steps"); }
+
+  /// Runs `s` unless its fingerprint matches the last successful run and its outputs exist.
+  void run(const Step& s) {
+    Fnv f;
+    f.add(kVersion);
+    f.add(s.program);
+    for (const auto& a : s.args) f.add(a);
+    for (const auto& in : s.inputs) f.add(slurp(in));
+    const fs::path manifest = out_ / ".steps" / (s.name + ".json");
+    bool fresh = fs::exists(manifest);
+    if (fresh) {
+      try {
+        fresh = nlohmann::json::parse(slurp(manifest)).value("hash", "") == f.hex();
+      } catch (const nlohmann::json::exception&) {
+        fresh = false;
+      }
+    }
+    for (const auto& o : s.outputs) fresh = fresh && fs::exists(o);
+    if (fresh) {
+      std::fprintf(stderr, "%-30s unchanged, skipped\n", s.name.c_str());
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    spawn(s);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_file_atomic(manifest.string(), nlohmann::json{{"hash", f.hex()}, {"args", s.args}, {"seconds", sec}}.dump(2) + "\n");
+    std::fprintf(stderr, "%-30s done in %6.2f s\n", s.name.c_str(), sec);
+  }
+
+  /// An in-process step: `make` returns the file contents for each output.
+  void run_local(const std::string& name, const std::vector<fs::path>& inputs, const std::string& params,
+                 const std::function<std::map<fs::path, std::string>()>& make) {
+    Fnv f;
+    f.add(kVersion);
+    f.add(params);
+    for (const auto& in : inputs) f.add(slurp(in));
+    const fs::path manifest = out_ / ".steps" / (name + ".json");
+    if (fs::exists(manifest)) {
+      try {
+        if (nlohmann::json::parse(slurp(manifest)).value("hash", "") == f.hex()) {
+          bool all = true;
+          for (const auto& o : nlohmann::json::parse(slurp(manifest))["outputs"]) all = all && fs::exists(o.get<std::string>());
+          if (all) {
+            std::fprintf(stderr, "%-30s unchanged, skipped\n", name.c_str());
+            return;
+          }
+        }
+      } catch (const nlohmann::json::exception&) {
+      }
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::string> written;
+    for (const auto& [path, text] : make()) {
+      write_file_atomic(path.string(), text);
+      written.push_back(path.string());
+    }
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_file_atomic(manifest.string(), nlohmann::json{{"hash", f.hex()}, {"outputs", written}, {"seconds", sec}}.dump(2) + "\n");
+    std::fprintf(stderr, "%-30s done in %6.2f s\n", name.c_str(), sec);
+  }
+
+ private:
+  void spawn(const Step& s) {
+    std::vector<std::string> argv;
+    if (s.program.empty()) {
+      argv = {"/proc/self/exe", "--quiet"};
+    } else {
+      argv = {s.program};
+    }
+    argv.insert(argv.end(), s.args.begin(), s.args.end());
+    std::vector<char*> cargv;
+    for (auto& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    const fs::path err = out_ / ".steps" / (s.name + ".stderr"), tmp = out_ / ".steps" / (s.name + ".stdout.tmp");
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 1, s.stdout_to.empty() ? "/dev/null" : tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid = 0;
+    const int rc = s.program.empty() ? posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargv.data(), environ)
+                                     : posix_spawnp(&pid, s.program.c_str(), &fa, nullptr, cargv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) throw std::runtime_error("step " + s.name + ": cannot start " + argv[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    const std::string msg = fs::exists(err) ? slurp(err) : "";
+    fs::remove(err);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      fs::remove(tmp);
+      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+      std::fprintf(stderr, "%s", msg.c_str());
+      if (code == 2) throw InputError("reproduce", "step " + s.name, "failed on its input (above)");
+      throw std::runtime_error("step " + s.name + " failed (exit " + std::to_string(code) + ")");
+    }
+    if (!s.stdout_to.empty()) fs::rename(tmp, s.stdout_to);
+  }
+
+  fs::path out_;
+  bool quiet_;
+};
+
+struct Sample {
+  std::string name, label;
+  std::size_t n;
+};
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+nlohmann::json summary_of(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
+
+// Table 2: mean F_max and T_c with 95 % confidence intervals and mean contacts, paper beside ours.
+std::pair<std::string, std::string> table2(const fs::path& out, const std::vector<Sample>& samples, const fs::path& paper_csv) {
+  std::map<std::string, std::pair<std::string, std::string>> paper;
+  {
+    std::istringstream in(slurp(paper_csv));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::istringstream c(line);
+      std::string name, n, f, t;
+      std::getline(c, name, ',');
+      std::getline(c, n, ',');
+      std::getline(c, f, ',');
+      std::getline(c, t, ',');
+      paper[name] = {f, t};
+    }
+  }
+  std::ostringstream md, csv;
+  md << "| sample | N | F_max (N) ours ± 95 % CI | F_max paper | T_c (µs) ours ± 95 % CI | T_c paper | contacts (max at one instant), mean | impacts |\n"
+     << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  csv << "sample,n,f_max_mean,f_max_ci95,f_max_paper,t_contact_us_mean,t_contact_us_ci95,t_contact_us_paper,contacts_max_mean,impacts\n";
+  for (const auto& s : samples) {
+    const auto j = summary_of(out / "impacts" / s.name)["statistics"];
+    const double f = j["f_max"]["mean"], fc = j["f_max"]["ci95"], t = 1e6 * double(j["t_contact"]["mean"]),
+                 tc = 1e6 * double(j["t_contact"]["ci95"]), c = j["contacts_max"]["mean"];
+    const std::uint64_t n = j["f_max"]["n"];
+    const auto p = paper.count(s.name) ? paper[s.name] : std::pair<std::string, std::string>{"–", "–"};
+    md << "| " << s.label << " | " << s.n << " | " << fmt("%.3f", f) << " ± " << fmt("%.3f", fc) << " | " << p.first << " | "
+       << fmt("%.3f", t) << " ± " << fmt("%.3f", tc) << " | " << p.second << " | " << fmt("%.3f", c) << " | " << n << " |\n";
+    csv << s.name << "," << s.n << "," << fmt("%.17g", f) << "," << fmt("%.17g", fc) << "," << (p.first == "–" ? "" : p.first) << ","
+        << fmt("%.17g", t) << "," << fmt("%.17g", tc) << "," << (p.second == "–" ? "" : p.second) << "," << fmt("%.17g", c) << "," << n << "\n";
+  }
+  return {md.str(), csv.str()};
+}
+
+}  // namespace
+
+void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
+  auto* cmd = app.add_subcommand("reproduce", "the paper's whole study: particles, statistics, impacts, tables, figures, report");
+  cmd->footer(
+      "Steps (each prints what it did and how long it took): the reference particle (N = 300,\n"
+      "R_k = 0.2R, depth 0.05R); particles a-d (N = 160, 100, 80, 40) optimised against it; their\n"
+      "exact depth statistics, meshes (PLY, STL), clump files (xyzr, LIGGGHTS) and renders; impact\n"
+      "ensembles for the reference, a-d and the perfect sphere, plus the reference under uniform\n"
+      "orientations, solid mass and no rotation; Tables 1-2; figures (matplotlib); report.md.\n"
+      "A step is skipped when the content hash of its inputs and parameters (recorded in\n"
+      "OUT/.steps/) is unchanged, so changing only --impacts reruns only the impacts and what\n"
+      "depends on them. Outputs are written atomically; an interrupted run leaves none half-written.");
+  struct Args {
+    std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", out;
+    std::uint64_t impacts = 10000, seed = 1, rays = 0;
+    double optimize_seconds = 55;
+    bool no_plots = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--scene", a->scene, "impact scene (TOML)")->capture_default_str();
+  cmd->add_option("--impacts", a->impacts, "impacts per particle")->capture_default_str()->check(CLI::Range(2, 10000000));
+  cmd->add_option("--seed", a->seed, "seed of the reference, the optimiser and the orientations")->capture_default_str();
+  cmd->add_option("--optimize-seconds", a->optimize_seconds, "time budget per optimised particle")->capture_default_str()->check(CLI::Range(0.5, 36000.0));
+  cmd->add_option("--rays", a->rays, "optimiser training directions (0: the optimiser's default for each N)")->capture_default_str()->check(CLI::Range(0, 100000000));
+  cmd->add_flag("--no-plots", a->no_plots, "skip the matplotlib figures");
+  cmd->add_option("-o,--output", a->out, "output directory")->required();
+  cmd->callback([a, &g, &action] {
+    action = [a, &g] {
+      const auto t_start = std::chrono::steady_clock::now();
+      const fs::path out = a->out, data = QSPHERE_DATA_DIR;
+      if (!fs::exists(a->scene)) throw InputError(a->scene, "", "scene file not found");
+      for (const char* d : {"particles", "profiles", "meshes", "clumps", "figures", "impacts"}) fs::create_directories(out / d);
+      Runner run(out, g.quiet);
+      const std::string seed = std::to_string(a->seed);
+      const fs::path ref = out / "particles/reference.json", sphere = out / "particles/sphere.json";
+      run.run({"reference", {"generate", "regular", "--n", "300", "--radius", "0.2", "--depth", "0.05", "--seed", seed, "-o", ref.string()}, {}, {ref}, {}, {}});
+      run.run_local("sphere", {data / "particles/sphere.json"}, "", [&] {
+        return std::map<fs::path, std::string>{{sphere, slurp(data / "particles/sphere.json")}};
+      });
+      const std::vector<Sample> optimised = {{"a", "a", 160}, {"b", "b", 100}, {"c", "c", 80}, {"d", "d", 40}};
+      for (const auto& s : optimised) {
+        const fs::path p = out / "particles" / (s.name + ".json");
+        run.run({"optimize-" + s.name,
+                 {"optimize", "--reference", ref.string(), "--n", std::to_string(s.n), "--seed", seed, "--rays", std::to_string(a->rays),
+                  "--max-seconds", fmt("%.17g", a->optimize_seconds), "-o", p.string()},
+                 {ref}, {p}, {}, {}});
+      }
+      std::vector<Sample> particles = {{"reference", "reference", 300}};
+      particles.insert(particles.end(), optimised.begin(), optimised.end());
+      // Exact profiles, on the reference's z range for a common p(z) axis.
+      run.run({"profile-reference", {"profile", ref.string(), "--exact", "--json", "--bins", "20", "-o", (out / "profiles/reference.json").string()},
+               {ref}, {out / "profiles/reference.json"}, {}, {}});
+      const double zmax = nlohmann::json::parse(slurp(out / "profiles/reference.json"))["z_max"];
+      for (const auto& s : particles) {
+        const fs::path p = out / "particles" / (s.name + ".json");
+        if (s.name != "reference")
+          run.run({"profile-" + s.name,
+                   {"profile", p.string(), "--exact", "--json", "--bins", "20", "--range", "0", fmt("%.17g", zmax), "-o",
+                    (out / "profiles" / (s.name + ".json")).string()},
+                   {p}, {out / "profiles" / (s.name + ".json")}, {}, {}});
+        for (const char* ext : {"ply", "stl"}) {
+          const fs::path m = out / "meshes" / (s.name + "." + ext);
+          run.run({"mesh-" + s.name + "-" + ext, {"mesh", p.string(), "-o", m.string()}, {p}, {m}, {}, {}});
+        }
+        for (const char* f : {"xyzr", "liggghts"}) {
+          const fs::path c = out / "clumps" / (s.name + "." + f);
+          run.run({"clump-" + s.name + "-" + f, {"export", p.string(), "--format", f, "--scale", "0.0025", "-o", c.string()}, {p}, {c}, {}, {}});
+        }
+        const fs::path img = out / "figures" / ("render_" + s.name + ".png");
+        run.run({"render-" + s.name, {"render", p.string(), "--colour", s.name == "reference" ? "depth" : "radius", "--size", "600", "-o", img.string()},
+                 {p}, {img}, {}, {}});
+      }
+      // Impact ensembles.
+      std::vector<Sample> impacted = particles;
+      impacted.push_back({"sphere", "sphere", 1});
+      const std::string count = std::to_string(a->impacts);
+      auto impact = [&](const std::string& name, const fs::path& particle, std::vector<std::string> extra) {
+        const fs::path dir = out / "impacts" / name;
+        std::vector<std::string> args = {"impact", a->scene, "--particle", particle.string(), "--count", count, "--seed", seed, "-o", dir.string()};
+        args.insert(args.end(), extra.begin(), extra.end());
+        run.run({"impact-" + name, args, {a->scene, particle}, {dir / "impacts.csv", dir / "summary.json"}, {}, {}});
+      };
+      for (const auto& s : impacted) impact(s.name, out / "particles" / (s.name + ".json"), {});
+      impact("reference-uniform", ref, {"--orientation", "uniform"});
+      impact("reference-paper-angles", ref, {"--orientation", "paper-angles"});
+      impact("reference-solid", ref, {"--mass", "solid"});
+      impact("reference-no-rotation", ref, {"--rotation", "none"});
+      // Tables.
+      std::vector<std::string> t1 = {"table1"};
+      std::vector<fs::path> t1_in;
+      for (const auto& s : particles) {
+        t1.push_back((out / "particles" / (s.name + ".json")).string());
+        t1_in.push_back(out / "particles" / (s.name + ".json"));
+      }
+      for (const char* f : {"md", "csv"}) {
+        std::vector<std::string> args = t1;
+        args.insert(args.end(), {"--format", f});
+        run.run({std::string("table1-") + f, args, t1_in, {out / (std::string("table1.") + f)}, out / (std::string("table1.") + f), {}});
+      }
+      std::vector<fs::path> t2_in = {data / "paper/table2.csv"};
+      for (const auto& s : impacted) t2_in.push_back(out / "impacts" / s.name / "summary.json");
+      run.run_local("table2", t2_in, "", [&] {
+        const auto [md, csv] = table2(out, impacted, data / "paper/table2.csv");
+        return std::map<fs::path, std::string>{{out / "table2.md", md}, {out / "table2.csv", csv}};
+      });
+      // Figures.
+      if (!a->no_plots) {
+        const fs::path script = data.parent_path() / "tools/plot_study.py";
+        std::vector<fs::path> in = {script, out / "profiles/reference.json"};
+        for (const auto& s : particles) in.push_back(out / "profiles" / (s.name + ".json"));
+        for (const auto& s : impacted) in.push_back(out / "impacts" / s.name / "impacts.csv");
+        std::vector<fs::path> figs;
+        for (const char* f : {"fig2b_reference_pz", "fig3_particles", "fig4_pz", "fig5_contacts", "fig6_fmax", "fig7_tc"})
+          for (const char* e : {".png", ".svg"}) figs.push_back(out / "figures" / (std::string(f) + e));
+        run.run({"plots", {script.string(), out.string()}, in, figs, {}, "/usr/bin/python3"});
+      }
+      // Report.
+      std::vector<fs::path> rep_in = {out / "table1.md", out / "table2.md", data / "paper/table2.csv"};
+      for (const auto& s : impacted) rep_in.push_back(out / "impacts" / s.name / "summary.json");
+      for (const char* v : {"reference-uniform", "reference-paper-angles", "reference-solid", "reference-no-rotation"})
+        rep_in.push_back(out / "impacts" / v / "summary.json");
+      for (const auto& s : particles) rep_in.push_back(out / "profiles" / (s.name + ".json"));
+      run.run_local("report", rep_in, a->no_plots ? "no-plots" : "plots", [&] {
+        return std::map<fs::path, std::string>{{out / "report.md", study_report(out, a->scene, a->seed, a->impacts, a->optimize_seconds, !a->no_plots)}};
+      });
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      std::fprintf(stderr, "reproduce: %s complete in %.1f s (report.md)\n", out.c_str(), total);
+      return 0;
+    };
+  });
+}
+
+}  // namespace qsphere::cli

@@ -1,0 +1,125 @@
+#!/usr/bin/python3
+"""Figures of `qsphere reproduce` (the paper's Figs 2b, 3, 4, 5, 6, 7) from its CSV/JSON outputs.
+
+Usage: /usr/bin/python3 tools/plot_study.py RESULTS_DIR
+Reads RESULTS_DIR/profiles/*.json, RESULTS_DIR/impacts/*/impacts.csv and the renders; writes
+RESULTS_DIR/figures/*.png and *.svg. Depths are /R, forces in N, durations in microseconds.
+Needs Debian's python3-matplotlib (installed by tools/setup).
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+OUT = sys.argv[1]
+FIG = os.path.join(OUT, "figures")
+SAMPLES = [("reference", "reference (N=300)"), ("a", "a (N=160)"), ("b", "b (N=100)"), ("c", "c (N=80)"), ("d", "d (N=40)")]
+COLOURS = {"reference": "black", "a": "tab:blue", "b": "tab:orange", "c": "tab:green", "d": "tab:red", "sphere": "tab:gray"}
+plt.rcParams.update({"font.size": 10, "axes.grid": True, "grid.alpha": 0.3, "svg.hashsalt": "qsphere", "svg.fonttype": "none"})
+
+
+def save(fig, name):
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        tmp = os.path.join(FIG, f".{name}.tmp.{ext}")
+        fig.savefig(tmp, dpi=150, metadata={"Date": None} if ext == "svg" else {"Software": None})
+        os.replace(tmp, os.path.join(FIG, f"{name}.{ext}"))
+    plt.close(fig)
+
+
+def profile(name):
+    with open(os.path.join(OUT, "profiles", f"{name}.json")) as f:
+        j = json.load(f)
+    return j["histogram_edges"], j["solid_angle"]["p"]
+
+
+def column(name, key):
+    with open(os.path.join(OUT, "impacts", name, "impacts.csv")) as f:
+        return [float(r[key]) for r in csv.DictReader(f) if r["complete"] == "1"]
+
+
+def step(ax, edges, p, **kw):
+    ax.stairs(p, edges, **kw)
+
+
+# Fig 2b: p(z) of the reference.
+edges, p = profile("reference")
+fig, ax = plt.subplots(figsize=(5, 3.5))
+step(ax, edges, p, color="black", fill=True, alpha=0.25)
+step(ax, edges, p, color="black", label="reference")
+ax.set_xlabel("depth z / R")
+ax.set_ylabel("probability p_j (solid-angle measure)")
+ax.set_title("Fig. 2b: depth distribution of the reference")
+save(fig, "fig2b_reference_pz")
+
+# Fig 3: renders of a-d.
+fig, axes = plt.subplots(1, 4, figsize=(12, 3.4))
+for ax, (name, label) in zip(axes, SAMPLES[1:]):
+    ax.imshow(plt.imread(os.path.join(FIG, f"render_{name}.png")))
+    ax.set_title(label)
+    ax.axis("off")
+fig.suptitle("Fig. 3: optimised particles, subspheres coloured by radius")
+save(fig, "fig3_particles")
+
+# Fig 4: p(z) of a-d against the reference.
+fig, ax = plt.subplots(figsize=(6, 4))
+for name, label in SAMPLES:
+    e, q = profile(name)
+    step(ax, e, q, color=COLOURS[name], label=label, linewidth=2.0 if name == "reference" else 1.2)
+ax.set_xlabel("depth z / R")
+ax.set_ylabel("probability p_j (solid-angle measure)")
+ax.set_title("Fig. 4: depth distributions, a-d against the reference")
+ax.legend(loc="upper left", fontsize=8)
+save(fig, "fig4_pz")
+
+ALL = SAMPLES + [("sphere", "sphere")]
+
+# Fig 5: number of contacts.
+fig, ax = plt.subplots(figsize=(6.5, 4))
+cmax = 1
+data = {}
+for name, _ in ALL:
+    c = [int(v) for v in column(name, "contacts_max")]
+    data[name] = c
+    cmax = max(cmax, max(c) if c else 1)
+width = 0.8 / len(ALL)
+for i, (name, label) in enumerate(ALL):
+    c = data[name]
+    xs = list(range(1, cmax + 1))
+    ys = [c.count(k) / max(1, len(c)) for k in xs]
+    ax.bar([x + (i - len(ALL) / 2 + 0.5) * width for x in xs], ys, width, color=COLOURS[name], label=label)
+ax.set_xticks(range(1, cmax + 1))
+ax.set_xlabel("number of contacts N_c (most subspheres touching at once)")
+ax.set_ylabel("probability")
+ax.set_title("Fig. 5: number of contacts")
+ax.legend()
+save(fig, "fig5_contacts")
+
+
+def distribution(key, scale, xlabel, title, name_out):
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    values = {name: [v * scale for v in column(name, key)] for name, _ in ALL}
+    lo = min(min(v) for v in values.values() if v)
+    hi = max(max(v) for v in values.values() if v)
+    bins = [lo + (hi - lo) * k / 40 for k in range(41)] if hi > lo else 40
+    for name, label in ALL:
+        v = values[name]
+        if name == "sphere":
+            ax.axvline(sum(v) / len(v), color=COLOURS[name], linestyle="--", label="sphere (p = 1)")
+            continue
+        ax.hist(v, bins=bins, weights=[1 / len(v)] * len(v), histtype="step", color=COLOURS[name], label=label,
+                linewidth=2.0 if name == "reference" else 1.2)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("probability")
+    ax.set_title(title)
+    ax.legend()
+    save(fig, name_out)
+
+
+distribution("f_max", 1.0, "maximum contact force F_max (N)", "Fig. 6: maximum contact force", "fig6_fmax")
+distribution("t_contact", 1e6, "contact duration T_c (µs)", "Fig. 7: contact duration", "fig7_tc")
