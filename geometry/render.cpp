@@ -41,7 +41,8 @@ void intersect(const RTCIntersectFunctionNArguments* a) {
   const Eigen::Vector3d w = s.centre - o;
   const double b = w.dot(d), disc = s.radius * s.radius - (w - b * d).squaredNorm();
   if (disc < 0) return;
-  const double t = b - std::sqrt(disc);
+  double t = b - std::sqrt(disc);
+  if (t < rh->ray.tnear) t = b + std::sqrt(disc);  // origin inside the sphere: the far root
   if (t < rh->ray.tnear || t > rh->ray.tfar) return;
   rh->ray.tfar = float(t);
   const Eigen::Vector3d n = (o + t * d - s.centre) / s.radius;

@@ -376,10 +376,13 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
       std::vector<std::string> v;
       std::istringstream rc(row);
       for (std::string x; std::getline(rc, x, ',');) v.push_back(x);
+      ASSERT_EQ(v.size(), 22u);
+      if (v[21] != "1") continue;  // the summary covers complete impacts only
       f += std::stod(v[7]);
       t += std::stod(v[8]);
       ++n;
     }
+    ASSERT_GT(n, 0);
     EXPECT_NEAR(std::stod(c[2]), f / n, 1e-12 * f / n) << c[0];
     EXPECT_NEAR(std::stod(c[5]), 1e6 * t / n, 1e-12 * 1e6 * t / n) << c[0];
     ++rows;
@@ -387,13 +390,18 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
   EXPECT_EQ(rows, 6);
   std::istringstream t1(slurp(s / "table1.csv"));
   std::getline(t1, line);
+  int t1_rows = 0;
   while (std::getline(t1, line)) {
+    ++t1_rows;
     std::vector<std::string> c;
     std::istringstream cells(line);
     for (std::string x; std::getline(cells, x, ',');) c.push_back(x);
     const auto prof = nlohmann::json::parse(slurp(s / "profiles" / (c[0] + ".json")));
     EXPECT_NEAR(std::stod(c[4]), 100 * double(prof["solid_angle"]["z_mean"]), 1e-6) << c[0];  // 6 decimals printed
   }
+  EXPECT_EQ(t1_rows, 5);
+  EXPECT_EQ(report.find("nan"), std::string::npos);
+  EXPECT_EQ(report.find("inf"), std::string::npos);
   // A second run with unchanged inputs skips every step.
   const Outcome again = run("reproduce --impacts 40 --optimize-seconds 1 --rays 20000 -o study");
   ASSERT_EQ(again.code, 0) << again.err;
@@ -409,6 +417,9 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
   };
   EXPECT_EQ(status_of("impact-reference"), "ran") << more.err;
   EXPECT_EQ(status_of("table2"), "ran") << more.err;
+  EXPECT_EQ(status_of("plots"), "ran") << more.err;
+  EXPECT_EQ(status_of("report"), "ran") << more.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(s / "impacts/a/summary.json"))["count"], 50);
   for (const char* s2 : {"reference", "optimize-a", "optimize-d", "profile-a", "mesh-a-ply", "render-a", "table1-md"})
     EXPECT_EQ(status_of(s2), "skipped") << s2 << "\n" << more.err;
 }

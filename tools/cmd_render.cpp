@@ -14,7 +14,7 @@ void add_render(CLI::App& app, const GlobalOptions&, Action& action) {
   auto* cmd = app.add_subcommand("render", "ray-traced shaded PNG image of a particle");
   cmd->footer(
       "Orthographic view of the whole enveloping sphere from --view (a direction from O towards\n"
-      "the viewer, particle frame), light from the upper left, white background, 2x2 rays per\n"
+      "the viewer, particle frame), light from the upper right, white background, 2x2 rays per\n"
       "pixel. --colour radius colours subspheres by R_k (viridis, smallest dark), depth by the\n"
       "depth z = R - |point| of the surface point (0 to 0.1 R).");
   struct Args {

@@ -7,8 +7,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -57,12 +59,18 @@ struct Step {
 
 class Runner {
  public:
-  Runner(fs::path out, bool quiet) : out_(std::move(out)), quiet_(quiet) { fs::create_directories(out_ / ".steps"); }
+  Runner(fs::path out, int threads) : out_(std::move(out)), threads_(threads) {
+    fs::create_directories(out_ / ".steps");
+    // The executable's own bytes: a rebuilt qsphere reruns everything, whatever its version string.
+    Fnv f;
+    f.add(read_text("/proc/self/exe"));
+    self_ = f.hex();
+  }
 
   /// Runs `s` unless its fingerprint matches the last successful run and its outputs exist.
   void run(const Step& s) {
     Fnv f;
-    f.add(kVersion);
+    f.add(self_);
     f.add(s.program);
     for (const auto& a : s.args) f.add(a);
     for (const auto& in : s.inputs) f.add(slurp(in));
@@ -80,6 +88,8 @@ class Runner {
       std::fprintf(stderr, "%-30s unchanged, skipped\n", s.name.c_str());
       return;
     }
+    // The old manifest goes first: a step that dies half-way must not look done next time.
+    fs::remove(manifest);
     const auto t0 = std::chrono::steady_clock::now();
     spawn(s);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -91,7 +101,7 @@ class Runner {
   void run_local(const std::string& name, const std::vector<fs::path>& inputs, const std::string& params,
                  const std::function<std::map<fs::path, std::string>()>& make) {
     Fnv f;
-    f.add(kVersion);
+    f.add(self_);
     f.add(params);
     for (const auto& in : inputs) f.add(slurp(in));
     const fs::path manifest = out_ / ".steps" / (name + ".json");
@@ -108,6 +118,7 @@ class Runner {
       } catch (const nlohmann::json::exception&) {
       }
     }
+    fs::remove(manifest);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::string> written;
     for (const auto& [path, text] : make()) {
@@ -124,6 +135,7 @@ class Runner {
     std::vector<std::string> argv;
     if (s.program.empty()) {
       argv = {"/proc/self/exe", "--quiet"};
+      if (threads_ > 0) argv.insert(argv.end(), {"--threads", std::to_string(threads_)});
     } else {
       argv = {s.program};
     }
@@ -140,24 +152,31 @@ class Runner {
     const int rc = s.program.empty() ? posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargv.data(), environ)
                                      : posix_spawnp(&pid, s.program.c_str(), &fa, nullptr, cargv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) throw std::runtime_error("step " + s.name + ": cannot start " + argv[0]);
+    if (rc != 0) throw std::runtime_error("step " + s.name + ": cannot start " + argv[0] + ": " + std::strerror(rc));
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    for (;;) {
+      if (waitpid(pid, &status, 0) >= 0) break;
+      if (errno != EINTR) throw std::runtime_error("step " + s.name + ": waitpid: " + std::strerror(errno));
     }
     const std::string msg = fs::exists(err) ? slurp(err) : "";
     fs::remove(err);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       fs::remove(tmp);
-      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 1;
       std::fprintf(stderr, "%s", msg.c_str());
-      if (code == 2) throw InputError("reproduce", "step " + s.name, "failed on its input (above)");
-      throw std::runtime_error("step " + s.name + " failed (exit " + std::to_string(code) + ")");
+      if (WIFSIGNALED(status))
+        throw std::runtime_error("step " + s.name + " killed by signal " + std::to_string(WTERMSIG(status)));
+      if (WEXITSTATUS(status) == 2) throw InputError("reproduce", "step " + s.name, "failed on its input (above)");
+      throw std::runtime_error("step " + s.name + " failed (exit " + std::to_string(WEXITSTATUS(status)) + ")");
     }
-    if (!s.stdout_to.empty()) fs::rename(tmp, s.stdout_to);
+    if (!s.stdout_to.empty()) {  // through write_file_atomic: synced before the manifest says done
+      write_file_atomic(s.stdout_to.string(), read_text(tmp.string()));
+      fs::remove(tmp);
+    }
   }
 
   fs::path out_;
-  bool quiet_;
+  int threads_;
+  std::string self_;
 };
 
 struct Sample {
@@ -241,7 +260,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       const fs::path out = a->out, data = QSPHERE_DATA_DIR;
       if (!fs::exists(a->scene)) throw InputError(a->scene, "", "scene file not found");
       for (const char* d : {"particles", "profiles", "meshes", "clumps", "figures", "impacts"}) fs::create_directories(out / d);
-      Runner run(out, g.quiet);
+      Runner run(out, g.threads);
       const std::string seed = std::to_string(a->seed);
       const fs::path ref = out / "particles/reference.json", sphere = out / "particles/sphere.json";
       run.run({"reference", {"generate", "regular", "--n", "300", "--radius", "0.2", "--depth", "0.05", "--seed", seed, "-o", ref.string()}, {}, {ref}, {}, {}});
@@ -298,7 +317,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       impact("reference-no-rotation", ref, {"--rotation", "none"});
       // Tables.
       std::vector<std::string> t1 = {"table1"};
-      std::vector<fs::path> t1_in;
+      std::vector<fs::path> t1_in = {data / "paper/table1.csv"};
       for (const auto& s : particles) {
         t1.push_back((out / "particles" / (s.name + ".json")).string());
         t1_in.push_back(out / "particles" / (s.name + ".json"));
@@ -320,6 +339,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         std::vector<fs::path> in = {script, out / "profiles/reference.json"};
         for (const auto& s : particles) in.push_back(out / "profiles" / (s.name + ".json"));
         for (const auto& s : impacted) in.push_back(out / "impacts" / s.name / "impacts.csv");
+        for (const auto& s : particles) in.push_back(out / "figures" / ("render_" + s.name + ".png"));
         std::vector<fs::path> figs;
         for (const char* f : {"fig2b_reference_pz", "fig3_particles", "fig4_pz", "fig5_contacts", "fig6_fmax", "fig7_tc"})
           for (const char* e : {".png", ".svg"}) figs.push_back(out / "figures" / (std::string(f) + e));
@@ -331,7 +351,11 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       for (const char* v : {"reference-uniform", "reference-paper-angles", "reference-solid", "reference-no-rotation"})
         rep_in.push_back(out / "impacts" / v / "summary.json");
       for (const auto& s : particles) rep_in.push_back(out / "profiles" / (s.name + ".json"));
-      run.run_local("report", rep_in, a->no_plots ? "no-plots" : "plots", [&] {
+      for (const auto& s : impacted) rep_in.push_back(out / "impacts" / s.name / "impacts.csv");
+      rep_in.push_back(a->scene);
+      const std::string rep_params = std::string(a->no_plots ? "no-plots" : "plots") + " " + a->scene + " " + seed + " " +
+                                     count + " " + fmt("%.17g", a->optimize_seconds);
+      run.run_local("report", rep_in, rep_params, [&] {
         return std::map<fs::path, std::string>{{out / "report.md", study_report(out, a->scene, a->seed, a->impacts, a->optimize_seconds, !a->no_plots)}};
       });
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -104,11 +104,18 @@ save(fig, "fig5_contacts")
 def distribution(key, scale, xlabel, title, name_out):
     fig, ax = plt.subplots(figsize=(6.5, 4))
     values = {name: [v * scale for v in column(name, key)] for name, _ in ALL}
-    lo = min(min(v) for v in values.values() if v)
-    hi = max(max(v) for v in values.values() if v)
+    present = [v for v in values.values() if v]
+    if not present:
+        ax.text(0.5, 0.5, "no complete impacts", transform=ax.transAxes, ha="center")
+        save(fig, name_out)
+        return
+    lo = min(min(v) for v in present)
+    hi = max(max(v) for v in present)
     bins = [lo + (hi - lo) * k / 40 for k in range(41)] if hi > lo else 40
     for name, label in ALL:
         v = values[name]
+        if not v:
+            continue
         if name == "sphere":
             ax.axvline(sum(v) / len(v), color=COLOURS[name], linestyle="--", label="sphere (p = 1)")
             continue

@@ -7,7 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <gsl/gsl_cdf.h>
+
+#include "dem/ensemble.hpp"
 #include "dem/hertz.hpp"
+#include "dem/scene.hpp"
 #include "dem/material.hpp"
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
@@ -38,10 +42,43 @@ Ens ensemble(const fs::path& dir) {
           s["contacts_max"]["mean"], s["rotational_energy_fraction"]["mean"], s["contacts_max"]["max"]};
 }
 
-// How many combined 95 % half-widths apart two means are (|Δ| / √(c1² + c2²)).
+// How many combined 95 % half-widths apart two independent means are (|Δ| / √(c1² + c2²)).
 double separation(double m1, double c1, double m2, double c2) {
   const double c = std::hypot(c1, c2);
+  if (m1 == m2) return 0;
   return c > 0 ? std::abs(m1 - m2) / c : INFINITY;
+}
+
+// Columns f_max (N) and t_contact (µs) of impacts.csv by impact index; NaN for incomplete rows.
+struct Columns {
+  std::vector<double> f, t;
+};
+Columns columns(const fs::path& dir) {
+  std::istringstream in(read(dir / "impacts.csv"));
+  std::string line;
+  std::getline(in, line);
+  Columns c;
+  while (std::getline(in, line)) {
+    std::vector<std::string> v;
+    std::istringstream cells(line);
+    for (std::string x; std::getline(cells, x, ',');) v.push_back(x);
+    const bool done = v.size() > 21 && v[21] == "1";
+    c.f.push_back(done ? std::stod(v[7]) : NAN);
+    c.t.push_back(done ? 1e6 * std::stod(v[8]) : NAN);
+  }
+  return c;
+}
+
+// Mean of x − y over impacts complete in both, with its two-sided confidence half-width at
+// level 1 − alpha (Student t): the runs share their orientations (same seed, same sampling),
+// so the paired difference removes the orientation-to-orientation scatter.
+std::pair<double, double> paired(const std::vector<double>& x, const std::vector<double>& y, double alpha) {
+  std::vector<double> d;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
+    if (!std::isnan(x[i]) && !std::isnan(y[i])) d.push_back(x[i] - y[i]);
+  const dem::Statistic st = dem::describe(d);
+  if (d.size() < 2) return {st.mean, INFINITY};
+  return {st.mean, gsl_cdf_tdist_Pinv(1 - alpha / 2, double(d.size() - 1)) * st.sd / std::sqrt(double(d.size()))};
 }
 
 }  // namespace
@@ -78,18 +115,22 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
       << "![F_max](figures/fig6_fmax.png)\n\n*Fig. 6: distribution of the maximum contact force.*\n\n"
       << "![T_c](figures/fig7_tc.png)\n\n*Fig. 7: distribution of the contact duration.*\n\n";
   const Ens sph = ensemble(out / "impacts/sphere"), ref = ensemble(out / "impacts/reference");
-  const dem::Material silica{71e9, 0.17, 2200};
-  const double R = 2.5e-3, m = 2200 * 4.0 / 3.0 * M_PI * R * R * R;
-  const auto a_sphere = dem::hertz_impact(dem::hertz_stiffness(dem::effective_modulus(silica, silica), R), m, 1.0);
-  const auto a_sub = dem::hertz_impact(dem::hertz_stiffness(dem::effective_modulus(silica, silica), 0.2 * R), m, 1.0);
-  r << "**The sphere** gives F_max = " << num(sph.f, 4) << " N and T_c = " << num(sph.t, 4) << " µs (analytic: "
-    << num(a_sphere.f_max, 4) << " N, " << num(1e6 * a_sphere.t_contact, 4) << " µs). (If the scene is not the paper's\n"
-    << "fused silica at 1 m/s, compare with its own analytic values.)\n\n";
+  // The analytic values for this scene's materials, scale, speed and the sphere's mass.
+  const dem::Scene sc = dem::load_scene(scene);
+  const double R = sc.scale, E = dem::effective_modulus(sc.particle, sc.wall);
+  const double m = sc.mass_model == dem::MassModel::given ? sc.given_mass : sc.particle.density * 4.0 / 3.0 * M_PI * R * R * R;
+  const auto a_sphere = dem::hertz_impact(dem::hertz_stiffness(E, R), m, sc.v0);
+  const auto a_sub = dem::hertz_impact(dem::hertz_stiffness(E, 0.2 * R), m, sc.v0);
+  r << "**The sphere** gives F_max = " << num(sph.f, 4) << " N and T_c = " << num(sph.t, 4) << " µs; the analytic Hertz\n"
+    << "impact for this scene gives " << num(a_sphere.f_max, 4) << " N and " << num(1e6 * a_sphere.t_contact, 4) << " µs.\n\n";
   r << "**The reference** gives F_max = " << num(ref.f, 2) << " ± " << num(ref.fc, 2) << " N and T_c = " << num(ref.t, 2) << " ± "
     << num(ref.tc, 2) << " µs; the paper reports 32.17 N and 16.70 µs, the sphere's values. A single Hertz contact of a\n"
     << "subsphere R_k = 0.2R carrying the whole mass gives " << num(a_sub.f_max, 2) << " N and " << num(1e6 * a_sub.t_contact, 2)
-    << " µs (F ∝ R_k^(1/5), T_c ∝ R_k^(−1/5)); multiple contacts (mean " << num(ref.c, 2) << " at once here) raise the\n"
-    << "force towards, but not to, the sphere's. The paper's reference matches the sphere, as if its stiffness used\n"
+    << " µs (F ∝ R_k^(1/5), T_c ∝ R_k^(−1/5)); several subspheres touching at once (the per-impact maximum averages "
+    << num(ref.c, 2) << " here) "
+    << (ref.f > a_sub.f_max && ref.f < sph.f ? "raise the mean force above that, but not to the sphere's."
+                                             : "move the mean force away from that value.")
+    << " The paper's reference matches the sphere, as if its stiffness used\n"
     << "R_eff = R; its a–d forces (39.8–42.1 N) exceed even the sphere's, which a per-subsphere Hertz contact with\n"
     << "R_k < R and the same mass cannot produce in a single contact (its text says F_s > F_p while its own Eqs. 5–6\n"
     << "give F_s < F_p). We use K = 4/3 E* √R_k per subsphere, as the paper's Eq. 6 states. Its printed Eqs. 7–8\n"
@@ -101,44 +142,68 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
   // Modelling choices.
   const Ens uni = ensemble(out / "impacts/reference-uniform"), pap = ensemble(out / "impacts/reference-paper-angles"),
             sol = ensemble(out / "impacts/reference-solid"), norot = ensemble(out / "impacts/reference-no-rotation");
+  const std::string scene_orientation = nlohmann::json::parse(read(out / "impacts/reference/summary.json"))["scene"]["orientation"];
+  const Columns c_ref = columns(out / "impacts/reference");
   r << "## 3. What the paper's modelling choices do (reference particle)\n\n"
-    << "| variant | F_max (N) ± 95 % CI | T_c (µs) ± 95 % CI | mean contacts | rotational energy after | ΔF_max / CI | ΔT_c / CI |\n"
+    << "| variant | F_max (N) ± 95 % CI | T_c (µs) ± 95 % CI | per-impact max contacts, mean | rotational energy after | ΔF_max (N) ± 95 % CI | ΔT_c (µs) ± 95 % CI |\n"
     << "|---|---:|---:|---:|---:|---:|---:|\n";
-  auto row = [&](const char* name, const Ens& e, const Ens& base) {
+  // Variants on the scene's own orientations are compared pairwise; a different orientation
+  // sampling is an independent sample.
+  auto row = [&](const std::string& name, const Ens& e, const char* dir, bool same_orientations) {
     r << "| " << name << " | " << num(e.f) << " ± " << num(e.fc) << " | " << num(e.t) << " ± " << num(e.tc) << " | " << num(e.c)
-      << " | " << num(100 * e.rot, 1) << " % | " << num(separation(e.f, e.fc, base.f, base.fc), 1) << " | "
-      << num(separation(e.t, e.tc, base.t, base.tc), 1) << " |\n";
+      << " | " << num(100 * e.rot, 1) << " % | ";
+    if (!dir) {
+      r << "– | – |\n";
+      return;
+    }
+    if (same_orientations) {
+      const Columns c = columns(out / "impacts" / dir);
+      const auto df = paired(c.f, c_ref.f, 0.05), dt = paired(c.t, c_ref.t, 0.05);
+      r << num(df.first) << " ± " << num(df.second) << " (paired) | " << num(dt.first) << " ± " << num(dt.second) << " (paired) |\n";
+    } else {
+      r << num(e.f - ref.f) << " ± " << num(std::hypot(e.fc, ref.fc)) << " | " << num(e.t - ref.t) << " ± "
+        << num(std::hypot(e.tc, ref.tc)) << " |\n";
+    }
   };
-  row("scene as given", ref, ref);
-  row("orientations paper-angles", pap, ref);
-  row("orientations uniform (Haar)", uni, ref);
-  row("mass of the solid (exact)", sol, ref);
-  row("rotation off", norot, ref);
-  r << "\n(Δ/CI: the difference from the scene's run in units of the combined 95 % half-width √(c₁² + c₂²); above 1\n"
-    << "the difference is larger than the sampling uncertainty.) The paper's angles φ ∈ U[0, π], ψ ∈ U[0, 2π] over-weight\n"
-    << "the body's poles; uniform orientations differ from them by " << num(separation(uni.f, uni.fc, pap.f, pap.fc), 1)
-    << " CI in F_max. The enveloping sphere's mass overstates the solid's; with the solid's mass and inertia F_max\n"
-    << "changes by " << num(100 * (sol.f / ref.f - 1), 1) << " %. The paper calls the rotational energy insignificant: here "
-    << num(100 * ref.rot, 1) << " % of the rebound energy is rotational, and freezing rotation changes F_max by "
-    << num(100 * (norot.f / ref.f - 1), 1) << " % and T_c by " << num(100 * (norot.t / ref.t - 1), 1) << " %.\n\n";
+  row("scene as given (orientations " + scene_orientation + ")", ref, nullptr, true);
+  if (scene_orientation == "paper-angles") row("orientations uniform (Haar)", uni, "reference-uniform", false);
+  else row("orientations paper-angles", pap, "reference-paper-angles", scene_orientation == "paper-angles");
+  row("mass and inertia of the solid (exact)", sol, "reference-solid", true);
+  row("rotation off", norot, "reference-no-rotation", true);
+  r << "\n(Δ: the variant minus the scene's run; a difference larger than its ± is resolved at 95 %.) The paper's angles\n"
+    << "φ ∈ U[0, π], ψ ∈ U[0, 2π] over-weight the body's poles; here uniform orientations and the paper's differ by "
+    << num(separation(uni.f, uni.fc, pap.f, pap.fc), 1) << " combined half-widths in F_max. With the solid's own mass and inertia\n"
+    << "instead of the enveloping sphere's, F_max changes by " << num(100 * (sol.f / ref.f - 1), 1) << " %. The paper calls the\n"
+    << "rotational energy insignificant: here " << num(100 * ref.rot, 1) << " % of the rebound energy is rotational, and freezing\n"
+    << "rotation changes F_max by " << num(100 * (norot.f / ref.f - 1), 1) << " % and T_c by " << num(100 * (norot.t / ref.t - 1), 1) << " %.\n\n";
 
   // Differences between particles.
   r << "## 4. Are the particles a–d different?\n\n";
-  double worst_f = 0, worst_t = 0, span_f = 0, span_t = 0;
-  std::string pf, pt;
   const char* names[] = {"a", "b", "c", "d"};
+  double fmin = INFINITY, fmax = 0, tmin = INFINITY, tmax = 0;
+  std::vector<Columns> cols;
+  for (const char* n : names) {
+    const Ens e = ensemble(out / "impacts" / n);
+    fmin = std::min(fmin, e.f), fmax = std::max(fmax, e.f), tmin = std::min(tmin, e.t), tmax = std::max(tmax, e.t);
+    cols.push_back(columns(out / "impacts" / n));
+  }
+  r << "Spread of the means over a–d (largest / smallest − 1): F_max " << num(100 * (fmax / fmin - 1), 2) << " %, T_c "
+    << num(100 * (tmax / tmin - 1), 2) << " % (the paper: 5.83 % and 6.20 %, without confidence intervals).\n\n"
+    << "All particles meet the wall in the same orientations, so each pair is compared impact by impact (paired\n"
+    << "differences), with the 6 pairs held to a Bonferroni-corrected 95 % level (each at 1 − 0.05/6):\n\n"
+    << "| pair | ΔF_max (N) ± CI | ΔT_c (µs) ± CI | resolved |\n|---|---:|---:|---|\n";
+  int resolved = 0;
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
-      const Ens x = ensemble(out / "impacts" / names[i]), y = ensemble(out / "impacts" / names[j]);
-      const double sf = separation(x.f, x.fc, y.f, y.fc), st = separation(x.t, x.tc, y.t, y.tc);
-      if (sf > worst_f) worst_f = sf, pf = std::string(names[i]) + "–" + names[j], span_f = 100 * std::abs(x.f / y.f - 1);
-      if (st > worst_t) worst_t = st, pt = std::string(names[i]) + "–" + names[j], span_t = 100 * std::abs(x.t / y.t - 1);
+      const auto df = paired(cols[i].f, cols[j].f, 0.05 / 6), dt = paired(cols[i].t, cols[j].t, 0.05 / 6);
+      const bool res = std::abs(df.first) > df.second || std::abs(dt.first) > dt.second;
+      resolved += res;
+      r << "| " << names[i] << "–" << names[j] << " | " << num(df.first) << " ± " << num(df.second) << " | " << num(dt.first) << " ± "
+        << num(dt.second) << " | " << (res ? "yes" : "no") << " |\n";
     }
-  r << "The largest difference of mean F_max between two of a–d is " << pf << ": " << num(span_f, 2) << " %, " << num(worst_f, 1)
-    << " combined 95 % half-widths; of T_c, " << pt << ": " << num(span_t, 2) << " %, " << num(worst_t, 1)
-    << ". The paper reports 5.83 % and 6.20 % without confidence intervals. "
-    << (worst_f > 1 || worst_t > 1 ? "Differences above 1 half-width are resolved by this ensemble size: the particles, statistically similar in depth, still differ in impact statistics."
-                                   : "All differences are within the sampling uncertainty: at this ensemble size the particles are indistinguishable in impact statistics.")
+  r << "\n" << resolved << " of 6 pairs differ by more than their corrected uncertainty. "
+    << (resolved > 0 ? "At this ensemble size the particles, statistically similar in depth, are distinguishable in impact statistics."
+                     : "At this ensemble size the particles are indistinguishable in impact statistics.")
     << "\n";
   return r.str();
 }
