@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   using namespace qsphere;
   CLI::App app{
       "qsphere: randomly shaped quasi-spherical multi-sphere particles (Kacianauskas, Tumonis &\n"
-      "Dziugys, Granular Matter 2014). Geometry is normalised by the enveloping radius R."};
+      "Dziugys, Granular Matter 2014). Geometry is normalised by the enveloping radius R; impacts\n"
+      "(impact, bench dem) are in SI units."};
   app.set_version_flag("--version", std::string(kVersion));
   app.require_subcommand(1);
   cli::GlobalOptions g;
