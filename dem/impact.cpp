@@ -273,18 +273,22 @@ ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, Im
     if (count == 0 && res.contact_phases > 0 && v.z() > 0 && !s.brute_force) {
       const double vz = kGrav ? 0.5 * v.z() : v.z();
       const double wn = omega.norm();
-      // Bound on the angular speed until then: constant for isotropic, |L|/I_min for the full
-      // tensor (ω precesses, |L| is conserved in free flight).
-      const double wb = kRot == Rotation::full ? L.norm() / s.I_min : wn;
       bool again = false;
       if constexpr (kRot == Rotation::full) {
-        // ω precesses: bounds only (|ω| ≤ |L|/I_min, any orientation possible).
-        for (const std::uint32_t k : w.candidates) {
-          const Vector3d& o = w.offset[k];
-          if (may_return(w.gap[k], vz, wb * o.norm(), o.z() + o.norm())) { again = true; break; }
+        // Torque-free: L is fixed and ω·L = 2E_rot, so ω = Ω_L L̂ + ω⊥ with Ω_L = 2E_rot/|L|
+        // constant and |ω⊥|² ≤ ω_b² − Ω_L², ω_b = min(|L|, √(2 E_rot I_min))/I_min. In the frame
+        // turning about L̂ at Ω_L a point drifts at most |ω⊥||X_k| per unit time, so its height is
+        // at least the constant-ω orbit's with the rise vz reduced by that drift.
+        const double Ln = L.norm(), E_rot = 0.5 * omega.dot(L);
+        const double w_b = Ln > 0 ? std::min(Ln, std::sqrt(2 * E_rot * s.I_min)) / s.I_min : 0.0;
+        const double Om = Ln > 0 ? 2 * E_rot / Ln : 0.0, w_perp = std::sqrt(std::max(0.0, w_b * w_b - Om * Om));
+        const Vector3d spin = Ln > 0 ? Vector3d(Om * L / Ln) : Vector3d::Zero();
+        for (std::size_t k = 0; k < s.n && !again; ++k) {
+          if (!(w.state[k] & kListed) && !may_return(w.gap[k] - moved, vz, w_b * s.dist[k], 2 * s.dist[k])) continue;
+          const Vector3d o = R * s.body[k];
+          const double gap = x.z() + (o.z() - s.r[k]), vz_k = vz - w_perp * s.dist[k];
+          again = vz_k > 0 ? orbit_may_return(gap, vz_k, o, spin) : may_return(gap, vz, w_b * s.dist[k], o.z() + s.dist[k]);
         }
-        // Subspheres off the list: at least skin − moved away, within `reach` of the centre.
-        if (!again) again = may_return(s.skin - moved, vz, wb * s.reach, 2 * s.reach);
       } else {
         // Constant ω (or none) in free flight: every centre circles the axis; checked exactly
         // for all subspheres, listed or not.
