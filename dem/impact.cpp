@@ -66,7 +66,8 @@ bool may_return(double gap, double vz, double rate, double drop) {
 // wall is g(t) = gap + vz t + A (cos(Ωt + φ) − cos φ). Each later local minimum is higher than the
 // one before by vz·2π/Ω, so only the first one (sin(Ωt + φ) = vz/(AΩ), cos < 0) needs checking.
 // Needs vz > 0.
-bool orbit_may_return(double gap, double vz, const Vector3d& o, const Vector3d& omega) {
+// Kept out of line: it runs once or twice per impact, and inlined it crowds the step loop.
+[[gnu::noinline]] bool orbit_may_return(double gap, double vz, const Vector3d& o, const Vector3d& omega) {
   if (!(gap > 0)) return true;
   const double W = omega.norm();
   if (W == 0) return false;
@@ -84,7 +85,9 @@ bool orbit_may_return(double gap, double vz, const Vector3d& o, const Vector3d& 
 }
 
 template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
-ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, ImpactEngine::Workspace& w) {
+// flatten: the step loop inlines its small Eigen and quaternion helpers (GCC stops doing so on
+// its own once the file has many instantiations, which cost 20 %).
+[[gnu::flatten]] ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, ImpactEngine::Workspace& w) {
   constexpr bool kSpin = kRot != Rotation::none;
   const double dt = s.dt, h = 0.5 * dt;
   Quaterniond q = q0.normalized();
