@@ -94,8 +94,9 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       "equal bins over [0, z_max,ref] (solid-angle measure; p_ref exact, p from --rays directions,\n"
       "a randomly rotated Fibonacci set redrawn every --refresh evaluations so the search cannot\n"
       "overfit one set). Defaults: R_k in [0.5, 1.5] r_c, r_c = r_ref sqrt(N_ref/N); s_k in\n"
-      "[0, 2 depth_ref]. Constraints (each trial): inside and touching the envelope, no hole or cliff\n"
-      "(exact), no dent deeper than r_min; the final particle's radial graph is checked exactly.\n"
+      "[0, 2 depth_ref]. Constraints: inside and touching the envelope and no dent deeper than r_min\n"
+      "(each trial); no hole, cliff or overhang (exact, for each trial at least as good as the\n"
+      "current point: worse ones are rejected anyway); the final particle's radial graph is checked.\n"
       "The histogram error is reported on the training rays and, held out, exactly (100 g %).\n"
       "Ctrl-C/SIGTERM with --checkpoint saves the state; the same command resumes it.");
   auto a = std::make_shared<OptimizeArgs>();

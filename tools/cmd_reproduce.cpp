@@ -236,7 +236,8 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       "R_k = 0.2R, depth 0.05R); particles a-d (N = 160, 100, 80, 40) optimised against it; their\n"
       "exact depth statistics, meshes (PLY, STL), clump files (xyzr, LIGGGHTS) and renders; impact\n"
       "ensembles for the reference, a-d and the perfect sphere, plus the reference under uniform\n"
-      "orientations, solid mass and no rotation; Tables 1-2; figures (matplotlib); report.md.\n"
+      "and paper-angle orientations, solid mass and no rotation; Tables 1-2; figures (matplotlib);\n"
+      "report.md.\n"
       "A step is skipped when the content hash of its inputs and parameters (recorded in\n"
       "OUT/.steps/) is unchanged, so changing only --impacts reruns only the impacts and what\n"
       "depends on them. Outputs are written atomically; an interrupted run leaves none half-written.");
