@@ -18,6 +18,52 @@ namespace qsphere::dem {
 
 namespace {
 
+// One spelling table per choice: parsing, error messages and name() all read it.
+template <class E>
+struct Names;
+template <>
+struct Names<Damping> {
+  static constexpr std::pair<const char*, Damping> table[] = {{"none", Damping::none}, {"viscoelastic", Damping::viscoelastic}};
+};
+template <>
+struct Names<Tangential> {
+  static constexpr std::pair<const char*, Tangential> table[] = {{"none", Tangential::none}, {"coulomb", Tangential::coulomb}};
+};
+template <>
+struct Names<Rotation> {
+  static constexpr std::pair<const char*, Rotation> table[] = {
+      {"none", Rotation::none}, {"isotropic", Rotation::isotropic}, {"full", Rotation::full}};
+};
+template <>
+struct Names<MassModel> {
+  static constexpr std::pair<const char*, MassModel> table[] = {
+      {"enveloping-sphere", MassModel::enveloping_sphere}, {"solid", MassModel::solid}, {"given", MassModel::given}};
+};
+template <>
+struct Names<OrientationSampling> {
+  static constexpr std::pair<const char*, OrientationSampling> table[] = {
+      {"uniform", OrientationSampling::uniform}, {"paper-angles", OrientationSampling::paper_angles}};
+};
+
+template <class E>
+std::map<std::string, E> options() {
+  std::map<std::string, E> m;
+  for (const auto& [n, e] : Names<E>::table) m[n] = e;
+  return m;
+}
+
+template <class E>
+const char* name_in_table(E e) {
+  for (const auto& [n, v] : Names<E>::table)
+    if (v == e) return n;
+  return "?";
+}
+
+// A path in a scene is relative to the scene's own directory.
+std::string resolve(const std::string& source, const std::filesystem::path& f) {
+  return f.is_absolute() ? f.string() : (std::filesystem::path(source).parent_path() / f).lexically_normal().string();
+}
+
 std::string where(const std::string& key, const toml::node* n) {
   if (n && n->source().begin.line > 0) return key + " (line " + std::to_string(n->source().begin.line) + ")";
   return key;
@@ -167,15 +213,10 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   Section top(&root, "", s.source, nullptr);
 
   Section part = top.sub("particle", true);
-  if (part.has("file")) {
-    const std::filesystem::path f = part.text("file");
-    s.particle_file = f.is_absolute() ? f.string() : (std::filesystem::path(source).parent_path() / f).lexically_normal().string();
-  }
+  if (part.has("file")) s.particle_file = resolve(source, part.text("file"));
   s.scale = part.number("scale");
   if (!(s.scale > 0)) part.fail("scale", "the enveloping radius R must be > 0 m");
-  s.mass_model = part.choice<MassModel>("mass", {{"enveloping-sphere", MassModel::enveloping_sphere},
-                                                 {"solid", MassModel::solid}, {"given", MassModel::given}},
-                                        MassModel::enveloping_sphere);
+  s.mass_model = part.choice("mass", options<MassModel>(), MassModel::enveloping_sphere);
   const bool given = s.mass_model == MassModel::given;
   if (given) {
     s.given_mass = part.number("mass_kg");
@@ -215,25 +256,22 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   if (imp.has("orientation_file")) {
     for (const char* k : {"orientation", "count", "seed"})
       if (imp.has(k)) imp.fail(k, "not used with orientation_file (the file gives the orientations)");
-    const std::filesystem::path f = imp.text("orientation_file");
-    s.orientation_file = f.is_absolute() ? f.string() : (std::filesystem::path(source).parent_path() / f).lexically_normal().string();
+    s.orientation_file = resolve(source, imp.text("orientation_file"));
   }
-  s.orientation = imp.choice<OrientationSampling>(
-      "orientation", {{"uniform", OrientationSampling::uniform}, {"paper-angles", OrientationSampling::paper_angles}},
-      OrientationSampling::uniform);
+  s.orientation = imp.choice("orientation", options<OrientationSampling>(), OrientationSampling::uniform);
   imp.done();
 
   Section fx = top.sub("effects", false);
   fx.choice<int>("normal", {{"hertz", 0}}, 0);
   auto& e = s.effects;
-  e.damping = fx.choice<Damping>("damping", {{"none", Damping::none}, {"viscoelastic", Damping::viscoelastic}}, Damping::none);
+  e.damping = fx.choice("damping", options<Damping>(), Damping::none);
   if (e.damping == Damping::viscoelastic) {
     e.restitution = fx.number("restitution");
     if (!(e.restitution > 0 && e.restitution <= 1)) fx.fail("restitution", "must be in (0, 1]");
   } else if (fx.has("restitution")) {
     fx.fail("restitution", "only with damping = \"viscoelastic\"");
   }
-  e.tangential = fx.choice<Tangential>("tangential", {{"none", Tangential::none}, {"coulomb", Tangential::coulomb}}, Tangential::none);
+  e.tangential = fx.choice("tangential", options<Tangential>(), Tangential::none);
   if (e.tangential == Tangential::coulomb) {
     e.friction = fx.number("friction");
     if (!(e.friction >= 0)) fx.fail("friction", "friction coefficient must be >= 0");
@@ -246,8 +284,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     e.gravity = true;
     e.g = Eigen::Vector3d(g[0], g[1], g[2]);
   }
-  e.rotation = fx.choice<Rotation>("rotation", {{"none", Rotation::none}, {"isotropic", Rotation::isotropic}, {"full", Rotation::full}},
-                                   Rotation::isotropic);
+  e.rotation = fx.choice("rotation", options<Rotation>(), Rotation::isotropic);
   if (e.tangential == Tangential::coulomb && e.rotation == Rotation::none)
     fx.fail("rotation", "coulomb friction needs rotation: its torque would be dropped");
   fx.done();
@@ -279,6 +316,24 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   top.done();
   return s;
 }
+
+const char* name(Damping d) { return name_in_table(d); }
+const char* name(Tangential t) { return name_in_table(t); }
+const char* name(Rotation r) { return name_in_table(r); }
+const char* name(MassModel m) { return name_in_table(m); }
+const char* name(OrientationSampling o) { return name_in_table(o); }
+
+template <class E>
+std::optional<E> from_name(std::string_view text) {
+  for (const auto& [n, e] : Names<E>::table)
+    if (text == n) return e;
+  return std::nullopt;
+}
+template std::optional<Damping> from_name(std::string_view);
+template std::optional<Tangential> from_name(std::string_view);
+template std::optional<Rotation> from_name(std::string_view);
+template std::optional<MassModel> from_name(std::string_view);
+template std::optional<OrientationSampling> from_name(std::string_view);
 
 Scene load_scene(const std::string& path) {
   std::ifstream f(path, std::ios::binary);

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,6 +40,17 @@ struct Scene {
   IntegratorOptions integrator;
   std::size_t histogram_bins = 40;
 };
+
+/// The scene's spelling of each choice, also used by summaries and command-line overrides.
+const char* name(Damping d);
+const char* name(Tangential t);
+const char* name(Rotation r);
+const char* name(MassModel m);
+const char* name(OrientationSampling o);
+
+/// The choice of type E (one of the enums above) spelled `text`, or nullopt.
+template <class E>
+std::optional<E> from_name(std::string_view text);
 
 /// Parses and checks a scene. Every error is an InputError naming the file, the key with its
 /// line, and the rule: unknown keys, missing required keys, wrong types, values out of range,

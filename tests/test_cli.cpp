@@ -22,6 +22,21 @@ struct Outcome {
   std::string out, err;
 };
 
+// Rows of a comma-separated text (no quoting), header first, empty last cells kept.
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    auto& row = rows.emplace_back();
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1)
+      row.push_back(line.substr(start, comma - start));
+    row.push_back(line.substr(start));
+  }
+  return rows;
+}
+
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
@@ -298,20 +313,12 @@ TEST_F(Cli, ImpactIsByteIdenticalAtAnyThreadCount) {
   EXPECT_EQ(s1, s2);  // all but the wall time and thread count
   EXPECT_EQ(s1["seed"], 5);
   // The fixed columns, one row per impact, and the summary's mean recomputed from the rows.
-  std::istringstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line.rfind("index,qw,qx,qy,qz,contacts_max,contacts_distinct,f_max,t_contact,t_in_contact,contact_phases,"
-                       "vx,vy,vz,wx,wy,wz,restitution,rotational_energy_fraction,energy_error,steps", 0), 0u);
+  EXPECT_EQ(csv.rfind("index,qw,qx,qy,qz,contacts_max,contacts_distinct,f_max,t_contact,t_in_contact,contact_phases,"
+                      "vx,vy,vz,wx,wy,wz,restitution,rotational_energy_fraction,energy_error,steps", 0), 0u);
+  const auto table = csv_rows(csv);
   double sum = 0;
-  int rows = 0;
-  while (std::getline(in, line)) {
-    std::istringstream cells(line);
-    std::string c;
-    for (int i = 0; i <= 7; ++i) std::getline(cells, c, ',');
-    sum += std::stod(c);
-    ++rows;
-  }
+  for (std::size_t i = 1; i < table.size(); ++i) sum += std::stod(table[i].at(7));
+  const double rows = double(table.size() - 1);
   EXPECT_EQ(rows, 300);
   // Shortest round-trip numbers: the mean from the file equals the summary's to rounding.
   EXPECT_NEAR(sum / rows, double(s1["statistics"]["f_max"]["mean"]), 1e-12 * sum / rows);
@@ -358,24 +365,16 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
   for (const char* h : {"## 1. The particles", "## 2. The impacts", "## 3. What the paper's modelling choices do", "## 4. Are the particles"})
     EXPECT_NE(report.find(h), std::string::npos) << h;
   // Table 2's means equal those recomputed from impacts.csv; Table 1's z_mean those of the profiles.
-  std::istringstream t2(slurp(s / "table2.csv"));
-  std::string line;
-  std::getline(t2, line);
-  int rows = 0;
-  while (std::getline(t2, line)) {
-    std::vector<std::string> c;
-    std::istringstream cells(line);
-    for (std::string x; std::getline(cells, x, ',');) c.push_back(x);
+  const auto t2 = csv_rows(slurp(s / "table2.csv"));
+  ASSERT_EQ(t2.size(), 7u);  // header + reference, a-d, sphere
+  for (std::size_t r = 1; r < t2.size(); ++r) {
+    const auto& c = t2[r];
     ASSERT_GE(c.size(), 9u);
-    std::istringstream csv(slurp(s / "impacts" / c[0] / "impacts.csv"));
-    std::string row;
-    std::getline(csv, row);
+    const auto rows = csv_rows(slurp(s / "impacts" / c[0] / "impacts.csv"));
     double f = 0, t = 0;
     int n = 0;
-    while (std::getline(csv, row)) {
-      std::vector<std::string> v;
-      std::istringstream rc(row);
-      for (std::string x; std::getline(rc, x, ',');) v.push_back(x);
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      const auto& v = rows[i];
       ASSERT_EQ(v.size(), 22u);
       if (v[21] != "1") continue;  // the summary covers complete impacts only
       f += std::stod(v[7]);
@@ -383,23 +382,18 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
       ++n;
     }
     ASSERT_GT(n, 0);
+    // Printed with 17 digits; the mean is summed in the same order: only the last digit may differ.
     EXPECT_NEAR(std::stod(c[2]), f / n, 1e-12 * f / n) << c[0];
     EXPECT_NEAR(std::stod(c[5]), 1e6 * t / n, 1e-12 * 1e6 * t / n) << c[0];
-    ++rows;
   }
-  EXPECT_EQ(rows, 6);
-  std::istringstream t1(slurp(s / "table1.csv"));
-  std::getline(t1, line);
-  int t1_rows = 0;
-  while (std::getline(t1, line)) {
-    ++t1_rows;
-    std::vector<std::string> c;
-    std::istringstream cells(line);
-    for (std::string x; std::getline(cells, x, ',');) c.push_back(x);
+  const auto t1 = csv_rows(slurp(s / "table1.csv"));
+  const std::size_t t1_rows = t1.size() - 1;
+  for (std::size_t r = 1; r < t1.size(); ++r) {
+    const auto& c = t1[r];
     const auto prof = nlohmann::json::parse(slurp(s / "profiles" / (c[0] + ".json")));
     EXPECT_NEAR(std::stod(c[4]), 100 * double(prof["solid_angle"]["z_mean"]), 1e-6) << c[0];  // 6 decimals printed
   }
-  EXPECT_EQ(t1_rows, 5);
+  EXPECT_EQ(t1_rows, 5u);
   EXPECT_EQ(report.find("nan"), std::string::npos);
   EXPECT_EQ(report.find("inf"), std::string::npos);
   // A second run with unchanged inputs skips every step.

@@ -150,6 +150,8 @@ TEST(Viscoelastic, ReboundGivesTargetRestitutionAtAnySpeed) {
       o.integrator.auto_fraction = 1.0 / 5000;
       const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
       EXPECT_NEAR(r.restitution, e, 2e-5) << "e " << e << " v0 " << v0;
+      // The balance books the damping's work per half kick; what remains is the Hertz boundary
+      // error, ~dt^(5/2) (see Conservation below), far under 1e-5 at this step.
       EXPECT_LE(std::abs(r.energy_error), 1e-5);
     }
   }
@@ -335,7 +337,7 @@ TEST(HardCases, HundredThousandSubspheres) {
   const ImpactResult r = ImpactEngine(o).run(Eigen::Quaterniond::Identity());
   EXPECT_TRUE(r.complete);
   EXPECT_GE(r.contacts_max, 1);
-  EXPECT_LE(std::abs(r.energy_error), 1e-5);
+  EXPECT_LE(std::abs(r.energy_error), 1e-5);  // as the reference at dt = 1e-7 s (max 6e-6 over 1e4 impacts)
 }
 
 TEST(Effects, FullTensorOfASphereEqualsIsotropic) {
@@ -346,6 +348,8 @@ TEST(Effects, FullTensorOfASphereEqualsIsotropic) {
   for (std::uint64_t i = 0; i < 20; ++i) {
     const auto q = ensemble_orientation(OrientationSampling::uniform, 3, i);
     const ImpactResult a = iso.run(q), b = full.run(q);
+    // Same motion: the full path's ω = R I⁻¹ Rᵀ L and midpoint orientation differ from L/I only by
+    // rounding, which grows over ~220 steps to well under 1e-9.
     EXPECT_NEAR(a.f_max, b.f_max, 1e-9 * a.f_max);
     EXPECT_NEAR(a.t_contact, b.t_contact, 1e-9 * a.t_contact);
   }

@@ -26,6 +26,15 @@ v0 = 1
 count = 100
 )";
 
+// kMinimal with one piece of text replaced (it must occur).
+std::string edited(const std::string& from, const std::string& to) {
+  std::string s = kMinimal;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
 std::string error_of(const std::string& text) {
   try {
     parse_scene(text, "scene.toml");
@@ -71,42 +80,9 @@ TEST(Scene, EveryRuleNamesKeyAndLine) {
   const std::vector<Case> cases = {
       {kMinimal + "[effects]\ndamping = \"none\"\nfrction = 0.3\n", "effects.frction (line 16): unknown key"},
       {kMinimal + "typo = 1\n", "impacts.typo (line 14): unknown key"},
-      {std::string(R"([particle]
-scale = 1e-3
-[particle.material]
-E = 71e9
-nu = 0.7
-density = 2200
-[wall]
-E = 71e9
-nu = 0.17
-[impacts]
-v0 = 1
-)"),
-       "particle.material.nu (line 5): Poisson's ratio must be in (-1, 0.5)"},
-      {std::string(R"([particle]
-scale = 1e-3
-[particle.material]
-E = -1
-nu = 0.1
-density = 2200
-[wall]
-E = 71e9
-nu = 0.17
-[impacts]
-v0 = 1
-)"),
-       "particle.material.E (line 4): Young's modulus must be > 0 Pa"},
-      {std::string(R"([particle]
-scale = 1e-3
-[particle.material]
-E = 1e9
-nu = 0.1
-density = 2200
-[impacts]
-v0 = 1
-)"),
-       "missing required key \"wall\""},
+      {edited("nu = 0.17\ndensity", "nu = 0.7\ndensity"), "particle.material.nu (line 6): Poisson's ratio must be in (-1, 0.5)"},
+      {edited("E = 71e9\nnu = 0.17\ndensity", "E = -1\nnu = 0.17\ndensity"), "particle.material.E (line 5): Young's modulus must be > 0 Pa"},
+      {edited("[wall]\nE = 71e9\nnu = 0.17\n", ""), "missing required key \"wall\""},
       {kMinimal + "orientation_file = \"q.csv\"\n", "impacts.count (line 13): not used with orientation_file"},
       {kMinimal + "[effects]\nrestitution = 0.5\n", "effects.restitution (line 15): only with damping = \"viscoelastic\""},
       {kMinimal + "[effects]\ndamping = \"viscoelastic\"\n", "effects (line 14): missing required key \"effects.restitution\""},

@@ -92,6 +92,21 @@ std::string read_text(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    std::vector<std::string>& row = rows.emplace_back();
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1)
+      row.push_back(line.substr(start, comma - start));
+    row.push_back(line.substr(start));
+  }
+  return rows;
+}
+
 Progress::Progress(std::string label, const GlobalOptions& g)
     : label_(std::move(label)),
       enabled_(!g.quiet && ::isatty(STDERR_FILENO)),

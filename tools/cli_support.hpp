@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace qsphere::cli {
 
@@ -25,6 +26,10 @@ void write_stdout(const std::string& content);
 
 /// Reads a whole file ("-" for stdin). Throws InputError naming `path` when it cannot be read.
 std::string read_text(const std::string& path);
+
+/// The rows of a simple CSV text (commas, no quoting), the header row first; empty lines are
+/// skipped and an empty last cell is kept ("a,b," has three cells).
+std::vector<std::vector<std::string>> parse_csv(const std::string& text);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal and not --quiet.
 class Progress {

@@ -19,18 +19,6 @@ namespace qsphere::cli {
 
 namespace {
 
-const char* name_of(dem::Damping d) { return d == dem::Damping::none ? "none" : "viscoelastic"; }
-const char* name_of(dem::Tangential t) { return t == dem::Tangential::none ? "none" : "coulomb"; }
-const char* name_of(dem::Rotation r) {
-  return r == dem::Rotation::none ? "none" : r == dem::Rotation::isotropic ? "isotropic" : "full";
-}
-const char* name_of(dem::MassModel m) {
-  return m == dem::MassModel::enveloping_sphere ? "enveloping-sphere" : m == dem::MassModel::solid ? "solid" : "given";
-}
-const char* name_of(dem::OrientationSampling o) {
-  return o == dem::OrientationSampling::uniform ? "uniform" : "paper-angles";
-}
-
 nlohmann::json material_json(const dem::Material& m) {
   if (m.rigid) return {{"rigid", true}};
   nlohmann::json j = {{"E", m.E}, {"nu", m.nu}};
@@ -90,22 +78,22 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
   const std::uint64_t incomplete = all.size() - r.size();
 
   const auto& e = s.effects;
-  nlohmann::json effects = {{"normal", "hertz"}, {"damping", name_of(e.damping)}, {"tangential", name_of(e.tangential)},
-                            {"rotation", name_of(e.rotation)}, {"gravity", e.gravity ? nlohmann::json(std::vector<double>{e.g.x(), e.g.y(), e.g.z()}) : nlohmann::json(nullptr)}};
+  nlohmann::json effects = {{"normal", "hertz"}, {"damping", dem::name(e.damping)}, {"tangential", dem::name(e.tangential)},
+                            {"rotation", dem::name(e.rotation)}, {"gravity", e.gravity ? nlohmann::json(std::vector<double>{e.g.x(), e.g.y(), e.g.z()}) : nlohmann::json(nullptr)}};
   if (e.damping == dem::Damping::viscoelastic) effects["restitution"] = e.restitution;
   if (e.tangential == dem::Tangential::coulomb) effects["friction"] = e.friction;
   const nlohmann::json scene = {
       {"file", s.source},
       {"particle", particle},
       {"scale_m", s.scale},
-      {"mass_model", name_of(s.mass_model)},
+      {"mass_model", dem::name(s.mass_model)},
       {"mass_kg", o.mass.mass},
       {"inertia_kg_m2", std::vector<double>{o.mass.inertia(0, 0), o.mass.inertia(1, 1), o.mass.inertia(2, 2),
                                             o.mass.inertia(0, 1), o.mass.inertia(0, 2), o.mass.inertia(1, 2)}},
       {"particle_material", material_json(s.particle)},
       {"wall_material", material_json(s.wall)},
       {"v0", s.v0},
-      {"orientation", s.orientation_file.empty() ? nlohmann::json(name_of(s.orientation)) : nlohmann::json(s.orientation_file)},
+      {"orientation", s.orientation_file.empty() ? nlohmann::json(dem::name(s.orientation)) : nlohmann::json(s.orientation_file)},
       {"effects", effects},
       {"integrator", {{"scheme", "velocity-verlet"}, {"dt", engine.dt()}, {"dt_auto", s.integrator.dt == 0}, {"max_time", engine.max_time()}}},
   };
@@ -153,14 +141,14 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       dem::Scene s = dem::load_scene(a->scene);
       if (!a->orientation.empty()) {
         if (!s.orientation_file.empty()) throw InputError("--orientation", "", "the scene reads its orientations from a file");
-        s.orientation = a->orientation == "uniform" ? dem::OrientationSampling::uniform : dem::OrientationSampling::paper_angles;
+        s.orientation = *dem::from_name<dem::OrientationSampling>(a->orientation);  // checked by CLI11
       }
       if (!a->mass.empty()) {
         if (s.mass_model == dem::MassModel::given) throw InputError("--mass", "", "the scene gives its own mass properties");
-        s.mass_model = a->mass == "solid" ? dem::MassModel::solid : dem::MassModel::enveloping_sphere;
+        s.mass_model = *dem::from_name<dem::MassModel>(a->mass);
       }
       if (!a->rotation.empty())
-        s.effects.rotation = a->rotation == "none" ? dem::Rotation::none : a->rotation == "full" ? dem::Rotation::full : dem::Rotation::isotropic;
+        s.effects.rotation = *dem::from_name<dem::Rotation>(a->rotation);
       const dem::ImpactOptions o = impact_options(s, a->particle);
       const std::string particle = a->particle.empty() ? s.particle_file : a->particle;
       dem::ImpactEngine engine = [&] {

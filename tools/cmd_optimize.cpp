@@ -353,20 +353,9 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
         bins = pf[1].meta["parameters"]["bins"];
       if (bins <= 0) bins = 20;
       // Published values: sample,n,z_max_1e2,z_mean_1e2,z_median_1e2,histogram_error_percent.
-      std::vector<std::vector<std::string>> paper;
-      {
-        std::istringstream in(read_text(a->paper));
-        std::string line;
-        std::getline(in, line);
-        while (std::getline(in, line)) {
-          std::vector<std::string> cells;
-          std::stringstream ls(line);
-          std::string c;
-          while (std::getline(ls, c, ',')) cells.push_back(c);
-          cells.resize(6);  // a trailing empty cell is dropped by getline
-          paper.push_back(cells);
-        }
-      }
+      std::vector<std::vector<std::string>> paper = parse_csv(read_text(a->paper));
+      if (!paper.empty()) paper.erase(paper.begin());  // the header
+      for (auto& row : paper) row.resize(6);
       std::vector<double> ref_p, edges;
       std::ostringstream o;
       if (a->format == "md")

@@ -21,7 +21,7 @@
 
 #include "dem/ensemble.hpp"
 #include "geometry/error.hpp"
-#include "geometry/version.hpp"
+#include "geometry/particle_io.hpp"
 #include "tools/commands.hpp"
 
 extern char** environ;
@@ -69,12 +69,28 @@ class Runner {
 
   /// Runs `s` unless its fingerprint matches the last successful run and its outputs exist.
   void run(const Step& s) {
+    std::vector<std::string> params = {s.program};
+    params.insert(params.end(), s.args.begin(), s.args.end());
+    step(s.name, params, s.inputs, s.outputs, [&] { spawn(s); });
+  }
+
+  /// An in-process step: `make` returns the contents of each of `outputs`.
+  void run_local(const std::string& name, const std::vector<fs::path>& inputs, const std::string& params,
+                 const std::vector<fs::path>& outputs, const std::function<std::map<fs::path, std::string>()>& make) {
+    step(name, {params}, inputs, outputs, [&] {
+      for (const auto& [path, text] : make()) write_file_atomic(path.string(), text);
+    });
+  }
+
+ private:
+  // The skip-or-run logic shared by both kinds of step; the manifest records the fingerprint.
+  void step(const std::string& name, const std::vector<std::string>& params, const std::vector<fs::path>& inputs,
+            const std::vector<fs::path>& outputs, const std::function<void()>& work) {
     Fnv f;
     f.add(self_);
-    f.add(s.program);
-    for (const auto& a : s.args) f.add(a);
-    for (const auto& in : s.inputs) f.add(slurp(in));
-    const fs::path manifest = out_ / ".steps" / (s.name + ".json");
+    for (const auto& a : params) f.add(a);
+    for (const auto& in : inputs) f.add(slurp(in));
+    const fs::path manifest = out_ / ".steps" / (name + ".json");
     bool fresh = fs::exists(manifest);
     if (fresh) {
       try {
@@ -83,54 +99,20 @@ class Runner {
         fresh = false;
       }
     }
-    for (const auto& o : s.outputs) fresh = fresh && fs::exists(o);
+    for (const auto& o : outputs) fresh = fresh && fs::exists(o);
     if (fresh) {
-      std::fprintf(stderr, "%-30s unchanged, skipped\n", s.name.c_str());
+      std::fprintf(stderr, "%-30s unchanged, skipped\n", name.c_str());
       return;
     }
     // The old manifest goes first: a step that dies half-way must not look done next time.
     fs::remove(manifest);
     const auto t0 = std::chrono::steady_clock::now();
-    spawn(s);
+    work();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_file_atomic(manifest.string(), nlohmann::json{{"hash", f.hex()}, {"args", s.args}, {"seconds", sec}}.dump(2) + "\n");
-    std::fprintf(stderr, "%-30s done in %6.2f s\n", s.name.c_str(), sec);
-  }
-
-  /// An in-process step: `make` returns the file contents for each output.
-  void run_local(const std::string& name, const std::vector<fs::path>& inputs, const std::string& params,
-                 const std::function<std::map<fs::path, std::string>()>& make) {
-    Fnv f;
-    f.add(self_);
-    f.add(params);
-    for (const auto& in : inputs) f.add(slurp(in));
-    const fs::path manifest = out_ / ".steps" / (name + ".json");
-    if (fs::exists(manifest)) {
-      try {
-        if (nlohmann::json::parse(slurp(manifest)).value("hash", "") == f.hex()) {
-          bool all = true;
-          for (const auto& o : nlohmann::json::parse(slurp(manifest))["outputs"]) all = all && fs::exists(o.get<std::string>());
-          if (all) {
-            std::fprintf(stderr, "%-30s unchanged, skipped\n", name.c_str());
-            return;
-          }
-        }
-      } catch (const nlohmann::json::exception&) {
-      }
-    }
-    fs::remove(manifest);
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::string> written;
-    for (const auto& [path, text] : make()) {
-      write_file_atomic(path.string(), text);
-      written.push_back(path.string());
-    }
-    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_file_atomic(manifest.string(), nlohmann::json{{"hash", f.hex()}, {"outputs", written}, {"seconds", sec}}.dump(2) + "\n");
+    write_file_atomic(manifest.string(), nlohmann::json{{"hash", f.hex()}, {"params", params}, {"seconds", sec}}.dump(2) + "\n");
     std::fprintf(stderr, "%-30s done in %6.2f s\n", name.c_str(), sec);
   }
 
- private:
   void spawn(const Step& s) {
     std::vector<std::string> argv;
     if (s.program.empty()) {
@@ -194,21 +176,10 @@ nlohmann::json summary_of(const fs::path& dir) { return nlohmann::json::parse(sl
 
 // Table 2: mean F_max and T_c with 95 % confidence intervals and mean contacts, paper beside ours.
 std::pair<std::string, std::string> table2(const fs::path& out, const std::vector<Sample>& samples, const fs::path& paper_csv) {
-  std::map<std::string, std::pair<std::string, std::string>> paper;
-  {
-    std::istringstream in(slurp(paper_csv));
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::istringstream c(line);
-      std::string name, n, f, t;
-      std::getline(c, name, ',');
-      std::getline(c, n, ',');
-      std::getline(c, f, ',');
-      std::getline(c, t, ',');
-      paper[name] = {f, t};
-    }
-  }
+  std::map<std::string, std::pair<std::string, std::string>> paper;  // sample → (F_max, T_c)
+  const auto rows = parse_csv(slurp(paper_csv));
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    if (rows[i].size() >= 4) paper[rows[i][0]] = {rows[i][2], rows[i][3]};
   std::ostringstream md, csv;
   md << "| sample | N | F_max (N) ours ± 95 % CI | F_max paper | T_c (µs) ours ± 95 % CI | T_c paper | contacts (max at one instant), mean | impacts |\n"
      << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -221,8 +192,8 @@ std::pair<std::string, std::string> table2(const fs::path& out, const std::vecto
     const auto p = paper.count(s.name) ? paper[s.name] : std::pair<std::string, std::string>{"–", "–"};
     md << "| " << s.label << " | " << s.n << " | " << fmt("%.3f", f) << " ± " << fmt("%.3f", fc) << " | " << p.first << " | "
        << fmt("%.3f", t) << " ± " << fmt("%.3f", tc) << " | " << p.second << " | " << fmt("%.3f", c) << " | " << n << " |\n";
-    csv << s.name << "," << s.n << "," << fmt("%.17g", f) << "," << fmt("%.17g", fc) << "," << (p.first == "–" ? "" : p.first) << ","
-        << fmt("%.17g", t) << "," << fmt("%.17g", tc) << "," << (p.second == "–" ? "" : p.second) << "," << fmt("%.17g", c) << "," << n << "\n";
+    csv << s.name << "," << s.n << "," << format_double(f) << "," << format_double(fc) << "," << (p.first == "–" ? "" : p.first) << ","
+        << format_double(t) << "," << format_double(tc) << "," << (p.second == "–" ? "" : p.second) << "," << format_double(c) << "," << n << "\n";
   }
   return {md.str(), csv.str()};
 }
@@ -265,7 +236,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       const std::string seed = std::to_string(a->seed);
       const fs::path ref = out / "particles/reference.json", sphere = out / "particles/sphere.json";
       run.run({"reference", {"generate", "regular", "--n", "300", "--radius", "0.2", "--depth", "0.05", "--seed", seed, "-o", ref.string()}, {}, {ref}, {}, {}});
-      run.run_local("sphere", {data / "particles/sphere.json"}, "", [&] {
+      run.run_local("sphere", {data / "particles/sphere.json"}, "", {sphere}, [&] {
         return std::map<fs::path, std::string>{{sphere, slurp(data / "particles/sphere.json")}};
       });
       const std::vector<Sample> optimised = {{"a", "a", 160}, {"b", "b", 100}, {"c", "c", 80}, {"d", "d", 40}};
@@ -273,7 +244,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         const fs::path p = out / "particles" / (s.name + ".json");
         run.run({"optimize-" + s.name,
                  {"optimize", "--reference", ref.string(), "--n", std::to_string(s.n), "--seed", seed, "--rays", std::to_string(a->rays),
-                  "--max-seconds", fmt("%.17g", a->optimize_seconds), "-o", p.string()},
+                  "--max-seconds", format_double(a->optimize_seconds), "-o", p.string()},
                  {ref}, {p}, {}, {}});
       }
       std::vector<Sample> particles = {{"reference", "reference", 300}};
@@ -286,7 +257,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         const fs::path p = out / "particles" / (s.name + ".json");
         if (s.name != "reference")
           run.run({"profile-" + s.name,
-                   {"profile", p.string(), "--exact", "--json", "--bins", "20", "--range", "0", fmt("%.17g", zmax), "-o",
+                   {"profile", p.string(), "--exact", "--json", "--bins", "20", "--range", "0", format_double(zmax), "-o",
                     (out / "profiles" / (s.name + ".json")).string()},
                    {p}, {out / "profiles" / (s.name + ".json")}, {}, {}});
         for (const char* ext : {"ply", "stl"}) {
@@ -330,7 +301,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       }
       std::vector<fs::path> t2_in = {data / "paper/table2.csv"};
       for (const auto& s : impacted) t2_in.push_back(out / "impacts" / s.name / "summary.json");
-      run.run_local("table2", t2_in, "", [&] {
+      run.run_local("table2", t2_in, "", {out / "table2.md", out / "table2.csv"}, [&] {
         const auto [md, csv] = table2(out, impacted, data / "paper/table2.csv");
         return std::map<fs::path, std::string>{{out / "table2.md", md}, {out / "table2.csv", csv}};
       });
@@ -355,8 +326,8 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       for (const auto& s : impacted) rep_in.push_back(out / "impacts" / s.name / "impacts.csv");
       rep_in.push_back(a->scene);
       const std::string rep_params = std::string(a->no_plots ? "no-plots" : "plots") + " " + a->scene + " " + seed + " " +
-                                     count + " " + fmt("%.17g", a->optimize_seconds);
-      run.run_local("report", rep_in, rep_params, [&] {
+                                     count + " " + format_double(a->optimize_seconds);
+      run.run_local("report", rep_in, rep_params, {out / "report.md"}, [&] {
         return std::map<fs::path, std::string>{{out / "report.md", study_report(out, a->scene, a->seed, a->impacts, a->optimize_seconds, !a->no_plots)}};
       });
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

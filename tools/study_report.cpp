@@ -54,14 +54,10 @@ struct Columns {
   std::vector<double> f, t;
 };
 Columns columns(const fs::path& dir) {
-  std::istringstream in(read(dir / "impacts.csv"));
-  std::string line;
-  std::getline(in, line);
+  const auto rows = parse_csv(read(dir / "impacts.csv"));
   Columns c;
-  while (std::getline(in, line)) {
-    std::vector<std::string> v;
-    std::istringstream cells(line);
-    for (std::string x; std::getline(cells, x, ',');) v.push_back(x);
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto& v = rows[i];
     const bool done = v.size() > 21 && v[21] == "1";
     c.f.push_back(done ? std::stod(v[7]) : NAN);
     c.t.push_back(done ? 1e6 * std::stod(v[8]) : NAN);
