@@ -13,6 +13,7 @@
 
 #include "dem/coulomb_friction.hpp"
 #include "dem/hertz.hpp"
+#include "dem/hertz_endpoint.hpp"
 #include "dem/viscoelastic.hpp"
 
 namespace qsphere::dem {
@@ -27,7 +28,7 @@ struct ImpactEngine::Setup {
   Eigen::Matrix3d inv_I_body = Eigen::Matrix3d::Zero();
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   double dt = 0, max_time = 0, skin = 0, reach = 0;  // reach: largest |centre| of a subsphere
-  bool brute_force = false;
+  bool brute_force = false, endpoint = true;
   std::vector<double> t_single;
   ImpactResult (*loop)(const Setup&, const Eigen::Quaterniond&, Workspace&) = nullptr;
 };
@@ -82,6 +83,11 @@ bool may_return(double gap, double vz, double rate, double drop) {
   while (theta - 2 * std::numbers::pi >= phi) theta -= 2 * std::numbers::pi;
   const double t = (theta - phi) / W;
   return gap + vz * t + A * (std::cos(theta) - c) <= 0;
+}
+
+// Out of line: it runs at a contact's two ends only, and inlined it crowds the step loop.
+[[gnu::noinline]] double endpoint_impulse(double K, double rate, double frac, double dt) {
+  return hertz_endpoint_impulse(K, rate, frac, dt);
 }
 
 template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
@@ -195,6 +201,8 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
       T_diss.setZero();
     }
     double Fn_total = 0, first_onset = t_new, final_off = t;
+    // Endpoint corrections of this step: normal impulse (N·s) and its moment o × (0, 0, J).
+    double J_end = 0, Tx_end = 0, Ty_end = 0;
     int count = 0;
     for (const std::uint32_t k : w.candidates) {
       if constexpr (kSpin) w.offset[k] = R * s.body[k];
@@ -205,6 +213,12 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
       if (gap < 0) {
         if (!(st & kTouching)) {  // onset inside the step, by linear interpolation of the gap
           first_onset = std::min(first_onset, t + dt * gap_old / (gap_old - gap));
+          if (s.endpoint) [[unlikely]] {
+            const double J = -endpoint_impulse(s.K[k], (gap_old - gap) / dt, -gap / (gap_old - gap), dt);
+            J_end += J;
+            Tx_end += o.y() * J;
+            Ty_end -= o.x() * J;
+          }
           if (!(st & kTouched)) ++res.contacts_distinct;
           st = kTouching | kTouched;
         }
@@ -239,6 +253,12 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
         if constexpr (kSpin) T += o.cross(Vector3d(0, 0, Fn));
       } else if (st & kTouching) {  // separation inside the step
         final_off = std::max(final_off, t + dt * (-gap_old) / (gap - gap_old));
+        if (s.endpoint) [[unlikely]] {
+          const double J = -endpoint_impulse(s.K[k], (gap - gap_old) / dt, -gap_old / (gap - gap_old), dt);
+          J_end += J;
+          Tx_end += o.y() * J;
+          Ty_end -= o.x() * J;
+        }
         st &= std::uint8_t(~kTouching);
         if constexpr (kFric) {
           w.ft[k].setZero();
@@ -249,8 +269,9 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
     if constexpr (kGrav) F += s.m * s.g;
     // Kick.
     v = v_half + (F * s.inv_m) * h;
+    v.z() += J_end * s.inv_m;
     if constexpr (kSpin) {
-      L = L_half + T * h;
+      L = L_half + T * h + Vector3d(Tx_end, Ty_end, 0);
       const Vector3d w_end = world_omega(R, L);
       if constexpr (kDamp || kFric) W_diss += T_diss.dot(world_omega(R, L_half) + w_end) * (0.5 * h);
       omega = w_end;
@@ -433,6 +454,7 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
   const double w_max = e.rotation == Rotation::none ? 0.0 : v_max * std::sqrt(s->m / s->I_min);
   s->skin = std::max(2 * std::pow(5 * s->m * v2 / (4 * K_min), 0.4), 4 * (v_max + w_max * s->reach) * s->dt);
   s->brute_force = in.brute_force;
+  s->endpoint = in.endpoint_correction;
   s->loop = pick_loop(e);
   s_ = std::move(s);
 }

@@ -49,6 +49,10 @@ struct IntegratorOptions {
   /// the particle's mass (1/200: f_max and t_c to ~1e-5, see `qsphere bench dem`).
   double auto_fraction = 1.0 / 200;
   double max_time = 0;  ///< s; 0 = 50 × the longest single-subsphere contact time
+  /// Subtract, at each contact onset and separation, the impulse the sampled Hertz force misses
+  /// there (hertz_endpoint.hpp): Verlet's energy error per contact end drops from O(dt^(5/2))
+  /// to O(dt^(7/2)). Off: plain velocity Verlet.
+  bool endpoint_correction = true;
   /// Test reference: every subsphere is tested every step (no candidate list) and the impact
   /// runs to max_time (no early end), so the shortcuts can be checked against it.
   bool brute_force = false;

@@ -308,6 +308,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   if (in.has("auto_fraction") && s.integrator.dt > 0) in.fail("auto_fraction", "only with dt = \"auto\"");
   s.integrator.max_time = in.number("max_time", 0.0);
   if (!(s.integrator.max_time >= 0)) in.fail("max_time", "must be >= 0 s (0: 50 single-contact times)");
+  s.integrator.endpoint_correction = in.flag("endpoint_correction", true);
   in.done();
 
   Section out = top.sub("output", false);

@@ -2,6 +2,7 @@
 // tests 1, 2, 4), conservation laws, hard cases and determinism. SI units throughout.
 #include <gtest/gtest.h>
 #include <gsl/gsl_integration.h>
+#include <gsl/gsl_sf_zeta.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include "dem/coulomb_friction.hpp"
 #include "dem/ensemble.hpp"
 #include "dem/hertz.hpp"
+#include "dem/hertz_endpoint.hpp"
 #include "dem/impact.hpp"
 #include "dem/orientation.hpp"
 #include "dem/viscoelastic.hpp"
@@ -63,6 +65,42 @@ TEST(Hertz, DurationFactorMatchesQuadrature) {
   gsl_integration_workspace_free(w);
   EXPECT_NEAR(hertz_duration_factor(), 2 * value, 1e-11);
   EXPECT_NEAR(hertz_duration_factor(), 2.9432751843, 1e-9);
+}
+
+TEST(HertzEndpoint, HurwitzZetaMatchesClosedForms) {
+  // ζ(−n, a) = −B_{n+1}(a)/(n+1) (Bernoulli polynomials), ζ(−3/2) = −0.0254852018898330…,
+  // ζ(s, 1/2) = (2^s − 1) ζ(s), and GSL's ζ(s, a) for s > 1 (a second implementation). The
+  // function's own error is ~1e-13 absolute, from cancelling partial sums (its comment); the
+  // tolerance 3e-13 allows that at both arguments of a difference.
+  for (double a : {1e-9, 0.1, 0.37, 0.5, 0.9, 1.0}) {
+    EXPECT_NEAR(hurwitz_zeta(0, a), 0.5 - a, 3e-13) << a;
+    EXPECT_NEAR(hurwitz_zeta(-1, a), -(a * a - a + 1.0 / 6) / 2, 3e-13) << a;
+    EXPECT_NEAR(hurwitz_zeta(-2, a), -(a * a * a - 1.5 * a * a + 0.5 * a) / 3, 3e-13) << a;
+    EXPECT_NEAR(hurwitz_zeta(-1.5, a) - hurwitz_zeta(-1.5, a + 1), std::pow(a, 1.5), 3e-13) << a;
+    for (double s : {1.5, 2.0, 3.5}) EXPECT_NEAR(hurwitz_zeta(s, a + 1), gsl_sf_hzeta(s, a + 1), 1e-12) << s << " " << a;
+  }
+  EXPECT_NEAR(hurwitz_zeta(-1.5, 1), -0.025485201889833, 3e-13);
+  for (double a = 0.01; a <= 2; a += 0.01) EXPECT_NEAR(hurwitz_zeta_m32(a), hurwitz_zeta(-1.5, a), 3e-13) << a;
+  EXPECT_NEAR(hurwitz_zeta(-1.5, 0.5), (std::pow(2, -1.5) - 1) * hurwitz_zeta(-1.5, 1), 3e-13);
+}
+
+TEST(HertzEndpoint, SampledSumMissesTheZetaTerm) {
+  // f(τ) = τ^(3/2) e^(−τ): h Σₙ f((n + a) h) − Γ(5/2) = ζ(−3/2, a) h^(5/2) + O(h^(7/2)) (the
+  // smooth factor's slope −1 gives the next term, −ζ(−5/2, a) h^(7/2), |ζ(−5/2, a)| < 0.01). At
+  // h = 0.01 that is < 1e-9, far under the tolerance 2e-3 h^(5/2) = 2e-8; the sum's rounding is
+  // ~1e-13.
+  const double h = 0.01;
+  for (double a : {0.05, 0.3, 0.5, 0.8, 1.0}) {
+    double sum = 0;
+    for (int n = 0; n < 10000; ++n) {
+      const double tau = (n + a) * h;
+      sum += h * tau * std::sqrt(tau) * std::exp(-tau);
+    }
+    const double missed = sum - std::tgamma(2.5);
+    EXPECT_NEAR(missed, hurwitz_zeta(-1.5, a) * std::pow(h, 2.5), 2e-3 * std::pow(h, 2.5)) << a;
+    // The engine's impulse: K (rate·dt)^(3/2) ζ dt for a contact with δ = rate·τ.
+    EXPECT_NEAR(hertz_endpoint_impulse(2.0, 3.0, a, h), 2.0 * std::pow(3.0 * h, 1.5) * hurwitz_zeta(-1.5, a) * h, 1e-15);
+  }
 }
 
 TEST(Hertz, PaperSphereGivesPublishedFiveDigits) {
@@ -150,8 +188,8 @@ TEST(Viscoelastic, ReboundGivesTargetRestitutionAtAnySpeed) {
       o.integrator.auto_fraction = 1.0 / 5000;
       const ImpactResult r = simulate_impact(o, Eigen::Quaterniond::Identity());
       EXPECT_NEAR(r.restitution, e, 2e-5) << "e " << e << " v0 " << v0;
-      // The balance books the damping's work per half kick; what remains is the Hertz boundary
-      // error, ~dt^(5/2) (see Conservation below), far under 1e-5 at this step.
+      // The balance books the damping's work per half kick; what remains is the Hertz
+      // integration error (see Conservation below), far under 1e-5 at this step.
       EXPECT_LE(std::abs(r.energy_error), 1e-5);
     }
   }
@@ -198,13 +236,16 @@ TEST(CoulombFriction, SmallAngleSticksAndOnlyDissipates) {
   }
 }
 
-TEST(Conservation, ReferenceParticleEnergyErrorOrderFiveHalves) {
+TEST(Conservation, ReferenceParticleEnergyWithinOnePpmAtPaperStep) {
   // Velocity Verlet conserves a shadow energy for smooth forces, but F = K δ^(3/2) is not smooth
-  // at δ = 0: each contact onset and separation leaves an O(dt^(5/2)) energy error whose size
-  // depends on where the steps fall. Measured on 1e4 impacts: max 6.1e-6 at dt = 1e-7 s, 8.8e-7
-  // at 5e-8 s. The 1e-6 at 1e-7 s is therefore not reached by Verlet; 5e-8 s reaches it.
-  auto energy_errors = [](double dt) {
-    const ImpactEngine engine(paper_reference(dt));
+  // at δ = 0: plain Verlet leaves an O(dt^(5/2)) energy error at each contact onset and
+  // separation (measured on 1e4 impacts at 1e-7 s: max 6.1e-6). The endpoint correction removes
+  // that term: measured max 3.8e-8 at 1e-7 s, 3.8e-9 at 5e-8 s over the same 1e4 impacts, so
+  // 1e-6 holds with a 25x margin.
+  auto energy_errors = [](double dt, bool correct) {
+    ImpactOptions o = paper_reference(dt);
+    o.integrator.endpoint_correction = correct;
+    const ImpactEngine engine(o);
     std::vector<double> e;
     int multi = 0;
     for (std::uint64_t i = 0; i < 300; ++i) {
@@ -217,11 +258,31 @@ TEST(Conservation, ReferenceParticleEnergyErrorOrderFiveHalves) {
     std::sort(e.begin(), e.end());
     return e;
   };
-  const auto coarse = energy_errors(1e-7), fine = energy_errors(5e-8);
-  EXPECT_LE(coarse.back(), 1e-5);
-  EXPECT_LE(fine.back(), 1e-6);
-  // Halving dt divides the typical (median) error by 2^(5/2) ≈ 5.7.
-  EXPECT_NEAR(std::log2(coarse[150] / fine[150]), 2.5, 0.5);
+  const auto coarse = energy_errors(1e-7, true), fine = energy_errors(5e-8, true);
+  EXPECT_LE(coarse.back(), 1e-6);
+  // Corrected, the leading term left is O(dt^(7/2)); the median falls by more than 2^3.
+  EXPECT_GT(std::log2(coarse[150] / fine[150]), 3.0);
+  // Plain Verlet: halving dt divides the typical (median) error by 2^(5/2) ≈ 5.7.
+  const auto plain = energy_errors(1e-7, false), plain_fine = energy_errors(5e-8, false);
+  EXPECT_GT(plain.back(), 1e-6);
+  EXPECT_NEAR(std::log2(plain[150] / plain_fine[150]), 2.5, 0.5);
+}
+
+TEST(Conservation, SingleSphereEndpointCorrectionLeavesHigherOrderOnly) {
+  // Head-on, one contact: the energy error is the two ends' alone. Plain Verlet: ~3e-6 at
+  // 1e-7 s and order 5/2; corrected: ~1e-10, below 1e-9 for v0 anywhere in [0.9, 1.1] m/s (where
+  // the separation falls in its step varies with v0), and the peak force keeps five digits.
+  double plain_max = 0, corrected_max = 0;
+  for (int i = 0; i < 20; ++i) {
+    ImpactOptions o = single_sphere(2.5e-3, kSilica, kSilica, 0.9 + 0.01 * i, 1e-7);
+    corrected_max = std::max(corrected_max, std::abs(simulate_impact(o, Eigen::Quaterniond::Identity()).energy_error));
+    o.integrator.endpoint_correction = false;
+    plain_max = std::max(plain_max, std::abs(simulate_impact(o, Eigen::Quaterniond::Identity()).energy_error));
+  }
+  EXPECT_GT(plain_max, 1e-6);
+  EXPECT_LT(corrected_max, 1e-9);
+  const ImpactResult r = simulate_impact(single_sphere(2.5e-3, kSilica, kSilica, 1.0, 1e-7), Eigen::Quaterniond::Identity());
+  EXPECT_NEAR(r.f_max, 32.203, 5e-4);
 }
 
 TEST(Conservation, DumbbellLandingFlatGivesTwiceTheForce) {

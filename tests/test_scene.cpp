@@ -55,6 +55,7 @@ TEST(Scene, MinimalSceneTakesDefaults) {
   EXPECT_EQ(s.effects.damping, Damping::none);
   EXPECT_FALSE(s.effects.gravity);
   EXPECT_EQ(s.integrator.dt, 1e-7);
+  EXPECT_TRUE(s.integrator.endpoint_correction);
 }
 
 TEST(Scene, ShippedScenesParse) {
@@ -91,6 +92,7 @@ TEST(Scene, EveryRuleNamesKeyAndLine) {
        "effects.rotation (line 17): coulomb friction needs rotation"},
       {kMinimal + "[integrator]\ndt = \"fast\"\n", "integrator.dt (line 15): must be a step in s or \"auto\""},
       {kMinimal + "[integrator]\ndt = -1e-7\n", "integrator.dt (line 15): time step must be in (0, 1) s"},
+      {kMinimal + "[integrator]\nendpoint_correction = \"yes\"\n", "integrator.endpoint_correction (line 15): must be true or false"},
       {kMinimal + "seed = -3\n", "impacts.seed (line 14): must be in"},
       {kMinimal + "[effects]\ngravity = [0, -9.81]\n", "effects.gravity (line 15): must be [gx, gy, gz]"},
       {"[particle\n", "scene.toml: line 1:"},

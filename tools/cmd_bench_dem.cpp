@@ -21,7 +21,8 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
   auto* cmd = bench.add_subcommand("dem", "impact accuracy (f_max, t_contact, energy) against time per impact, per dt");
   cmd->footer(
       "Errors are relative, per impact against the same orientation at dt = 1e-10 s, over\n"
-      "--count orientations of the scene (mean and max); energy is |dE|/E of the run itself.\n"
+      "--count orientations of the scene (mean and max); energy is |dE|/E of the run itself, with\n"
+      "the scene's endpoint correction and (plain) without it.\n"
       "Time per impact is the wall time of --timing impacts divided by their number, on all threads.");
   struct Args {
     std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", particle, csv;
@@ -43,27 +44,30 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
       Progress bar("bench dem", g);
       const std::vector<double> dts = {4e-7, 2e-7, 1e-7, 5e-8, 2e-8, 1e-8, 1e-9, 0.0};
       std::size_t done = 0;
-      auto engine_at = [&](double dt) {
+      auto engine_at = [&](double dt, bool endpoint) {
         dem::ImpactOptions o = base;
         o.integrator.dt = dt;
+        o.integrator.endpoint_correction = endpoint;
         o.integrator.max_time = 0;
         return dem::ImpactEngine(o);
       };
-      const auto converged = dem::run_ensemble(engine_at(1e-10), qc);
+      const auto converged = dem::run_ensemble(engine_at(1e-10, base.integrator.endpoint_correction), qc);
       bar.update(++done, dts.size() + 1);
       std::ostringstream out, csv;
       out << "bench dem: " << a->scene << ", " << qc.size() << " orientations against dt = 1e-10 s, "
           << qt.size() << " impacts timed, " << tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)
           << " threads\n";
       char buf[256];
-      std::snprintf(buf, sizeof buf, "%-10s %10s %12s %12s %12s %12s %12s %10s %12s\n", "dt", "steps", "f_max mean",
-                    "f_max max", "t_c mean", "t_c max", "|dE/E| max", "us/impact", "impacts/s");
+      std::snprintf(buf, sizeof buf, "%-10s %10s %12s %12s %12s %12s %12s %12s %10s %12s\n", "dt", "steps", "f_max mean",
+                    "f_max max", "t_c mean", "t_c max", "|dE/E| max", "plain max", "us/impact", "impacts/s");
       out << buf;
-      csv << "dt,steps_mean,f_max_err_mean,f_max_err_max,t_contact_err_mean,t_contact_err_max,energy_err_max,us_per_impact,impacts_per_s\n";
+      csv << "dt,steps_mean,f_max_err_mean,f_max_err_max,t_contact_err_mean,t_contact_err_max,energy_err_max,"
+             "energy_err_max_plain,us_per_impact,impacts_per_s\n";
       for (double dt : dts) {
-        const dem::ImpactEngine e = engine_at(dt);
+        const dem::ImpactEngine e = engine_at(dt, base.integrator.endpoint_correction);
         const auto r = dem::run_ensemble(e, qc);
-        double fm = 0, fx = 0, tm = 0, tx = 0, ex = 0, steps = 0;
+        double fm = 0, fx = 0, tm = 0, tx = 0, ex = 0, ep = 0, steps = 0;
+        for (const auto& x : dem::run_ensemble(engine_at(dt, false), qc)) ep = std::max(ep, std::abs(x.energy_error));
         for (std::size_t i = 0; i < r.size(); ++i) {
           const double ef = std::abs(r[i].f_max / converged[i].f_max - 1);
           const double et = std::abs(r[i].t_contact / converged[i].t_contact - 1);
@@ -81,10 +85,11 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
         char label[32];
         if (dt > 0) std::snprintf(label, sizeof label, "%.0e", dt);
         else std::snprintf(label, sizeof label, "auto %.2g", e.dt());
-        std::snprintf(buf, sizeof buf, "%-10s %10.1f %12.2e %12.2e %12.2e %12.2e %12.2e %10.2f %12.0f\n", label, steps, fm, fx,
-                      tm, tx, ex, us, 1e6 / us);
+        std::snprintf(buf, sizeof buf, "%-10s %10.1f %12.2e %12.2e %12.2e %12.2e %12.2e %12.2e %10.2f %12.0f\n", label, steps, fm,
+                      fx, tm, tx, ex, ep, us, 1e6 / us);
         out << buf;
-        std::snprintf(buf, sizeof buf, "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", e.dt(), steps, fm, fx, tm, tx, ex, us, 1e6 / us);
+        std::snprintf(buf, sizeof buf, "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", e.dt(), steps, fm, fx, tm, tx, ex, ep, us,
+                      1e6 / us);
         csv << buf;
         bar.update(++done, dts.size() + 1);
       }

@@ -95,7 +95,7 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
       {"v0", s.v0},
       {"orientation", s.orientation_file.empty() ? nlohmann::json(dem::name(s.orientation)) : nlohmann::json(s.orientation_file)},
       {"effects", effects},
-      {"integrator", {{"scheme", "velocity-verlet"}, {"dt", engine.dt()}, {"dt_auto", s.integrator.dt == 0}, {"max_time", engine.max_time()}}},
+      {"integrator", {{"scheme", "velocity-verlet"}, {"dt", engine.dt()}, {"dt_auto", s.integrator.dt == 0}, {"max_time", engine.max_time()}, {"endpoint_correction", s.integrator.endpoint_correction}}},
   };
   return {{"format", "qsphere-impacts/1"},
           {"version", kVersion},
