@@ -30,3 +30,14 @@ target_include_directories(qsphere_geometry PUBLIC
 target_link_libraries(qsphere_geometry
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb GSL::gsl
   PRIVATE embree CGAL::CGAL PkgConfig::stb)
+# Two unity groups, each about 40 s cold at -O3 on the 2-core machine (the meshing files share
+# their CGAL headers; the rest share Eigen, TBB, JSON and Embree): 75 s → ~50 s for this target.
+set_target_properties(qsphere_geometry PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+set_source_files_properties(surface_mesh_cgal.cpp surface_mesh_build.cpp mesh_integrals.cpp clump_export.cpp
+  PROPERTIES UNITY_GROUP meshing)
+set_source_files_properties(particle.cpp particle_io.cpp sphere_grid.cpp sphere_grid_hull.cpp regular_particle.cpp
+  deepest_point.cpp depth_profile.cpp sphere_neighbours.cpp sphere_intersection.cpp outer_surface.cpp
+  exact_statistics.cpp render.cpp PROPERTIES UNITY_GROUP surface)
+# RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
+# file (-Wsubobject-linkage); it compiles alone (3.5 s).
+set_source_files_properties(radial_depth.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
