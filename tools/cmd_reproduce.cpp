@@ -215,7 +215,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
   struct Args {
     std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", out;
     std::uint64_t impacts = 10000, seed = 1, rays = 0;
-    double optimize_seconds = 55;
+    double optimize_seconds = 20;
     bool no_plots = false;
   };
   auto a = std::make_shared<Args>();
