@@ -247,7 +247,9 @@ TEST(RadialDepth, HugeAndTinyParticleScalesMatchBruteForce) {
       ASSERT_EQ(h.has_value(), h1.has_value());
       // Scaling by a power of ten is not exact in binary: the inputs and the kernel's ~10
       // operations each round, so allow ~50 ulps of ρ ≤ 1.
-      if (h) EXPECT_NEAR(h->rho / scale, h1->rho, 1e-14);
+      if (h) {
+        EXPECT_NEAR(h->rho / scale, h1->rho, 1e-14);
+      }
     }
   }
 }
@@ -320,6 +322,8 @@ TEST(RadialDepth, BatchedOutputIndependentOfThreadCount) {
   for (std::size_t i = 0; i < s.count; i += 997) {
     const auto b = radial_distance_brute_force(p, s(i));
     ASSERT_TRUE(b.has_value() == !std::isnan(r1[i]));
-    if (b) EXPECT_EQ(r1[i], b->rho);
+    if (b) {
+      EXPECT_EQ(r1[i], b->rho);
+    }
   }
 }

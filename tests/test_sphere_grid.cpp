@@ -35,7 +35,7 @@ TEST(SphereGrid, FibonacciNodesAreUnitAndEqualArea) {
   for (const auto& v : nodes) EXPECT_NEAR(v.norm(), 1.0, 4e-16);  // sqrt/cos/sin: ≤ 2 ulps
   // Equal area: a cap of solid angle 2π(1 − cos β) holds n(1 − cos β)/2 nodes; the lattice's
   // discrepancy for caps is O(√n), so allow 3√n nodes.
-  for (const Eigen::Vector3d axis : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0.3, -0.5, 0.8).normalized()})
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0.3, -0.5, 0.8).normalized()})
     for (double beta : {0.2, 0.7, 1.5}) {
       std::size_t inside = 0;
       for (const auto& v : nodes) inside += v.dot(axis) > std::cos(beta);

@@ -34,7 +34,7 @@ void expect_sound(const TriangleMesh& m, const Particle& p, double tol) {
 TEST(SurfaceMesh, OneTwoAndFourBallsAreSound) {
   const double s = 1 / std::sqrt(3.0);
   Particle tet;
-  for (const Eigen::Vector3d v : {Eigen::Vector3d(s, s, s), Eigen::Vector3d(s, -s, -s), Eigen::Vector3d(-s, s, -s), Eigen::Vector3d(-s, -s, s)})
+  for (const Eigen::Vector3d& v : {Eigen::Vector3d(s, s, s), Eigen::Vector3d(s, -s, -s), Eigen::Vector3d(-s, s, -s), Eigen::Vector3d(-s, -s, s)})
     tet.spheres.push_back({0.4 * v, 0.6});
   for (const Particle& p : {make_particle({{0, 0, 0.3, 0.7}}), make_particle({{0.2, 0, 0, 0.8}, {-0.2, 0, 0, 0.8}}), tet}) {
     const TriangleMesh m = mesh_outer_surface(p, {2e-3});
