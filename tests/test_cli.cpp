@@ -414,6 +414,6 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
   EXPECT_EQ(status_of("plots"), "ran") << more.err;
   EXPECT_EQ(status_of("report"), "ran") << more.err;
   EXPECT_EQ(nlohmann::json::parse(slurp(s / "impacts/a/summary.json"))["count"], 50);
-  for (const char* s2 : {"reference", "optimize-a", "optimize-d", "profile-a", "mesh-a-ply", "render-a", "table1-md"})
+  for (const char* s2 : {"reference", "optimize-a", "optimize-d", "profile-a", "mesh-a-ply", "render-a", "table1"})
     EXPECT_EQ(status_of(s2), "skipped") << s2 << "\n" << more.err;
 }

@@ -336,7 +336,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
       "printed beside ours.");
   struct Args {
     std::vector<std::string> files;
-    std::string format = "md", paper = std::string(QSPHERE_DATA_DIR) + "/paper/table1.csv";
+    std::string format = "md", paper = std::string(QSPHERE_DATA_DIR) + "/paper/table1.csv", csv;
     int bins = 0;
   };
   auto a = std::make_shared<Args>();
@@ -344,6 +344,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("--format", a->format, "md | csv")->capture_default_str()->check(CLI::IsMember({"md", "csv"}));
   cmd->add_option("--bins", a->bins, "histogram bins (default: the optimiser's, else 20)");
   cmd->add_option("--paper", a->paper, "published values (CSV)")->capture_default_str();
+  cmd->add_option("--csv", a->csv, "also write the table as CSV to this file (one exact computation for both)");
   cmd->callback([a, &action] {
     action = [a] {
       std::vector<ParticleFile> pf;
@@ -357,12 +358,10 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
       if (!paper.empty()) paper.erase(paper.begin());  // the header
       for (auto& row : paper) row.resize(6);
       std::vector<double> ref_p, edges;
-      std::ostringstream o;
-      if (a->format == "md")
-        o << "| sample | N | z_max ×10⁻² (ours / paper) | z_mean ×10⁻² (ours / paper) | z_median ×10⁻² (ours / paper) | histogram error % (ours / paper) |\n"
-          << "|---|---:|---:|---:|---:|---:|\n";
-      else
-        o << "sample,file,n,z_max_1e2,z_mean_1e2,z_median_1e2,histogram_error_percent,paper_z_max_1e2,paper_z_mean_1e2,paper_z_median_1e2,paper_histogram_error_percent\n";
+      std::ostringstream md, csv;
+      md << "| sample | N | z_max ×10⁻² (ours / paper) | z_mean ×10⁻² (ours / paper) | z_median ×10⁻² (ours / paper) | histogram error % (ours / paper) |\n"
+         << "|---|---:|---:|---:|---:|---:|\n";
+      csv << "sample,file,n,z_max_1e2,z_mean_1e2,z_median_1e2,histogram_error_percent,paper_z_max_1e2,paper_z_mean_1e2,paper_z_median_1e2,paper_histogram_error_percent\n";
       for (std::size_t i = 0; i < pf.size(); ++i) {
         const Particle p = normalised(pf[i].particle);
         ExactOptions eo;
@@ -385,20 +384,20 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
           return std::string(b);
         };
         auto theirs = [](const std::string& s) { return s.empty() ? std::string("–") : s; };
-        if (a->format == "md")
-          std::snprintf(buf, sizeof buf, "| %s | %zu | %s / %s | %s / %s | %s / %s | %s / %s |\n", name.c_str(),
+        std::snprintf(buf, sizeof buf, "| %s | %zu | %s / %s | %s / %s | %s / %s | %s / %s |\n", name.c_str(),
                         p.spheres.size(), ours(100 * e.z_max).c_str(), theirs(pp[2]).c_str(),
                         ours(100 * e.solid_angle.z_mean).c_str(), theirs(pp[3]).c_str(),
                         ours(100 * e.solid_angle.z_median).c_str(), theirs(pp[4]).c_str(), ours(herr).c_str(),
                         theirs(pp[5]).c_str());
-        else
-          std::snprintf(buf, sizeof buf, "%s,%s,%zu,%.6f,%.6f,%.6f,%s,%s,%s,%s,%s\n", name.c_str(), a->files[i].c_str(),
+        md << buf;
+        std::snprintf(buf, sizeof buf, "%s,%s,%zu,%.6f,%.6f,%.6f,%s,%s,%s,%s,%s\n", name.c_str(), a->files[i].c_str(),
                         p.spheres.size(), 100 * e.z_max, 100 * e.solid_angle.z_mean, 100 * e.solid_angle.z_median,
                         std::isnan(herr) ? "" : std::to_string(herr).c_str(), pp[2].c_str(), pp[3].c_str(),
                         pp[4].c_str(), pp[5].c_str());
-        o << buf;
+        csv << buf;
       }
-      write_stdout(o.str());
+      if (!a->csv.empty()) write_file_atomic(a->csv, csv.str());
+      write_stdout(a->format == "md" ? md.str() : csv.str());
       return 0;
     };
   });

@@ -294,11 +294,8 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         t1.push_back((out / "particles" / (s.name + ".json")).string());
         t1_in.push_back(out / "particles" / (s.name + ".json"));
       }
-      for (const char* f : {"md", "csv"}) {
-        std::vector<std::string> args = t1;
-        args.insert(args.end(), {"--format", f});
-        run.run({std::string("table1-") + f, args, t1_in, {out / (std::string("table1.") + f)}, out / (std::string("table1.") + f), {}});
-      }
+      t1.insert(t1.end(), {"--format", "md", "--csv", (out / "table1.csv").string()});
+      run.run({"table1", t1, t1_in, {out / "table1.md", out / "table1.csv"}, out / "table1.md", {}});
       std::vector<fs::path> t2_in = {data / "paper/table2.csv"};
       for (const auto& s : impacted) t2_in.push_back(out / "impacts" / s.name / "summary.json");
       run.run_local("table2", t2_in, "", {out / "table2.md", out / "table2.csv"}, [&] {
