@@ -180,7 +180,8 @@ class Section {
   std::set<std::string> used_;
 };
 
-void read_material(Section& m, Material& out, bool needs_density) {
+// `no_density`: why this material takes no density (empty: it needs one).
+void read_material(Section& m, Material& out, const std::string& no_density) {
   out.rigid = m.flag("rigid", false);
   if (out.rigid) {
     if (m.has("E") || m.has("nu")) m.fail(m.has("E") ? "E" : "nu", "a rigid material takes no elastic constants");
@@ -190,11 +191,11 @@ void read_material(Section& m, Material& out, bool needs_density) {
     out.nu = m.number("nu");
     if (!(out.nu > -1 && out.nu < 0.5)) m.fail("nu", "Poisson's ratio must be in (-1, 0.5)");
   }
-  if (needs_density) {
+  if (no_density.empty()) {
     out.density = m.number("density");
     if (!(out.density > 0)) m.fail("density", "density must be > 0 kg/m^3");
   } else if (m.has("density")) {
-    m.fail("density", "not used with mass = \"given\" (mass_kg sets the mass)");
+    m.fail("density", no_density);
   }
   m.done();
 }
@@ -240,12 +241,13 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   }
   {
     Section mat = part.sub("material", true);
-    read_material(mat, s.particle, !given);
+    read_material(mat, s.particle, given ? "not used with mass = \"given\" (mass_kg sets the mass)" : "");
   }
   part.done();
   {
     Section wall = top.sub("wall", true);
-    read_material(wall, s.wall, false);
+    read_material(wall, s.wall, "not used: the wall's mass plays no part (it is fixed)");
+    if (s.wall.rigid && s.particle.rigid) wall.fail("rigid", "particle and wall cannot both be rigid");
   }
 
   Section imp = top.sub("impacts", true);
@@ -308,6 +310,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   if (in.has("auto_fraction") && s.integrator.dt > 0) in.fail("auto_fraction", "only with dt = \"auto\"");
   s.integrator.max_time = in.number("max_time", 0.0);
   if (!(s.integrator.max_time >= 0)) in.fail("max_time", "must be >= 0 s (0: 50 single-contact times)");
+  if (s.integrator.max_time > 0 && s.integrator.dt >= s.integrator.max_time) in.fail("max_time", "must be longer than dt");
   s.integrator.endpoint_correction = in.flag("endpoint_correction", true);
   in.done();
 
