@@ -9,10 +9,9 @@
 
 namespace qsphere::dem {
 
-/// Tangential stiffness (N/m) for shear modulus G* (Pa), radius R* (m) and overlap δ (m).
-inline double mindlin_stiffness(double G_eff, double R_eff, double delta) {
-  return delta > 0 ? 8 * G_eff * std::sqrt(R_eff * delta) : 0.0;
-}
+/// Mindlin's tangential stiffness is k_t = 8 G* √(R* δ) = this · √δ (N/m^1.5), for shear modulus
+/// G* (Pa) and radius R* (m): the δ-free part, computed once per subsphere.
+inline double mindlin_factor(double G_eff, double R_eff) { return 8 * G_eff * std::sqrt(R_eff); }
 
 /// Advances the tangential force history `Ft` (N, in the wall plane) by the contact point's slip
 /// `slip` (m, this step): incrementally, dF_t = −k_t d(slip), with k_t now and `kt_old` at the

@@ -27,7 +27,7 @@ std::vector<ImpactResult> run_ensemble(const ImpactEngine& engine, std::span<con
                                        const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 /// Mean, sample standard deviation and the half-width of the 95 % confidence interval of the
-/// mean (Student t with n − 1 degrees of freedom) of `x`; zeros for n < 2 except the mean.
+/// mean (Student t with n − 1 degrees of freedom) of `x`, and its range; sd and ci95 are 0 for n < 2.
 struct Statistic {
   double mean = 0, sd = 0, ci95 = 0, min = 0, max = 0;
   std::size_t n = 0;

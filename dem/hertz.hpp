@@ -17,7 +17,7 @@ inline double hertz_energy(double K, double delta) {
   return delta > 0 ? 0.4 * K * delta * delta * std::sqrt(delta) : 0.0;
 }
 
-/// 2 ∫₀¹ dx / √(1 − x^(5/2)) = (4/5) Γ(2/5) Γ(1/2) / Γ(9/10) ≈ 2.94320: T_c = this · δ_max / v₀.
+/// 2 ∫₀¹ dx / √(1 − x^(5/2)) = (4/5) Γ(2/5) Γ(1/2) / Γ(9/10) ≈ 2.94328: T_c = this · δ_max / v₀.
 inline double hertz_duration_factor() {
   return 0.8 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);
 }

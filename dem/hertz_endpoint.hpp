@@ -7,25 +7,11 @@
 
 namespace qsphere::dem {
 
-/// Hurwitz zeta ζ(s, a) = Σₙ (n + a)^(−s), analytically continued, for s ≠ 1 and a in (0, 2].
-/// Recurrence up to q = a + 10, then the Euler–Maclaurin tail with five Bernoulli terms: for
-/// −2 ≤ s ≤ 0 the first omitted term is below 1e-14; the rounding of the partial sums of size
-/// ~q^(1−s), which cancel, makes the absolute error ~1e-13.
-inline double hurwitz_zeta(double s, double a) {
-  double sum = 0;
-  for (int n = 0; n < 10; ++n) sum += std::pow(n + a, -s);
-  const double q = a + 10;
-  constexpr double b2k_over_fact[] = {1.0 / 12, -1.0 / 720, 1.0 / 30240, -1.0 / 1209600, 1.0 / 47900160};
-  double tail = std::pow(q, 1 - s) / (s - 1) + 0.5 * std::pow(q, -s), rising = s;  // s (s+1) … (s+2k−2)
-  for (int k = 1; k <= 5; ++k) {
-    tail += b2k_over_fact[k - 1] * rising * std::pow(q, -s - 2 * k + 1);
-    rising *= (s + 2 * k - 1) * (s + 2 * k);
-  }
-  return sum + tail;
-}
-
-/// ζ(−3/2, a) for a in (0, 2], as hurwitz_zeta(−1.5, a) but with square roots for the powers
-/// (the engine calls it at every contact onset and separation; std::pow made that 20 % of a run).
+/// The Hurwitz zeta function ζ(−3/2, a) = Σₙ (n + a)^(3/2), analytically continued, for a in
+/// (0, 2]: the sum up to q = a + 10, then the Euler–Maclaurin tail with five Bernoulli terms
+/// (the first omitted one is below 1e-14; the rounding of the cancelling partial sums, ~q^(5/2),
+/// makes the absolute error ~1e-13). Square roots, not std::pow: the engine calls it at every
+/// contact onset and separation.
 inline double hurwitz_zeta_m32(double a) {
   double sum = 0;
   for (int n = 0; n < 10; ++n) sum += (n + a) * std::sqrt(n + a);

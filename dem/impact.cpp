@@ -21,7 +21,7 @@ namespace qsphere::dem {
 struct ImpactEngine::Setup {
   std::size_t n = 0;
   std::vector<Eigen::Vector3d> body;  // subsphere centres, body frame
-  std::vector<double> r, K, eta, shear;  // radius, Hertz K, Tsuji η, 8 G* √r (k_t = shear·√δ)
+  std::vector<double> r, K, eta, shear;  // radius, Hertz K, Tsuji η, mindlin_factor (k_t = shear·√δ)
   std::vector<double> dist;              // |centre|
   double m = 0, inv_m = 0, I_iso = 0, inv_I_iso = 0, I_min = 0, mu = 0, v0 = 0;
   Eigen::Vector2d vt = Eigen::Vector2d::Zero();
@@ -29,7 +29,6 @@ struct ImpactEngine::Setup {
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   double dt = 0, max_time = 0, skin = 0, reach = 0;  // reach: largest |centre| of a subsphere
   bool brute_force = false, endpoint = true;
-  std::vector<double> t_single;
   ImpactResult (*loop)(const Setup&, const Eigen::Quaterniond&, Workspace&) = nullptr;
 };
 
@@ -138,8 +137,9 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
   rebuild(true);
 
   const double E0 = 0.5 * s.m * v.squaredNorm() - (kGrav ? s.m * s.g.dot(x) : 0.0);
-  // Work of damping and tangential forces, booked per half-kick exactly as the integrator applies
-  // them, so energy_error measures the conservative (Hertz) integration error alone.
+  // Work of damping and tangential forces, booked per half-kick as the integrator applies them,
+  // so energy_error measures the conservative (Hertz) integration error alone. (The endpoint
+  // impulse joins the second half-kick's velocity, shifting the booked work by O(F_d J dt / m).)
   double W_diss = 0;
   Vector3d F = Vector3d::Zero(), T = Vector3d::Zero(), F_diss = Vector3d::Zero(), T_diss = Vector3d::Zero();
   if constexpr (kGrav) F = s.m * s.g;
@@ -162,18 +162,21 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
     } else if constexpr (kRot == Rotation::full) {
       spin_bound = L_half.norm() / s.I_min;
     }
+    // ω from the half-kicked L at the orientation before the drift.
+    Vector3d w_start = w_half;
+    if constexpr (kRot == Rotation::full) w_start = world_omega(R, L_half);
     if constexpr (kDamp || kFric) {
       W_diss += F_diss.dot(v + v_half) * (0.5 * h);
-      if constexpr (kSpin) W_diss += T_diss.dot(omega + world_omega(R, L_half)) * (0.5 * h);
+      if constexpr (kSpin) W_diss += T_diss.dot(omega + w_start) * (0.5 * h);
     }
     // (The skin is at least 4 steps of the fastest possible motion, so one rebuild suffices.)
-    if (moved + (std::abs(v_half.z()) + spin_bound * s.reach) * dt >= s.skin && !s.brute_force) rebuild(false);
+    const double step_motion = (std::abs(v_half.z()) + spin_bound * s.reach) * dt;
+    if (moved + step_motion >= s.skin && !s.brute_force) rebuild(false);
     x += v_half * dt;
     if constexpr (kSpin) {
       if constexpr (kRot == Rotation::full) {
         // Implicit-midpoint-like update: ω at the half-rotated orientation (second order).
-        const Vector3d w0 = world_omega(R, L_half);
-        const Eigen::Matrix3d R_mid = (exp_map(w0 * h) * q).toRotationMatrix();
+        const Eigen::Matrix3d R_mid = (exp_map(w_start * h) * q).toRotationMatrix();
         w_half = world_omega(R_mid, L_half);
       }
       // The product of unit quaternions drifts from unit length by rounding only; one Newton step
@@ -182,7 +185,7 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
       q.coeffs() *= 0.5 * (3 - q.squaredNorm());
       R = q.toRotationMatrix();
     }
-    moved += (std::abs(v_half.z()) + spin_bound * s.reach) * dt;
+    moved += step_motion;
     const double t_new = t + dt;
 
     // Forces at the new positions (velocity-dependent parts with the half-step velocity).
@@ -213,7 +216,7 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
       if (gap < 0) {
         if (!(st & kTouching)) {  // onset inside the step, by linear interpolation of the gap
           first_onset = std::min(first_onset, t + dt * gap_old / (gap_old - gap));
-          if (s.endpoint) [[unlikely]] {
+          if (s.endpoint) {
             const double J = -endpoint_impulse(s.K[k], (gap_old - gap) / dt, -gap / (gap_old - gap), dt);
             J_end += J;
             Tx_end += o.y() * J;
@@ -253,7 +256,7 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
         if constexpr (kSpin) T += o.cross(Vector3d(0, 0, Fn));
       } else if (st & kTouching) {  // separation inside the step
         final_off = std::max(final_off, t + dt * (-gap_old) / (gap - gap_old));
-        if (s.endpoint) [[unlikely]] {
+        if (s.endpoint) {
           const double J = -endpoint_impulse(s.K[k], (gap - gap_old) / dt, -gap_old / (gap - gap_old), dt);
           J_end += J;
           Tx_end += o.y() * J;
@@ -327,8 +330,10 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
       if (!again) break;
     }
   }
-  res.complete = step < max_steps || (s.brute_force && in_contact == 0);
-  res.steps = step + (res.complete ? 1 : 0);
+  // The loop breaks inside step `step` (which then counts) or runs out after max_steps.
+  const bool ended_early = step < max_steps;
+  res.complete = ended_early || (s.brute_force && in_contact == 0);
+  res.steps = step + (ended_early ? 1 : 0);
   res.t_contact = last_separation;
   res.v = v;
   res.w = omega;
@@ -394,8 +399,7 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
     require(e.restitution > 0 && e.restitution <= 1, "restitution must be in (0, 1]");
   if (e.tangential == Tangential::coulomb) {
     require(std::isfinite(e.friction) && e.friction >= 0, "friction coefficient must be >= 0");
-    require(e.rotation != Rotation::none || e.friction == 0,
-            "coulomb friction needs rotation (the torque it makes would be dropped)");
+    require(e.rotation != Rotation::none, "coulomb friction needs rotation (the torque it makes would be dropped)");
   }
   if (e.gravity) require(e.g.allFinite(), "gravity must be finite");
   const Eigen::Matrix3d I = o.mass.inertia;
@@ -420,7 +424,7 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
   s->mu = e.friction;
   s->g = e.gravity ? e.g : Eigen::Vector3d::Zero();
   const double alpha = e.damping == Damping::viscoelastic ? tsuji_alpha(e.restitution) : 0.0;
-  double K_min = std::numeric_limits<double>::infinity();
+  double K_min = std::numeric_limits<double>::infinity(), t_min = K_min, t_max = 0;  // t: single-subsphere contact times
   for (std::size_t k = 0; k < s->n; ++k) {
     const auto& sp = o.spheres[k];
     require(sp.centre.allFinite() && std::isfinite(sp.radius) && sp.radius > 0,
@@ -431,14 +435,14 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
     const double K = hertz_stiffness(E_eff, sp.radius);
     s->K.push_back(K);
     s->eta.push_back(alpha * std::sqrt(s->m * K));
-    s->shear.push_back(8 * G_eff * std::sqrt(sp.radius));
-    s->t_single.push_back(hertz_impact(K, s->m, o.v0).t_contact);
+    s->shear.push_back(mindlin_factor(G_eff, sp.radius));
+    const double t_c = hertz_impact(K, s->m, o.v0).t_contact;
+    t_min = std::min(t_min, t_c);
+    t_max = std::max(t_max, t_c);
     s->reach = std::max(s->reach, sp.centre.norm());
     s->dist.push_back(sp.centre.norm());
     K_min = std::min(K_min, K);
   }
-  const double t_min = *std::min_element(s->t_single.begin(), s->t_single.end());
-  const double t_max = *std::max_element(s->t_single.begin(), s->t_single.end());
   const auto& in = o.integrator;
   require(in.dt >= 0 && std::isfinite(in.dt), "dt must be > 0 or auto");
   require(in.max_time >= 0 && std::isfinite(in.max_time), "max_time must be >= 0 (0: 50 single-contact times)");
@@ -471,7 +475,6 @@ ImpactResult ImpactEngine::run(const Eigen::Quaterniond& q) const {
 
 double ImpactEngine::dt() const { return s_->dt; }
 double ImpactEngine::max_time() const { return s_->max_time; }
-double ImpactEngine::single_contact_time(std::size_t k) const { return s_->t_single.at(k); }
 
 ImpactResult simulate_impact(const ImpactOptions& o, const Eigen::Quaterniond& q) { return ImpactEngine(o).run(q); }
 

@@ -114,8 +114,6 @@ class ImpactEngine {
 
   double dt() const;        ///< the time step in use, s
   double max_time() const;  ///< the time limit of one impact, s
-  /// The Hertz contact of subsphere k alone with the whole mass (the scale `auto` uses).
-  double single_contact_time(std::size_t k) const;
   struct Setup;
 
  private:

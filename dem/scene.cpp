@@ -253,8 +253,8 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   Section imp = top.sub("impacts", true);
   s.v0 = imp.number("v0");
   if (!(s.v0 > 0)) imp.fail("v0", "impact speed must be > 0 m/s");
-  s.count = imp.integer("count", 10000, 1, 100'000'000);
-  s.seed = imp.integer("seed", 1, 0, std::uint64_t(INT64_MAX));
+  s.count = imp.integer("count", s.count, 1, 100'000'000);
+  s.seed = imp.integer("seed", s.seed, 0, std::uint64_t(INT64_MAX));
   if (imp.has("orientation_file")) {
     for (const char* k : {"orientation", "count", "seed"})
       if (imp.has(k)) imp.fail(k, "not used with orientation_file (the file gives the orientations)");
@@ -302,10 +302,8 @@ Scene parse_scene(std::string_view text, const std::string& source) {
       s.integrator.dt = in.number("dt");
       if (!(s.integrator.dt > 0 && s.integrator.dt < 1)) in.fail("dt", "time step must be in (0, 1) s");
     }
-  } else {
-    in.number("dt", 1e-7);
-  }
-  s.integrator.auto_fraction = in.number("auto_fraction", 1.0 / 200);
+  }  // absent: IntegratorOptions' default
+  s.integrator.auto_fraction = in.number("auto_fraction", s.integrator.auto_fraction);
   if (!(s.integrator.auto_fraction > 0 && s.integrator.auto_fraction <= 0.1)) in.fail("auto_fraction", "must be in (0, 0.1]");
   if (in.has("auto_fraction") && s.integrator.dt > 0) in.fail("auto_fraction", "only with dt = \"auto\"");
   s.integrator.max_time = in.number("max_time", 0.0);
@@ -315,7 +313,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   in.done();
 
   Section out = top.sub("output", false);
-  s.histogram_bins = out.integer("histogram_bins", 40, 1, 10000);
+  s.histogram_bins = out.integer("histogram_bins", s.histogram_bins, 1, 10000);
   out.done();
   top.done();
   return s;

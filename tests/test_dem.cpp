@@ -67,11 +67,27 @@ TEST(Hertz, DurationFactorMatchesQuadrature) {
   EXPECT_NEAR(hertz_duration_factor(), 2.9432751843, 1e-9);
 }
 
+// The Hurwitz zeta function ζ(s, a), s ≠ 1, a in (0, 2], by the same recurrence and Euler–Maclaurin
+// tail as the engine's ζ(−3/2, ·) but for any s and with std::pow: the reference it is checked
+// against, itself checked against closed forms and GSL below.
+double hurwitz_zeta(double s, double a) {
+  double sum = 0;
+  for (int n = 0; n < 10; ++n) sum += std::pow(n + a, -s);
+  const double q = a + 10;
+  constexpr double b2k_over_fact[] = {1.0 / 12, -1.0 / 720, 1.0 / 30240, -1.0 / 1209600, 1.0 / 47900160};
+  double tail = std::pow(q, 1 - s) / (s - 1) + 0.5 * std::pow(q, -s), rising = s;  // s (s+1) … (s+2k−2)
+  for (int k = 1; k <= 5; ++k) {
+    tail += b2k_over_fact[k - 1] * rising * std::pow(q, -s - 2 * k + 1);
+    rising *= (s + 2 * k - 1) * (s + 2 * k);
+  }
+  return sum + tail;
+}
+
 TEST(HertzEndpoint, HurwitzZetaMatchesClosedForms) {
   // ζ(−n, a) = −B_{n+1}(a)/(n+1) (Bernoulli polynomials), ζ(−3/2) = −0.0254852018898330…,
   // ζ(s, 1/2) = (2^s − 1) ζ(s), and GSL's ζ(s, a) for s > 1 (a second implementation). The
-  // function's own error is ~1e-13 absolute, from cancelling partial sums (its comment); the
-  // tolerance 3e-13 allows that at both arguments of a difference.
+  // functions' error is ~1e-13 absolute, from cancelling partial sums (hurwitz_zeta_m32's
+  // comment); the tolerance 3e-13 allows that at both arguments of a difference.
   for (double a : {1e-9, 0.1, 0.37, 0.5, 0.9, 1.0}) {
     EXPECT_NEAR(hurwitz_zeta(0, a), 0.5 - a, 3e-13) << a;
     EXPECT_NEAR(hurwitz_zeta(-1, a), -(a * a - a + 1.0 / 6) / 2, 3e-13) << a;
@@ -98,8 +114,10 @@ TEST(HertzEndpoint, SampledSumMissesTheZetaTerm) {
     }
     const double missed = sum - std::tgamma(2.5);
     EXPECT_NEAR(missed, hurwitz_zeta(-1.5, a) * std::pow(h, 2.5), 2e-3 * std::pow(h, 2.5)) << a;
-    // The engine's impulse: K (rate·dt)^(3/2) ζ dt for a contact with δ = rate·τ.
-    EXPECT_NEAR(hertz_endpoint_impulse(2.0, 3.0, a, h), 2.0 * std::pow(3.0 * h, 1.5) * hurwitz_zeta(-1.5, a) * h, 1e-15);
+    // The engine's impulse for F = K (rate τ)^(3/2) e^(−τ) (K = 2, rate = 3): the brute-force
+    // sum's excess, K rate^(3/2) times the one above, within the same relative tolerance.
+    const double K = 2, rate = 3, scale = K * rate * std::sqrt(rate);
+    EXPECT_NEAR(hertz_endpoint_impulse(K, rate, a, h), scale * missed, scale * 2e-3 * std::pow(h, 2.5)) << a;
   }
 }
 
@@ -215,7 +233,9 @@ TEST(CoulombFriction, GrossSlidingMatchesRigidBodyImpulse) {
   EXPECT_NEAR(r.v.x(), 3 * vn - 2 * mu * vn, 2e-3 * 2 * mu * vn);
   EXPECT_NEAR(r.w.y() * R, 5 * mu * vn, 2e-3 * 5 * mu * vn);  // friction at the bottom spins it +y
   EXPECT_NEAR(r.restitution, 1, 1e-3);
-  EXPECT_LE(std::abs(r.energy_error), 1e-6);
+  // The friction work is booked as applied; what is left is the endpoint-corrected Hertz error of
+  // one contact (measured < 1e-12 here; ≤ 1e-10 over the speeds of the Conservation test).
+  EXPECT_LE(std::abs(r.energy_error), 1e-10);
 }
 
 TEST(CoulombFriction, SmallAngleSticksAndOnlyDissipates) {
@@ -262,7 +282,8 @@ TEST(Conservation, ReferenceParticleEnergyWithinOnePpmAtPaperStep) {
   EXPECT_LE(coarse.back(), 1e-6);
   // Corrected, the leading term left is O(dt^(7/2)); the median falls by more than 2^3.
   EXPECT_GT(std::log2(coarse[150] / fine[150]), 3.0);
-  // Plain Verlet: halving dt divides the typical (median) error by 2^(5/2) ≈ 5.7.
+  // Plain Verlet: halving dt divides the typical (median) error by 2^(5/2) ≈ 5.7. The median of
+  // 300 varies with where the steps fall; ±0.5 keeps orders 2 and 3 out.
   const auto plain = energy_errors(1e-7, false), plain_fine = energy_errors(5e-8, false);
   EXPECT_GT(plain.back(), 1e-6);
   EXPECT_NEAR(std::log2(plain[150] / plain_fine[150]), 2.5, 0.5);
@@ -347,7 +368,8 @@ TEST(HardCases, RockingRodHasTwoContactPhases) {
   // Point-mass rod, elastic: after both landings the centre leaves at v0 and the spin is gone
   // (to the small Hertz deviations from instantaneous impulses).
   EXPECT_NEAR(r.v.z(), 1.0, 2e-2);
-  EXPECT_LE(std::abs(r.energy_error), 1e-6);
+  // Two single-ball contacts, each endpoint-corrected (measured < 1e-12; bound as one sphere's).
+  EXPECT_LE(std::abs(r.energy_error), 1e-10);
 }
 
 TEST(Candidates, ShortcutsMatchBruteForceExactly) {
@@ -367,7 +389,7 @@ TEST(Candidates, ShortcutsMatchBruteForceExactly) {
     EXPECT_EQ(fast.contacts_distinct, brute.contacts_distinct) << what;
     EXPECT_EQ(fast.v, brute.v) << what;
     EXPECT_EQ(fast.w, brute.w) << what;
-    EXPECT_LE(fast.steps, brute.steps) << what;
+    EXPECT_LT(fast.steps, brute.steps) << what;  // the early end does end early
   };
   // Rocking rods with unequal balls keep spinning after the second landing.
   check(rocking_rod(0.7e-3), kTilt, "rocking rod");
@@ -398,7 +420,7 @@ TEST(HardCases, HundredThousandSubspheres) {
   const ImpactResult r = ImpactEngine(o).run(Eigen::Quaterniond::Identity());
   EXPECT_TRUE(r.complete);
   EXPECT_GE(r.contacts_max, 1);
-  EXPECT_LE(std::abs(r.energy_error), 1e-5);  // as the reference at dt = 1e-7 s (max 6e-6 over 1e4 impacts)
+  EXPECT_LE(std::abs(r.energy_error), 1e-6);  // the bar at dt = 1e-7 s (measured 1.1e-9)
 }
 
 TEST(Effects, FullTensorOfASphereEqualsIsotropic) {
@@ -475,6 +497,10 @@ TEST(InvalidInput, EngineRejectsNonsense) {
   bad([](ImpactOptions& b) {
     b.effects.tangential = Tangential::coulomb;
     b.effects.friction = 0.3;
+    b.effects.rotation = Rotation::none;
+  });
+  bad([](ImpactOptions& b) {  // even without friction force: the combination is refused at set-up
+    b.effects.tangential = Tangential::coulomb;
     b.effects.rotation = Rotation::none;
   });
   bad([](ImpactOptions& b) {
