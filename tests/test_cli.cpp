@@ -338,6 +338,34 @@ TEST_F(Cli, ImpactBadSceneNamesKeyAndWritesNothing) {
   }
 }
 
+TEST_F(Cli, ReproduceRefusesScenesItCannotVary) {
+  // The study varies the orientation sampling and the mass model itself: a scene that fixes
+  // either is refused before anything runs, naming the file and the key.
+  const std::string base = slurp(fs::path(QSPHERE_DATA_DIR) / "scenes/paper.toml");
+  auto edited = [&](const std::vector<std::pair<std::string, std::string>>& edits) {
+    std::string t = base;
+    for (const auto& [from, to] : edits) {
+      const auto i = t.find(from);
+      EXPECT_NE(i, std::string::npos) << from;
+      if (i != std::string::npos) t.replace(i, from.size(), to);
+    }
+    return t;
+  };
+  std::ofstream(dir_ / "qs.csv") << "qw,qx,qy,qz\n1,0,0,0\n";
+  std::ofstream(dir_ / "file.toml") << edited(
+      {{"orientation = \"paper-angles\"", "orientation_file = \"qs.csv\""}, {"count = 10000", ""}, {"seed = 1", ""}});
+  std::ofstream(dir_ / "given.toml") << edited(
+      {{"mass = \"enveloping-sphere\"", "mass = \"given\"\nmass_kg = 1e-4\ninertia = [1e-10, 1e-10, 1e-10]"}, {"density = 2200", ""}});
+  const Outcome f = run("reproduce --scene file.toml -o study");
+  EXPECT_EQ(f.code, 2) << f.err;
+  EXPECT_NE(f.err.find("file.toml"), std::string::npos) << f.err;
+  EXPECT_NE(f.err.find("impacts.orientation_file"), std::string::npos) << f.err;
+  const Outcome g = run("reproduce --scene given.toml -o study");
+  EXPECT_EQ(g.code, 2) << g.err;
+  EXPECT_NE(g.err.find("particle.mass"), std::string::npos) << g.err;
+  EXPECT_FALSE(fs::exists(dir_ / "study"));
+}
+
 TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
   const Outcome r = run("reproduce --impacts 40 --optimize-seconds 1 --rays 20000 -o study");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -128,6 +129,12 @@ void Progress::update(std::uint64_t done, std::uint64_t total) {
   std::fprintf(stderr, "\r%s [%.*s%*s] %5.1f%% %6.1fs", label_.c_str(), fill,
                "##############################", width - fill, "", permille / 10.0, secs);
   std::fflush(stderr);
+}
+
+double histogram_l1(const std::vector<double>& a, const std::vector<double>& b) {
+  double g = 0;
+  for (std::size_t j = 0; j < a.size() && j < b.size(); ++j) g += std::abs(a[j] - b[j]);
+  return g;
 }
 
 }  // namespace qsphere::cli

@@ -31,6 +31,10 @@ std::string read_text(const std::string& path);
 /// skipped and an empty last cell is kept ("a,b," has three cells).
 std::vector<std::vector<std::string>> parse_csv(const std::string& text);
 
+/// The histogram error g = Σⱼ |aⱼ − bⱼ| (the paper's goal function) of two probability vectors,
+/// over the bins both have.
+double histogram_l1(const std::vector<double>& a, const std::vector<double>& b);
+
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal and not --quiet.
 class Progress {
  public:

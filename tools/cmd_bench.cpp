@@ -24,12 +24,6 @@ struct Row {
   double n = 0, z_err = 0, hist_l1 = 0, seconds = 0;
 };
 
-double l1(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) s += std::abs(a[i] - b[i]);
-  return s;
-}
-
 // Least-squares slope of log(err) against log(x) over rows with err above the rounding floor.
 double slope(const std::vector<Row>& rows, const std::string& method, bool vs_time) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -87,7 +81,7 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
         char res[32];
         std::snprintf(res, sizeof res, "tol %.0e", tol);
         rows.push_back({"exact", res, 1 / tol, std::abs(e.solid_angle.z_mean - ref.solid_angle.z_mean),
-                        l1(e.solid_angle.p, ref.solid_angle.p), since(t0)});
+                        histogram_l1(e.solid_angle.p, ref.solid_angle.p), since(t0)});
         tick();
       }
       const RayCaster caster(p);
@@ -101,7 +95,7 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
           const auto t0 = clock::now();
           const DepthProfile d = depth_profile(caster, o);
           rows.push_back({random ? "random" : "fibonacci", std::to_string(m) + " rays", double(m),
-                          std::abs(d.z_mean - ref.solid_angle.z_mean), l1(d.p, ref.solid_angle.p), since(t0)});
+                          std::abs(d.z_mean - ref.solid_angle.z_mean), histogram_l1(d.p, ref.solid_angle.p), since(t0)});
           tick();
         }
       for (int level = 2; level <= 7; ++level) {
@@ -109,7 +103,7 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
         const TriangleMesh m = radial_icosphere_mesh(p, level);
         const MeshIntegrals r = integrate_mesh(m, p, MeshQuadrature::FlatCentroid, edges);
         rows.push_back({"flat-icosphere", "level " + std::to_string(level), double(m.triangles.size()),
-                        std::abs(r.z_mean_solid_angle - ref.solid_angle.z_mean), l1(r.p_solid_angle, ref.solid_angle.p),
+                        std::abs(r.z_mean_solid_angle - ref.solid_angle.z_mean), histogram_l1(r.p_solid_angle, ref.solid_angle.p),
                         since(t0)});
         tick();
       }
@@ -121,7 +115,7 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
           char res[32];
           std::snprintf(res, sizeof res, "chord %.0e", eps);
           rows.push_back({curved ? "crease-mesh-curved" : "crease-mesh-flat", res, double(m.triangles.size()),
-                          std::abs(r.z_mean_solid_angle - ref.solid_angle.z_mean), l1(r.p_solid_angle, ref.solid_angle.p),
+                          std::abs(r.z_mean_solid_angle - ref.solid_angle.z_mean), histogram_l1(r.p_solid_angle, ref.solid_angle.p),
                           since(t0)});
           tick();
         }

@@ -49,7 +49,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
         o.integrator.dt = dt;
         o.integrator.endpoint_correction = endpoint;
         o.integrator.max_time = 0;
-        return dem::ImpactEngine(o);
+        return make_engine(a->scene, o);
       };
       const auto converged = dem::run_ensemble(engine_at(1e-10, base.integrator.endpoint_correction), qc);
       bar.update(++done, dts.size() + 1);

@@ -30,8 +30,6 @@ nlohmann::json stat_json(const dem::Statistic& s) {
   return {{"mean", s.mean}, {"sd", s.sd}, {"ci95", s.ci95}, {"min", s.min}, {"max", s.max}, {"n", s.n}};
 }
 
-}  // namespace
-
 nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, const dem::ImpactEngine& engine,
                               const std::string& particle, std::uint64_t seed,
                               std::span<const dem::ImpactResult> all) {
@@ -108,6 +106,8 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
           {"histograms", hist}};
 }
 
+}  // namespace
+
 void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto* cmd = app.add_subcommand("impact", "an ensemble of wall impacts of a particle, from a TOML scene");
   cmd->footer(
@@ -151,13 +151,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
         s.effects.rotation = *dem::from_name<dem::Rotation>(a->rotation);
       const dem::ImpactOptions o = impact_options(s, a->particle);
       const std::string particle = a->particle.empty() ? s.particle_file : a->particle;
-      dem::ImpactEngine engine = [&] {
-        try {
-          return dem::ImpactEngine(o);
-        } catch (const std::invalid_argument& e) {
-          throw InputError(a->scene, "", e.what());
-        }
-      }();
+      dem::ImpactEngine engine = make_engine(a->scene, o);
       if (a->seed_given && !s.orientation_file.empty())
         throw InputError("--seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
       const std::uint64_t seed = a->seed_given ? a->seed : s.seed;

@@ -2,11 +2,13 @@
 // `qsphere table1` (the paper's Table 1 recomputed from files). Normalised units (R = 1).
 // Thread-safety: single-threaded CLI; SIGINT/SIGTERM only set an atomic flag.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -48,12 +50,6 @@ optimize::ReferenceHistogram reference_histogram(const Particle& ref, const std:
   h.radius = rsum / double(h.n) / ref.enveloping_radius;
   h.depth = std::max(depth, 1e-3);
   return h;
-}
-
-double histogram_error(const std::vector<double>& a, const std::vector<double>& b) {
-  double g = 0;
-  for (std::size_t j = 0; j < a.size() && j < b.size(); ++j) g += std::abs(a[j] - b[j]);
-  return g;
 }
 
 struct OptimizeArgs {
@@ -284,7 +280,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       const ExactProfile e = exact_profile(out.particle, eo);
       double rmin = INFINITY;
       for (const auto& s : out.particle.spheres) rmin = std::min(rmin, s.radius);
-      const double held_out = histogram_error(h.p, e.solid_angle.p);
+      const double held_out = histogram_l1(h.p, e.solid_angle.p);
       out.meta = {{"generator", "hro-shape"},
                   {"parameters", {{"n", a->n}, {"bins", a->bins}, {"rays", a->rays}, {"refresh", a->refresh},
                                   {"r_min", problem.r_min()}, {"r_max", problem.r_max()}, {"sink_max", problem.sink_max()},
@@ -377,7 +373,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
         const std::vector<std::string> none(6, "");
         const std::vector<std::string>& pp = i < paper.size() ? paper[i] : none;
         char buf[512];
-        const double herr = i == 0 ? NAN : 100 * histogram_error(ref_p, e.solid_angle.p);
+        const double herr = i == 0 ? NAN : 100 * histogram_l1(ref_p, e.solid_angle.p);
         auto ours = [](double v) {
           char b[32];
           std::snprintf(b, sizeof b, std::isnan(v) ? "–" : "%.2f", v);

@@ -1,7 +1,6 @@
 // `qsphere render`: a ray-traced PNG of a particle (Embree, Lambert shading). Normalised units.
 // Thread-safety: single-threaded driver (rows on TBB).
 #include <memory>
-#include <sstream>
 
 #include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"

@@ -1,7 +1,7 @@
 // `qsphere reproduce`: the paper's study end to end — reference, optimised particles a–d, exact
 // statistics, meshes, clump files, renders, impact ensembles, Tables 1–2, figures and a report.
-// Each step runs this executable's own subcommand; a step whose inputs and parameters hash as
-// before is skipped. Units as the subcommands'. Thread-safety: single-threaded driver.
+// Each step runs one of this executable's subcommands, the plot script, or in-process code (the
+// sphere, Table 2, the report); a step whose inputs and parameters hash as before is skipped. Units as the subcommands'. Thread-safety: single-threaded driver.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -9,17 +9,15 @@
 
 #include <cerrno>
 #include <chrono>
-#include <cmath>
 #include <cstring>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "dem/ensemble.hpp"
+#include "dem/scene.hpp"
 #include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
 #include "tools/commands.hpp"
@@ -45,8 +43,6 @@ struct Fnv {
     return b;
   }
 };
-
-std::string slurp(const fs::path& p) { return read_text(p.string()); }
 
 struct Step {
   std::string name;
@@ -89,12 +85,12 @@ class Runner {
     Fnv f;
     f.add(self_);
     for (const auto& a : params) f.add(a);
-    for (const auto& in : inputs) f.add(slurp(in));
+    for (const auto& in : inputs) f.add(read_text(in));
     const fs::path manifest = out_ / ".steps" / (name + ".json");
     bool fresh = fs::exists(manifest);
     if (fresh) {
       try {
-        fresh = nlohmann::json::parse(slurp(manifest)).value("hash", "") == f.hex();
+        fresh = nlohmann::json::parse(read_text(manifest)).value("hash", "") == f.hex();
       } catch (const nlohmann::json::exception&) {
         fresh = false;
       }
@@ -140,7 +136,7 @@ class Runner {
       if (waitpid(pid, &status, 0) >= 0) break;
       if (errno != EINTR) throw std::runtime_error("step " + s.name + ": waitpid: " + std::strerror(errno));
     }
-    const std::string msg = fs::exists(err) ? slurp(err) : "";
+    const std::string msg = fs::exists(err) ? read_text(err) : "";
     fs::remove(err);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       fs::remove(tmp);
@@ -172,12 +168,31 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-nlohmann::json summary_of(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
+// The study's three modelling questions, each asked as the opposite of the scene's own choice.
+std::vector<StudyVariant> study_variants(const dem::Scene& s) {
+  using V = StudyVariant;
+  std::vector<V> v;
+  if (s.orientation == dem::OrientationSampling::paper_angles)
+    v.push_back({V::orientation, "reference-uniform", "orientations uniform (Haar)", {"--orientation", "uniform"}, false});
+  else
+    v.push_back({V::orientation, "reference-paper-angles", "orientations paper-angles", {"--orientation", "paper-angles"}, false});
+  if (s.mass_model == dem::MassModel::enveloping_sphere)
+    v.push_back({V::mass, "reference-solid", "mass and inertia of the solid (exact)", {"--mass", "solid"}, true});
+  else
+    v.push_back({V::mass, "reference-enveloping-sphere", "mass and inertia of the enveloping sphere", {"--mass", "enveloping-sphere"}, true});
+  if (s.effects.rotation != dem::Rotation::none)
+    v.push_back({V::rotation, "reference-no-rotation", "rotation off", {"--rotation", "none"}, true});
+  else
+    v.push_back({V::rotation, "reference-isotropic-rotation", "rotation on (isotropic)", {"--rotation", "isotropic"}, true});
+  return v;
+}
+
+nlohmann::json summary_of(const fs::path& dir) { return nlohmann::json::parse(read_text(dir / "summary.json")); }
 
 // Table 2: mean F_max and T_c with 95 % confidence intervals and mean contacts, paper beside ours.
 std::pair<std::string, std::string> table2(const fs::path& out, const std::vector<Sample>& samples, const fs::path& paper_csv) {
   std::map<std::string, std::pair<std::string, std::string>> paper;  // sample → (F_max, T_c)
-  const auto rows = parse_csv(slurp(paper_csv));
+  const auto rows = parse_csv(read_text(paper_csv));
   for (std::size_t i = 1; i < rows.size(); ++i)
     if (rows[i].size() >= 4) paper[rows[i][0]] = {rows[i][2], rows[i][3]};
   std::ostringstream md, csv;
@@ -206,9 +221,10 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       "Steps (each prints what it did and how long it took): the reference particle (N = 300,\n"
       "R_k = 0.2R, depth 0.05R); particles a-d (N = 160, 100, 80, 40) optimised against it; their\n"
       "exact depth statistics, meshes (PLY, STL), clump files (xyzr, LIGGGHTS) and renders; impact\n"
-      "ensembles for the reference, a-d and the perfect sphere, plus the reference under uniform\n"
-      "and paper-angle orientations, solid mass and no rotation; Tables 1-2; figures (matplotlib);\n"
-      "report.md.\n"
+      "ensembles for the reference, a-d and the perfect sphere, plus the reference with each of\n"
+      "three of the scene's choices reversed (orientations uniform <-> paper-angles, mass\n"
+      "enveloping-sphere <-> solid, rotation on <-> off); Tables 1-2; figures (matplotlib);\n"
+      "report.md. The scene must sample its orientations and use a mass model, not given values.\n"
       "A step is skipped when the content hash of its inputs and parameters (recorded in\n"
       "OUT/.steps/) is unchanged, so changing only --impacts reruns only the impacts and what\n"
       "depends on them. Outputs are written atomically; an interrupted run leaves none half-written.");
@@ -231,13 +247,20 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto t_start = std::chrono::steady_clock::now();
       const fs::path out = a->out, data = QSPHERE_DATA_DIR;
       if (!fs::exists(a->scene)) throw InputError(a->scene, "", "scene file not found");
+      const dem::Scene scene = dem::load_scene(a->scene);
+      // The study varies the orientation sampling (under --seed) and the mass model itself.
+      if (!scene.orientation_file.empty())
+        throw InputError(a->scene, "impacts.orientation_file", "reproduce samples orientations itself: give impacts.orientation");
+      if (scene.mass_model == dem::MassModel::given)
+        throw InputError(a->scene, "particle.mass", "reproduce runs five particles: \"given\" mass properties fit only one");
+      const std::vector<StudyVariant> variants = study_variants(scene);
       for (const char* d : {"particles", "profiles", "meshes", "clumps", "figures", "impacts"}) fs::create_directories(out / d);
       Runner run(out, g.threads);
       const std::string seed = std::to_string(a->seed);
       const fs::path ref = out / "particles/reference.json", sphere = out / "particles/sphere.json";
       run.run({"reference", {"generate", "regular", "--n", "300", "--radius", "0.2", "--depth", "0.05", "--seed", seed, "-o", ref.string()}, {}, {ref}, {}, {}});
       run.run_local("sphere", {data / "particles/sphere.json"}, "", {sphere}, [&] {
-        return std::map<fs::path, std::string>{{sphere, slurp(data / "particles/sphere.json")}};
+        return std::map<fs::path, std::string>{{sphere, read_text(data / "particles/sphere.json")}};
       });
       const std::vector<Sample> optimised = {{"a", "a", 160}, {"b", "b", 100}, {"c", "c", 80}, {"d", "d", 40}};
       for (const auto& s : optimised) {
@@ -252,7 +275,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       // Exact profiles, on the reference's z range for a common p(z) axis.
       run.run({"profile-reference", {"profile", ref.string(), "--exact", "--json", "--bins", "20", "-o", (out / "profiles/reference.json").string()},
                {ref}, {out / "profiles/reference.json"}, {}, {}});
-      const double zmax = nlohmann::json::parse(slurp(out / "profiles/reference.json"))["z_max"];
+      const double zmax = nlohmann::json::parse(read_text(out / "profiles/reference.json"))["z_max"];
       for (const auto& s : particles) {
         const fs::path p = out / "particles" / (s.name + ".json");
         if (s.name != "reference")
@@ -266,7 +289,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         }
         for (const char* f : {"xyzr", "liggghts"}) {
           const fs::path c = out / "clumps" / (s.name + "." + f);
-          run.run({"clump-" + s.name + "-" + f, {"export", p.string(), "--format", f, "--scale", "0.0025", "-o", c.string()}, {p}, {c}, {}, {}});
+          run.run({"clump-" + s.name + "-" + f, {"export", p.string(), "--format", f, "--scale", format_double(scene.scale), "-o", c.string()}, {p}, {c}, {}, {}});
         }
         const fs::path img = out / "figures" / ("render_" + s.name + ".png");
         run.run({"render-" + s.name, {"render", p.string(), "--colour", s.name == "reference" ? "depth" : "radius", "--size", "600", "-o", img.string()},
@@ -283,10 +306,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         run.run({"impact-" + name, args, {a->scene, particle}, {dir / "impacts.csv", dir / "summary.json"}, {}, {}});
       };
       for (const auto& s : impacted) impact(s.name, out / "particles" / (s.name + ".json"), {});
-      impact("reference-uniform", ref, {"--orientation", "uniform"});
-      impact("reference-paper-angles", ref, {"--orientation", "paper-angles"});
-      impact("reference-solid", ref, {"--mass", "solid"});
-      impact("reference-no-rotation", ref, {"--rotation", "none"});
+      for (const auto& v : variants) impact(v.dir, ref, v.args);
       // Tables.
       std::vector<std::string> t1 = {"table1"};
       std::vector<fs::path> t1_in = {data / "paper/table1.csv"};
@@ -315,17 +335,18 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         run.run({"plots", {script.string(), out.string()}, in, figs, {}, "/usr/bin/python3"});
       }
       // Report.
-      std::vector<fs::path> rep_in = {out / "table1.md", out / "table2.md", data / "paper/table2.csv"};
-      for (const auto& s : impacted) rep_in.push_back(out / "impacts" / s.name / "summary.json");
-      for (const char* v : {"reference-uniform", "reference-paper-angles", "reference-solid", "reference-no-rotation"})
-        rep_in.push_back(out / "impacts" / v / "summary.json");
+      std::vector<fs::path> rep_in = {out / "table1.md", out / "table2.md", data / "paper/table1.csv", data / "paper/table2.csv"};
+      std::vector<std::string> impact_dirs;
+      for (const auto& s : impacted) impact_dirs.push_back(s.name);
+      for (const auto& v : variants) impact_dirs.push_back(v.dir);
+      for (const auto& d : impact_dirs)
+        for (const char* f : {"summary.json", "impacts.csv"}) rep_in.push_back(out / "impacts" / d / f);
       for (const auto& s : particles) rep_in.push_back(out / "profiles" / (s.name + ".json"));
-      for (const auto& s : impacted) rep_in.push_back(out / "impacts" / s.name / "impacts.csv");
       rep_in.push_back(a->scene);
       const std::string rep_params = std::string(a->no_plots ? "no-plots" : "plots") + " " + a->scene + " " + seed + " " +
                                      count + " " + format_double(a->optimize_seconds);
       run.run_local("report", rep_in, rep_params, {out / "report.md"}, [&] {
-        return std::map<fs::path, std::string>{{out / "report.md", study_report(out, a->scene, a->seed, a->impacts, a->optimize_seconds, !a->no_plots)}};
+        return std::map<fs::path, std::string>{{out / "report.md", study_report(out, a->scene, a->seed, a->impacts, a->optimize_seconds, !a->no_plots, variants)}};
       });
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       std::fprintf(stderr, "reproduce: %s complete in %.1f s (report.md)\n", out.c_str(), total);

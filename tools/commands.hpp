@@ -28,8 +28,18 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_render(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action);
 
-/// report.md of a reproduction in `out` (see tools/study_report.cpp).
+/// A rerun of the reference's impacts with one of the scene's modelling choices changed.
+struct StudyVariant {
+  enum Kind { orientation, mass, rotation } kind;
+  std::string dir;                ///< OUT/impacts/<dir>
+  std::string label;              ///< the report's name for it, e.g. "orientations uniform (Haar)"
+  std::vector<std::string> args;  ///< the `impact` options that make it, e.g. {"--mass", "solid"}
+  bool paired;                    ///< same orientations as the scene's run: compared impact by impact
+};
+
+/// report.md of a reproduction in `out` (see tools/study_report.cpp); `variants` as run.
 std::string study_report(const std::filesystem::path& out, const std::string& scene, std::uint64_t seed,
-                         std::uint64_t impacts, double optimize_seconds, bool plots);
+                         std::uint64_t impacts, double optimize_seconds, bool plots,
+                         const std::vector<StudyVariant>& variants);
 
 }  // namespace qsphere::cli

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
@@ -94,6 +95,14 @@ std::string impacts_csv(std::span<const Eigen::Quaterniond> q, std::span<const d
     out += x.complete ? ",1\n" : ",0\n";
   }
   return out;
+}
+
+dem::ImpactEngine make_engine(const std::string& scene_path, const dem::ImpactOptions& options) {
+  try {
+    return dem::ImpactEngine(options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(scene_path, "", e.what());
+  }
 }
 
 }  // namespace qsphere::cli

@@ -1,8 +1,10 @@
 // Wiring a scene to the DEM engine: reads the particle (geometry), scales it to metres, sets its
-// mass model (enveloping sphere, exact solid, or given) and writes impact outputs. SI units.
-// Thread-safety: pure functions (impact output writes files atomically).
+// mass model (enveloping sphere, exact solid, or given), builds the engine and formats the impact
+// outputs (as strings; the commands write them atomically). SI units. Thread-safety: pure functions.
 #pragma once
 
+#include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,10 @@ namespace qsphere::cli {
 /// InputError for a missing particle, or for `solid` mass of a particle whose outer surface is
 /// not a closed radial graph.
 dem::ImpactOptions impact_options(const dem::Scene& scene, const std::string& particle_path);
+
+/// The engine for `options`, whose rule violations (std::invalid_argument) become an InputError
+/// naming `scene_path`: the combinations the scene parser cannot see alone.
+dem::ImpactEngine make_engine(const std::string& scene_path, const dem::ImpactOptions& options);
 
 /// The orientations of the ensemble: the scene's file (its first `count` if count > 0), or
 /// `count` samples under `seed`.
