@@ -6,6 +6,7 @@ add_library(qsphere_dem
   impact.cpp
   ensemble.cpp
   scene.cpp
+  impact_table.cpp
 )
 add_library(qsphere::dem ALIAS qsphere_dem)
 target_include_directories(qsphere_dem PUBLIC ${PROJECT_SOURCE_DIR})

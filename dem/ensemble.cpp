@@ -1,6 +1,8 @@
 // Parallel impact ensembles and their statistics. SI units. Thread-safety: see the header.
 #include "dem/ensemble.hpp"
 
+#include "geometry/error.hpp"
+
 #include <gsl/gsl_cdf.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -61,7 +63,8 @@ Statistic describe(std::span<const double> x) {
 }
 
 Histogram histogram(std::span<const double> x, double lo, double hi, std::size_t bins) {
-  if (bins == 0 || !(hi >= lo)) throw std::invalid_argument("histogram needs bins > 0 and hi >= lo");
+  require(bins > 0, "histogram", "bins", "must be > 0");
+  require(hi >= lo, "histogram", "range", "needs hi >= lo");
   Histogram h;
   if (hi == lo) hi = lo + 1;  // a single value: one unit-wide range
   for (std::size_t j = 0; j <= bins; ++j) h.edges.push_back(lo + (hi - lo) * double(j) / double(bins));

@@ -15,6 +15,7 @@
 #include "dem/hertz.hpp"
 #include "dem/hertz_endpoint.hpp"
 #include "dem/viscoelastic.hpp"
+#include "geometry/error.hpp"
 
 namespace qsphere::dem {
 
@@ -89,14 +90,255 @@ bool may_return(double gap, double vz, double rate, double drop) {
   return hertz_endpoint_impulse(K, rate, frac, dt);
 }
 
-template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
-// flatten: the step loop inlines its small Eigen and quaternion helpers (GCC stops doing so on
-// its own once the file has many instantiations, which cost 20 %).
-[[gnu::flatten]] ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, ImpactEngine::Workspace& w) {
+// The impact's state between steps (world frame, SI): centre x, velocity v, angular momentum
+// L and velocity ω, orientation q and its matrix R, the forces of the last contact stage, the
+// dissipative work booked so far and the candidate refresh's motion bound.
+struct Motion {
+  Vector3d x, v, L = Vector3d::Zero(), omega = Vector3d::Zero();
+  Quaterniond q;
+  Eigen::Matrix3d R;
+  Vector3d F = Vector3d::Zero(), T = Vector3d::Zero(), F_diss = Vector3d::Zero(), T_diss = Vector3d::Zero();
+  double W_diss = 0, moved = 0, t = 0;
+};
+
+// The half-kicked velocities of a step: v and L at t + dt/2, ω from them (w_half; w_start at the
+// orientation before the drift), and a bound on |ω| for the candidate refresh.
+struct HalfStep {
+  Vector3d v, L, w = Vector3d::Zero(), w_start;
+  double spin_bound = 0;
+};
+
+// Endpoint corrections of a step: normal impulse (N·s) and its moment o × (0, 0, J).
+struct EndImpulse {
+  double J = 0, Tx = 0, Ty = 0;
+  // One contact end inside the step, the gap `inside` (< 0) and `outside` (≥ 0) at its two ends:
+  // δ changes at rate (outside − inside)/dt and the sample inside lies −inside/(outside − inside)
+  // steps from the end.
+  void add(double K, double inside, double outside, double dt, const Vector3d& o) {
+    const double Jk = -endpoint_impulse(K, (outside - inside) / dt, -inside / (outside - inside), dt);
+    J += Jk;
+    Tx += o.y() * Jk;
+    Ty -= o.x() * Jk;
+  }
+};
+
+// What the contact stage of a step found.
+struct ContactSum {
+  double Fn_total = 0, first_onset = 0, final_off = 0;
+  int count = 0;
+  EndImpulse end;
+};
+
+template <Rotation kRot>
+inline Vector3d world_omega(const ImpactEngine::Setup& s, const Eigen::Matrix3d& Rm, const Vector3d& Lw) {
+  if constexpr (kRot == Rotation::isotropic) return Lw * s.inv_I_iso;
+  else return Rm * (s.inv_I_body * (Rm.transpose() * Lw));
+}
+
+// Candidates: the subspheres within `skin` of the wall. A subsphere not listed was farther than
+// skin when the list was built and has since come closer by at most `moved`, so the list is
+// rebuilt before moved could reach skin: no contact is ever missed.
+template <bool kSpin>
+inline void refresh_candidates(const ImpactEngine::Setup& s, Motion& m, ImpactEngine::Workspace& w, bool fresh) {
+  w.candidates.clear();
+  for (std::size_t k = 0; k < s.n; ++k) {
+    if (!fresh && kSpin) w.offset[k] = m.R * s.body[k];
+    const double gap = m.x.z() + (w.offset[k].z() - s.r[k]);
+    w.gap[k] = gap;  // for the unlisted: a lower bound is gap − moved later on
+    if (gap <= s.skin || (w.state[k] & kTouching) || s.brute_force) {
+      w.candidates.push_back(std::uint32_t(k));
+      w.state[k] |= kListed;
+    } else {
+      w.state[k] &= std::uint8_t(~kListed);
+    }
+  }
+  m.moved = 0;
+}
+
+// First half kick: v and L to t + dt/2; books the first half of the dissipative work.
+template <bool kDissipative, Rotation kRot>
+inline HalfStep half_kick(const ImpactEngine::Setup& s, Motion& m, double h) {
   constexpr bool kSpin = kRot != Rotation::none;
+  HalfStep hs;
+  hs.v = m.v + (m.F * s.inv_m) * h;
+  hs.L = m.L;
+  if constexpr (kSpin) hs.L = m.L + m.T * h;
+  if constexpr (kRot == Rotation::isotropic) {
+    hs.w = hs.L * s.inv_I_iso;
+    // |ω|₁ ≥ |ω|₂: a bound without a square root on the step's critical path.
+    hs.spin_bound = std::abs(hs.w.x()) + std::abs(hs.w.y()) + std::abs(hs.w.z());
+  } else if constexpr (kRot == Rotation::full) {
+    hs.spin_bound = hs.L.norm() / s.I_min;
+  }
+  // ω from the half-kicked L at the orientation before the drift.
+  hs.w_start = hs.w;
+  if constexpr (kRot == Rotation::full) hs.w_start = world_omega<kRot>(s, m.R, hs.L);
+  if constexpr (kDissipative) {
+    m.W_diss += m.F_diss.dot(m.v + hs.v) * (0.5 * h);
+    if constexpr (kSpin) m.W_diss += m.T_diss.dot(m.omega + hs.w_start) * (0.5 * h);
+  }
+  return hs;
+}
+
+// Drift: the centre by v dt, the orientation by the exponential map of ω dt.
+template <Rotation kRot>
+inline void drift(const ImpactEngine::Setup& s, Motion& m, HalfStep& hs, double dt, double h) {
+  m.x += hs.v * dt;
+  if constexpr (kRot != Rotation::none) {
+    if constexpr (kRot == Rotation::full) {
+      // Implicit-midpoint-like update: ω at the half-rotated orientation (second order).
+      const Eigen::Matrix3d R_mid = (exp_map(hs.w_start * h) * m.q).toRotationMatrix();
+      hs.w = world_omega<kRot>(s, R_mid, hs.L);
+    }
+    // The product of unit quaternions drifts from unit length by rounding only; one Newton step
+    // q·(3 − |q|²)/2 restores it to O(ε²) without a square root or division.
+    m.q = exp_map(hs.w * dt) * m.q;
+    m.q.coeffs() *= 0.5 * (3 - m.q.squaredNorm());
+    m.R = m.q.toRotationMatrix();
+  }
+}
+
+// Contacts at the new positions: Hertz for every listed subsphere below the wall, damping and
+// friction if asked for, onset and separation located inside the step and corrected at the end.
+// Velocity-dependent parts use the half-step velocity; the damping force at t + dt needs the
+// velocity there, which the second kick has not made yet: predicted with the previous forces
+// (error O(dt²); the half-step velocity would lag by O(dt) and shift the restitution by ~1e-4).
+template <bool kDamp, bool kFric, Rotation kRot>
+inline ContactSum contacts(const ImpactEngine::Setup& s, Motion& m, const HalfStep& hs, ImpactEngine::Workspace& w,
+                           ImpactResult& res, double dt, double h) {
+  constexpr bool kSpin = kRot != Rotation::none;
+  Vector3d v_pred = hs.v, w_pred = hs.w;
+  if constexpr (kDamp) {
+    v_pred = hs.v + (m.F * s.inv_m) * h;
+    if constexpr (kSpin) w_pred = world_omega<kRot>(s, m.R, hs.L + m.T * h);
+  }
+  m.F = Vector3d::Zero();
+  m.T = Vector3d::Zero();
+  if constexpr (kDamp || kFric) {
+    m.F_diss.setZero();
+    m.T_diss.setZero();
+  }
+  ContactSum c;
+  c.first_onset = m.t + dt;
+  c.final_off = m.t;
+  for (const std::uint32_t k : w.candidates) {
+    if constexpr (kSpin) w.offset[k] = m.R * s.body[k];
+    const Vector3d& o = w.offset[k];
+    const double gap = m.x.z() + (o.z() - s.r[k]), gap_old = w.gap[k];
+    w.gap[k] = gap;
+    std::uint8_t& st = w.state[k];
+    if (gap < 0) {
+      if (!(st & kTouching)) {  // onset inside the step, by linear interpolation of the gap
+        c.first_onset = std::min(c.first_onset, m.t + dt * gap_old / (gap_old - gap));
+        if (s.endpoint) c.end.add(s.K[k], gap, gap_old, dt, o);
+        if (!(st & kTouched)) ++res.contacts_distinct;
+        st = kTouching | kTouched;
+      }
+      ++c.count;
+      const double delta = -gap;
+      double Fn = hertz_force(s.K[k], delta);
+      Vector3d Fk(0, 0, 0);
+      if constexpr (kDamp) {
+        const double rate = -(v_pred.z() + w_pred.cross(o).z());  // dδ/dt at t + dt
+        const double Fd = tsuji_damping_force(s.eta[k], delta, rate);
+        Fn += Fd;
+        m.F_diss.z() += Fd;
+        if constexpr (kSpin) m.T_diss += o.cross(Vector3d(0, 0, Fd));
+      }
+      Fk.z() = Fn;
+      c.Fn_total += Fn;
+      if constexpr (kFric) {
+        const Vector3d arm = o - Vector3d(0, 0, s.r[k] - 0.5 * delta);
+        const Vector3d vc = hs.v + hs.w.cross(arm);
+        bool sliding = false;
+        const double kt = s.shear[k] * std::sqrt(delta);
+        const Eigen::Vector2d Ft =
+            coulomb_force(kt, w.kt[k], s.mu, Fn, Eigen::Vector2d(vc.x(), vc.y()) * dt, w.ft[k], sliding);
+        w.kt[k] = kt;
+        Fk.x() = Ft.x();
+        Fk.y() = Ft.y();
+        const Vector3d Tt = arm.cross(Vector3d(Ft.x(), Ft.y(), 0));
+        m.F_diss += Vector3d(Ft.x(), Ft.y(), 0);
+        m.T_diss += Tt;
+        m.T += Tt;
+      }
+      m.F += Fk;
+      if constexpr (kSpin) m.T += o.cross(Vector3d(0, 0, Fn));
+    } else if (st & kTouching) {  // separation inside the step
+      c.final_off = std::max(c.final_off, m.t + dt * (-gap_old) / (gap - gap_old));
+      if (s.endpoint) c.end.add(s.K[k], gap_old, gap, dt, o);
+      st &= std::uint8_t(~kTouching);
+      if constexpr (kFric) {
+        w.ft[k].setZero();
+        w.kt[k] = 0;
+      }
+    }
+  }
+  return c;
+}
+
+// Second half kick: v and L to t + dt with the new forces and the endpoint impulse; books the
+// second half of the dissipative work.
+template <bool kDissipative, Rotation kRot>
+inline void second_kick(const ImpactEngine::Setup& s, Motion& m, const HalfStep& hs, const EndImpulse& end, double h) {
+  m.v = hs.v + (m.F * s.inv_m) * h;
+  m.v.z() += end.J * s.inv_m;
+  if constexpr (kRot != Rotation::none) {
+    m.L = hs.L + m.T * h + Vector3d(end.Tx, end.Ty, 0);
+    const Vector3d w_end = world_omega<kRot>(s, m.R, m.L);
+    if constexpr (kDissipative) m.W_diss += m.T_diss.dot(world_omega<kRot>(s, m.R, hs.L) + w_end) * (0.5 * h);
+    m.omega = w_end;
+  }
+  if constexpr (kDissipative) m.W_diss += m.F_diss.dot(hs.v + m.v) * (0.5 * h);
+}
+
+// The end test, once in free flight after a contact and rising: whether any subsphere can come
+// back to the wall (for gravity: before the centre's apex, where the rise v_z t − g t²/2 is at
+// least v_z t / 2).
+template <bool kGrav, Rotation kRot>
+inline bool may_touch_again(const ImpactEngine::Setup& s, const Motion& m, const ImpactEngine::Workspace& w) {
+  constexpr bool kSpin = kRot != Rotation::none;
+  const double vz = kGrav ? 0.5 * m.v.z() : m.v.z();
+  bool again = false;
+  if constexpr (kRot == Rotation::full) {
+    // Torque-free: L is fixed and ω·L = 2E_rot, so ω = Ω_L L̂ + ω⊥ with Ω_L = 2E_rot/|L|
+    // constant and |ω⊥|² ≤ ω_b² − Ω_L², ω_b = min(|L|, √(2 E_rot I_min))/I_min. In the frame
+    // turning about L̂ at Ω_L a point drifts at most |ω⊥||X_k| per unit time, so its height is
+    // at least the constant-ω orbit's with the rise vz reduced by that drift.
+    const double Ln = m.L.norm(), E_rot = 0.5 * m.omega.dot(m.L);
+    const double w_b = Ln > 0 ? std::min(Ln, std::sqrt(2 * E_rot * s.I_min)) / s.I_min : 0.0;
+    const double Om = Ln > 0 ? 2 * E_rot / Ln : 0.0, w_perp = std::sqrt(std::max(0.0, w_b * w_b - Om * Om));
+    const Vector3d spin = Ln > 0 ? Vector3d(Om * m.L / Ln) : Vector3d::Zero();
+    for (std::size_t k = 0; k < s.n && !again; ++k) {
+      if (!(w.state[k] & kListed) && !may_return(w.gap[k] - m.moved, vz, w_b * s.dist[k], 2 * s.dist[k])) continue;
+      const Vector3d o = m.R * s.body[k];
+      const double gap = m.x.z() + (o.z() - s.r[k]), vz_k = vz - w_perp * s.dist[k];
+      again = vz_k > 0 ? orbit_may_return(gap, vz_k, o, spin) : may_return(gap, vz, w_b * s.dist[k], o.z() + s.dist[k]);
+    }
+  } else {
+    // Constant ω (or none) in free flight: every centre circles the axis; checked exactly for all
+    // subspheres, listed or not.
+    const double wn = m.omega.norm();
+    for (std::size_t k = 0; k < s.n && !again; ++k) {
+      // An unlisted subsphere is cleared first by a bound (gap ≥ gap at the rebuild − moved,
+      // speed ≤ |ω| |X_k|, drop ≤ 2|X_k|), without rotating it.
+      if (!(w.state[k] & kListed) && !may_return(w.gap[k] - m.moved, vz, wn * s.dist[k], 2 * s.dist[k])) continue;
+      const Vector3d o = kSpin ? Vector3d(m.R * s.body[k]) : w.offset[k];
+      again = orbit_may_return(m.x.z() + (o.z() - s.r[k]), vz, o, m.omega);
+    }
+  }
+  return again;
+}
+
+template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
+// flatten: the step loop inlines its stages and their small Eigen and quaternion helpers (GCC
+// stops doing so on its own once the file has many instantiations, which cost 20 %).
+[[gnu::flatten]] ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, ImpactEngine::Workspace& w) {
+  constexpr bool kSpin = kRot != Rotation::none, kDissipative = kDamp || kFric;
   const double dt = s.dt, h = 0.5 * dt;
-  Quaterniond q = q0.normalized();
-  Eigen::Matrix3d R = q.toRotationMatrix();
+  Motion m;
+  m.q = q0.normalized();
+  m.R = m.q.toRotationMatrix();
   w.gap.resize(s.n);
   w.offset.resize(s.n);
   w.state.assign(s.n, 0);
@@ -107,243 +349,61 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
   // Analytic first contact: the lowest point on the wall at t = 0.
   double low = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < s.n; ++k) {
-    w.offset[k] = R * s.body[k];
+    w.offset[k] = m.R * s.body[k];
     low = std::min(low, w.offset[k].z() - s.r[k]);
   }
-  Vector3d x(0, 0, -low), v(s.vt.x(), s.vt.y(), -s.v0), L = Vector3d::Zero(), omega = Vector3d::Zero();
-  auto world_omega = [&](const Eigen::Matrix3d& Rm, const Vector3d& Lw) -> Vector3d {
-    if constexpr (kRot == Rotation::isotropic) return Lw * s.inv_I_iso;
-    else return Rm * (s.inv_I_body * (Rm.transpose() * Lw));
-  };
-  // Candidates: the subspheres within `skin` of the wall. A subsphere not listed was farther
-  // than skin when the list was built and has since come closer by at most `moved`, so the list
-  // is rebuilt before moved could reach skin: no contact is ever missed.
-  double moved = 0;
-  auto rebuild = [&](bool fresh) {
-    w.candidates.clear();
-    for (std::size_t k = 0; k < s.n; ++k) {
-      if (!fresh && kSpin) w.offset[k] = R * s.body[k];
-      const double gap = x.z() + (w.offset[k].z() - s.r[k]);
-      w.gap[k] = gap;  // for the unlisted: a lower bound is gap − moved later on
-      if (gap <= s.skin || (w.state[k] & kTouching) || s.brute_force) {
-        w.candidates.push_back(std::uint32_t(k));
-        w.state[k] |= kListed;
-      } else {
-        w.state[k] &= std::uint8_t(~kListed);
-      }
-    }
-    moved = 0;
-  };
-  rebuild(true);
-
-  const double E0 = 0.5 * s.m * v.squaredNorm() - (kGrav ? s.m * s.g.dot(x) : 0.0);
-  // Work of damping and tangential forces, booked per half-kick as the integrator applies them,
-  // so energy_error measures the conservative (Hertz) integration error alone. (The endpoint
-  // impulse joins the second half-kick's velocity, shifting the booked work by O(F_d J dt / m).)
-  double W_diss = 0;
-  Vector3d F = Vector3d::Zero(), T = Vector3d::Zero(), F_diss = Vector3d::Zero(), T_diss = Vector3d::Zero();
-  if constexpr (kGrav) F = s.m * s.g;
+  m.x = Vector3d(0, 0, -low);
+  m.v = Vector3d(s.vt.x(), s.vt.y(), -s.v0);
+  refresh_candidates<kSpin>(s, m, w, true);
+  const double E0 = 0.5 * s.m * m.v.squaredNorm() - (kGrav ? s.m * s.g.dot(m.x) : 0.0);
+  if constexpr (kGrav) m.F = s.m * s.g;
 
   ImpactResult res;
-  double t = 0, phase_start = 0, last_separation = 0;
+  double phase_start = 0, last_separation = 0;
   int in_contact = 0;
   const auto max_steps = std::uint64_t(std::ceil(s.max_time / dt));
   std::uint64_t step = 0;
   for (; step < max_steps; ++step) {
-    // Kick, then drift.
-    const Vector3d v_half = v + (F * s.inv_m) * h;
-    Vector3d L_half = L, w_half = Vector3d::Zero();
-    if constexpr (kSpin) L_half = L + T * h;
-    double spin_bound = 0;
-    if constexpr (kRot == Rotation::isotropic) {
-      w_half = L_half * s.inv_I_iso;
-      // |ω|₁ ≥ |ω|₂: a bound without a square root on the step's critical path.
-      spin_bound = std::abs(w_half.x()) + std::abs(w_half.y()) + std::abs(w_half.z());
-    } else if constexpr (kRot == Rotation::full) {
-      spin_bound = L_half.norm() / s.I_min;
-    }
-    // ω from the half-kicked L at the orientation before the drift.
-    Vector3d w_start = w_half;
-    if constexpr (kRot == Rotation::full) w_start = world_omega(R, L_half);
-    if constexpr (kDamp || kFric) {
-      W_diss += F_diss.dot(v + v_half) * (0.5 * h);
-      if constexpr (kSpin) W_diss += T_diss.dot(omega + w_start) * (0.5 * h);
-    }
+    HalfStep hs = half_kick<kDissipative, kRot>(s, m, h);
     // (The skin is at least 4 steps of the fastest possible motion, so one rebuild suffices.)
-    const double step_motion = (std::abs(v_half.z()) + spin_bound * s.reach) * dt;
-    if (moved + step_motion >= s.skin && !s.brute_force) rebuild(false);
-    x += v_half * dt;
-    if constexpr (kSpin) {
-      if constexpr (kRot == Rotation::full) {
-        // Implicit-midpoint-like update: ω at the half-rotated orientation (second order).
-        const Eigen::Matrix3d R_mid = (exp_map(w_start * h) * q).toRotationMatrix();
-        w_half = world_omega(R_mid, L_half);
-      }
-      // The product of unit quaternions drifts from unit length by rounding only; one Newton step
-      // q·(3 − |q|²)/2 restores it to O(ε²) without a square root or division.
-      q = exp_map(w_half * dt) * q;
-      q.coeffs() *= 0.5 * (3 - q.squaredNorm());
-      R = q.toRotationMatrix();
-    }
-    moved += step_motion;
-    const double t_new = t + dt;
+    const double step_motion = (std::abs(hs.v.z()) + hs.spin_bound * s.reach) * dt;
+    if (m.moved + step_motion >= s.skin && !s.brute_force) refresh_candidates<kSpin>(s, m, w, false);
+    drift<kRot>(s, m, hs, dt, h);
+    m.moved += step_motion;
+    const ContactSum c = contacts<kDamp, kFric, kRot>(s, m, hs, w, res, dt, h);
+    if constexpr (kGrav) m.F += s.m * s.g;
+    second_kick<kDissipative, kRot>(s, m, hs, c.end, h);
+    m.t += dt;
 
-    // Forces at the new positions (velocity-dependent parts with the half-step velocity).
-    // The damping force at t+dt needs the velocity there, which the second kick has not made
-    // yet: predicted with the previous forces (error O(dt²); the half-step velocity would lag by
-    // O(dt) and shift the restitution by ~1e-4).
-    Vector3d v_pred = v_half, w_pred = w_half;
-    if constexpr (kDamp) {
-      v_pred = v_half + (F * s.inv_m) * h;
-      if constexpr (kSpin) w_pred = world_omega(R, L_half + T * h);
-    }
-    F = Vector3d::Zero();
-    T = Vector3d::Zero();
-    if constexpr (kDamp || kFric) {
-      F_diss.setZero();
-      T_diss.setZero();
-    }
-    double Fn_total = 0, first_onset = t_new, final_off = t;
-    // Endpoint corrections of this step: normal impulse (N·s) and its moment o × (0, 0, J).
-    double J_end = 0, Tx_end = 0, Ty_end = 0;
-    int count = 0;
-    for (const std::uint32_t k : w.candidates) {
-      if constexpr (kSpin) w.offset[k] = R * s.body[k];
-      const Vector3d& o = w.offset[k];
-      const double gap = x.z() + (o.z() - s.r[k]), gap_old = w.gap[k];
-      w.gap[k] = gap;
-      std::uint8_t& st = w.state[k];
-      if (gap < 0) {
-        if (!(st & kTouching)) {  // onset inside the step, by linear interpolation of the gap
-          first_onset = std::min(first_onset, t + dt * gap_old / (gap_old - gap));
-          if (s.endpoint) {
-            const double J = -endpoint_impulse(s.K[k], (gap_old - gap) / dt, -gap / (gap_old - gap), dt);
-            J_end += J;
-            Tx_end += o.y() * J;
-            Ty_end -= o.x() * J;
-          }
-          if (!(st & kTouched)) ++res.contacts_distinct;
-          st = kTouching | kTouched;
-        }
-        ++count;
-        const double delta = -gap;
-        double Fn = hertz_force(s.K[k], delta);
-        Vector3d Fk(0, 0, 0);
-        if constexpr (kDamp) {
-          const double rate = -(v_pred.z() + w_pred.cross(o).z());  // dδ/dt at t + dt
-          const double Fd = tsuji_damping_force(s.eta[k], delta, rate);
-          Fn += Fd;
-          F_diss.z() += Fd;
-          if constexpr (kSpin) T_diss += o.cross(Vector3d(0, 0, Fd));
-        }
-        Fk.z() = Fn;
-        Fn_total += Fn;
-        if constexpr (kFric) {
-          const Vector3d arm = o - Vector3d(0, 0, s.r[k] - 0.5 * delta);
-          const Vector3d vc = v_half + w_half.cross(arm);
-          bool sliding = false;
-          const double kt = s.shear[k] * std::sqrt(delta);
-          const Eigen::Vector2d Ft = coulomb_force(kt, w.kt[k], s.mu, Fn, Eigen::Vector2d(vc.x(), vc.y()) * dt, w.ft[k], sliding);
-          w.kt[k] = kt;
-          Fk.x() = Ft.x();
-          Fk.y() = Ft.y();
-          const Vector3d Tt = arm.cross(Vector3d(Ft.x(), Ft.y(), 0));
-          F_diss += Vector3d(Ft.x(), Ft.y(), 0);
-          T_diss += Tt;
-          T += Tt;
-        }
-        F += Fk;
-        if constexpr (kSpin) T += o.cross(Vector3d(0, 0, Fn));
-      } else if (st & kTouching) {  // separation inside the step
-        final_off = std::max(final_off, t + dt * (-gap_old) / (gap - gap_old));
-        if (s.endpoint) {
-          const double J = -endpoint_impulse(s.K[k], (gap - gap_old) / dt, -gap_old / (gap - gap_old), dt);
-          J_end += J;
-          Tx_end += o.y() * J;
-          Ty_end -= o.x() * J;
-        }
-        st &= std::uint8_t(~kTouching);
-        if constexpr (kFric) {
-          w.ft[k].setZero();
-          w.kt[k] = 0;
-        }
-      }
-    }
-    if constexpr (kGrav) F += s.m * s.g;
-    // Kick.
-    v = v_half + (F * s.inv_m) * h;
-    v.z() += J_end * s.inv_m;
-    if constexpr (kSpin) {
-      L = L_half + T * h + Vector3d(Tx_end, Ty_end, 0);
-      const Vector3d w_end = world_omega(R, L);
-      if constexpr (kDamp || kFric) W_diss += T_diss.dot(world_omega(R, L_half) + w_end) * (0.5 * h);
-      omega = w_end;
-    }
-    if constexpr (kDamp || kFric) W_diss += F_diss.dot(v_half + v) * (0.5 * h);
-    t = t_new;
-
-    // Statistics.
-    res.contacts_max = std::max(res.contacts_max, count);
-    if (in_contact == 0 && count > 0) {
-      phase_start = first_onset;
+    // Statistics. The force exists at the steps: its largest sample, as LAMMPS, LIGGGHTS and
+    // Yade report it.
+    res.contacts_max = std::max(res.contacts_max, c.count);
+    if (in_contact == 0 && c.count > 0) {
+      phase_start = c.first_onset;
       ++res.contact_phases;
-    } else if (in_contact > 0 && count == 0) {
-      res.t_in_contact += final_off - phase_start;
-      last_separation = final_off;
+    } else if (in_contact > 0 && c.count == 0) {
+      res.t_in_contact += c.final_off - phase_start;
+      last_separation = c.final_off;
     }
-    in_contact = count;
-    // The force exists at the steps: its largest sample, as LAMMPS, LIGGGHTS and Yade report it.
-    res.f_max = std::max(res.f_max, Fn_total);
-
-    // Done when no subsphere can come back to the wall (for gravity: before the centre's apex,
-    // where the rise v_z t − g t²/2 is at least v_z t / 2).
-    if (count == 0 && res.contact_phases > 0 && v.z() > 0 && !s.brute_force) {
-      const double vz = kGrav ? 0.5 * v.z() : v.z();
-      const double wn = omega.norm();
-      bool again = false;
-      if constexpr (kRot == Rotation::full) {
-        // Torque-free: L is fixed and ω·L = 2E_rot, so ω = Ω_L L̂ + ω⊥ with Ω_L = 2E_rot/|L|
-        // constant and |ω⊥|² ≤ ω_b² − Ω_L², ω_b = min(|L|, √(2 E_rot I_min))/I_min. In the frame
-        // turning about L̂ at Ω_L a point drifts at most |ω⊥||X_k| per unit time, so its height is
-        // at least the constant-ω orbit's with the rise vz reduced by that drift.
-        const double Ln = L.norm(), E_rot = 0.5 * omega.dot(L);
-        const double w_b = Ln > 0 ? std::min(Ln, std::sqrt(2 * E_rot * s.I_min)) / s.I_min : 0.0;
-        const double Om = Ln > 0 ? 2 * E_rot / Ln : 0.0, w_perp = std::sqrt(std::max(0.0, w_b * w_b - Om * Om));
-        const Vector3d spin = Ln > 0 ? Vector3d(Om * L / Ln) : Vector3d::Zero();
-        for (std::size_t k = 0; k < s.n && !again; ++k) {
-          if (!(w.state[k] & kListed) && !may_return(w.gap[k] - moved, vz, w_b * s.dist[k], 2 * s.dist[k])) continue;
-          const Vector3d o = R * s.body[k];
-          const double gap = x.z() + (o.z() - s.r[k]), vz_k = vz - w_perp * s.dist[k];
-          again = vz_k > 0 ? orbit_may_return(gap, vz_k, o, spin) : may_return(gap, vz, w_b * s.dist[k], o.z() + s.dist[k]);
-        }
-      } else {
-        // Constant ω (or none) in free flight: every centre circles the axis; checked exactly
-        // for all subspheres, listed or not.
-        for (std::size_t k = 0; k < s.n && !again; ++k) {
-          // An unlisted subsphere is cleared first by a bound (gap ≥ gap at the rebuild − moved,
-          // speed ≤ |ω| |X_k|, drop ≤ 2|X_k|), without rotating it.
-          if (!(w.state[k] & kListed) && !may_return(w.gap[k] - moved, vz, wn * s.dist[k], 2 * s.dist[k])) continue;
-          const Vector3d o = kSpin ? Vector3d(R * s.body[k]) : w.offset[k];
-          again = orbit_may_return(x.z() + (o.z() - s.r[k]), vz, o, omega);
-        }
-      }
-      if (!again) break;
-    }
+    in_contact = c.count;
+    res.f_max = std::max(res.f_max, c.Fn_total);
+    if (c.count == 0 && res.contact_phases > 0 && m.v.z() > 0 && !s.brute_force && !may_touch_again<kGrav, kRot>(s, m, w))
+      break;
   }
   // The loop breaks inside step `step` (which then counts) or runs out after max_steps.
   const bool ended_early = step < max_steps;
   res.complete = ended_early || (s.brute_force && in_contact == 0);
   res.steps = step + (ended_early ? 1 : 0);
   res.t_contact = last_separation;
-  res.v = v;
-  res.w = omega;
-  res.restitution = v.z() / s.v0;
-  const double E_trans = 0.5 * s.m * v.squaredNorm(), E_rot = kSpin ? 0.5 * omega.dot(L) : 0.0;
+  res.v = m.v;
+  res.w = m.omega;
+  res.restitution = m.v.z() / s.v0;
+  const double E_trans = 0.5 * s.m * m.v.squaredNorm(), E_rot = kSpin ? 0.5 * m.omega.dot(m.L) : 0.0;
   res.rotational_energy_fraction = E_rot / (E_trans + E_rot);
   double E_el = 0;
   for (const std::uint32_t k : w.candidates) E_el += hertz_energy(s.K[k], -w.gap[k]);
-  const double E1 = E_trans + E_rot + E_el - (kGrav ? s.m * s.g.dot(x) : 0.0);
-  res.energy_error = (E1 - E0 - W_diss) / E0;
+  const double E1 = E_trans + E_rot + E_el - (kGrav ? s.m * s.g.dot(m.x) : 0.0);
+  res.energy_error = (E1 - E0 - m.W_diss) / E0;
   return res;
 }
 
@@ -374,41 +434,101 @@ Loop pick_loop(const EffectOptions& e) {
   return d ? pick_friction<true>(f, e.gravity, e.rotation) : pick_friction<false>(f, e.gravity, e.rotation);
 }
 
-void require(bool ok, const std::string& rule) {
-  if (!ok) throw std::invalid_argument(rule);
-}
+using Problems = std::vector<OptionProblem>;
 
-void check_material(const Material& m, const std::string& what) {
+void check_material(const Material& m, const std::string& key, Problems& out) {
   if (m.rigid) return;
-  require(std::isfinite(m.E) && m.E > 0, what + " Young's modulus E must be > 0");
-  require(m.nu > -1 && m.nu < 0.5, what + " Poisson's ratio must be in (-1, 0.5)");
+  if (!(std::isfinite(m.E) && m.E > 0)) out.push_back({key + ".E", "Young's modulus must be > 0 Pa"});
+  if (!(m.nu > -1 && m.nu < 0.5)) out.push_back({key + ".nu", "Poisson's ratio must be in (-1, 0.5)"});
 }
 
 }  // namespace
 
-ImpactEngine::ImpactEngine(const ImpactOptions& o) {
-  auto s = std::make_unique<Setup>();
-  require(!o.spheres.empty(), "the particle has no subspheres");
-  check_material(o.particle, "particle");
-  check_material(o.wall, "wall");
-  require(!(o.particle.rigid && o.wall.rigid), "particle and wall cannot both be rigid");
-  require(std::isfinite(o.v0) && o.v0 > 0, "impact speed v0 must be > 0");
-  require(std::isfinite(o.mass.mass) && o.mass.mass > 0, "mass must be > 0");
-  const auto& e = o.effects;
-  if (e.damping == Damping::viscoelastic)
-    require(e.restitution > 0 && e.restitution <= 1, "restitution must be in (0, 1]");
+std::vector<OptionProblem> check_materials(const Material& particle, const Material& wall) {
+  Problems p;
+  check_material(particle, "particle.material", p);
+  check_material(wall, "wall", p);
+  if (particle.rigid && wall.rigid) p.push_back({"wall.rigid", "particle and wall cannot both be rigid"});
+  return p;
+}
+
+std::vector<OptionProblem> check_effects(const EffectOptions& e) {
+  Problems p;
+  if (e.damping == Damping::viscoelastic && !(e.restitution > 0 && e.restitution <= 1))
+    p.push_back({"effects.restitution", "must be in (0, 1]"});
   if (e.tangential == Tangential::coulomb) {
-    require(std::isfinite(e.friction) && e.friction >= 0, "friction coefficient must be >= 0");
-    require(e.rotation != Rotation::none, "coulomb friction needs rotation (the torque it makes would be dropped)");
+    if (!(std::isfinite(e.friction) && e.friction >= 0)) p.push_back({"effects.friction", "friction coefficient must be >= 0"});
+    if (e.rotation == Rotation::none)
+      p.push_back({"effects.rotation", "coulomb friction needs rotation: its torque would be dropped"});
   }
-  if (e.gravity) require(e.g.allFinite(), "gravity must be finite");
+  if (e.gravity && !e.g.allFinite()) p.push_back({"effects.gravity", "must be finite"});
+  return p;
+}
+
+std::vector<OptionProblem> check_integrator(const IntegratorOptions& in) {
+  Problems p;
+  if (!(in.dt == 0 || (in.dt > 0 && in.dt < 1))) p.push_back({"integrator.dt", "time step must be in (0, 1) s"});
+  if (!(in.auto_fraction > 0 && in.auto_fraction <= 0.1)) p.push_back({"integrator.auto_fraction", "must be in (0, 0.1]"});
+  if (!(in.max_time >= 0 && std::isfinite(in.max_time)))
+    p.push_back({"integrator.max_time", "must be >= 0 s (0: 50 single-contact times)"});
+  else if (in.max_time > 0 && in.dt > 0 && in.dt >= in.max_time)
+    p.push_back({"integrator.max_time", "must be longer than dt"});
+  return p;
+}
+
+std::vector<OptionProblem> check_motion(double v0, const Eigen::Vector2d& v_tangential) {
+  Problems p;
+  if (!(std::isfinite(v0) && v0 > 0)) p.push_back({"impacts.v0", "impact speed must be > 0 m/s"});
+  if (!v_tangential.allFinite()) p.push_back({"impacts.v_tangential", "must be finite"});
+  return p;
+}
+
+std::vector<OptionProblem> check_mass(const MassProperties& m, bool needs_inertia) {
+  Problems p;
+  if (!(std::isfinite(m.mass) && m.mass > 0)) p.push_back({"particle.mass_kg", "mass must be > 0 kg"});
+  if (needs_inertia) {
+    const Eigen::Matrix3d& I = m.inertia;
+    if (!(I.allFinite() && (I - I.transpose()).norm() <= 1e-12 * I.norm())) {
+      p.push_back({"particle.inertia", "must be a symmetric tensor"});
+    } else {
+      const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+      if (!(ev[0] > 0) || ev[0] + ev[1] < ev[2] * (1 - 1e-12))
+        p.push_back({"particle.inertia", "must be positive definite with principal moments obeying the triangle inequality"});
+    }
+  }
+  return p;
+}
+
+std::vector<OptionProblem> check_spheres(const std::vector<Subsphere>& spheres) {
+  Problems p;
+  if (spheres.empty()) p.push_back({"particle.file", "the particle has no subspheres"});
+  for (std::size_t k = 0; k < spheres.size(); ++k) {
+    const auto& sp = spheres[k];
+    if (!(sp.centre.allFinite() && std::isfinite(sp.radius) && sp.radius > 0))
+      p.push_back({"particle.spheres[" + std::to_string(k) + "]", "needs a finite centre and a radius > 0"});
+  }
+  return p;
+}
+
+std::vector<OptionProblem> check(const ImpactOptions& o) {
+  Problems p = check_materials(o.particle, o.wall);
+  auto append = [&](Problems q) { p.insert(p.end(), q.begin(), q.end()); };
+  append(check_spheres(o.spheres));
+  append(check_motion(o.v0, o.v_tangential));
+  append(check_mass(o.mass, o.effects.rotation != Rotation::none));
+  append(check_effects(o.effects));
+  append(check_integrator(o.integrator));
+  return p;
+}
+
+ImpactEngine::ImpactEngine(const ImpactOptions& o) {
+  if (const Problems p = check(o); !p.empty()) throw InputError("ImpactOptions", p.front().field, p.front().rule);
+  auto s = std::make_unique<Setup>();
+  const auto& e = o.effects;
   const Eigen::Matrix3d I = o.mass.inertia;
   if (e.rotation != Rotation::none) {
-    require(I.allFinite() && (I - I.transpose()).norm() <= 1e-12 * I.norm(), "inertia tensor must be symmetric");
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
     const Eigen::Vector3d ev = es.eigenvalues();
-    require(ev.minCoeff() > 0, "inertia tensor must be positive definite");
-    require(ev[0] + ev[1] >= ev[2] * (1 - 1e-12), "principal moments must satisfy the triangle inequality");
     s->I_iso = I.trace() / 3;
     s->inv_I_iso = 1 / s->I_iso;
     s->I_min = e.rotation == Rotation::isotropic ? s->I_iso : ev.minCoeff();
@@ -419,7 +539,6 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
   s->m = o.mass.mass;
   s->inv_m = 1 / s->m;
   s->v0 = o.v0;
-  require(o.v_tangential.allFinite(), "tangential velocity must be finite");
   s->vt = o.v_tangential;
   s->mu = e.friction;
   s->g = e.gravity ? e.g : Eigen::Vector3d::Zero();
@@ -427,8 +546,6 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
   double K_min = std::numeric_limits<double>::infinity(), t_min = K_min, t_max = 0;  // t: single-subsphere contact times
   for (std::size_t k = 0; k < s->n; ++k) {
     const auto& sp = o.spheres[k];
-    require(sp.centre.allFinite() && std::isfinite(sp.radius) && sp.radius > 0,
-            "subsphere " + std::to_string(k) + " needs a finite centre and a radius > 0");
     s->body.push_back(sp.centre);
     s->r.push_back(sp.radius);
     // Against a plane the effective radius is the subsphere's own.
@@ -444,12 +561,10 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
     K_min = std::min(K_min, K);
   }
   const auto& in = o.integrator;
-  require(in.dt >= 0 && std::isfinite(in.dt), "dt must be > 0 or auto");
-  require(in.max_time >= 0 && std::isfinite(in.max_time), "max_time must be >= 0 (0: 50 single-contact times)");
-  require(in.dt > 0 || (in.auto_fraction > 0 && in.auto_fraction <= 0.1), "auto dt fraction must be in (0, 0.1]");
   s->dt = in.dt > 0 ? in.dt : in.auto_fraction * t_min;
   s->max_time = in.max_time > 0 ? in.max_time : 50 * t_max;
-  require(s->dt < s->max_time, "dt must be shorter than the impact time limit");
+  // Only now known for an automatic step or limit.
+  require(s->dt < s->max_time, "ImpactOptions", "integrator.max_time", "must be longer than dt (the step in use)");
   // Skin: twice the deepest overlap any one subsphere could reach with all the kinetic energy,
   // and at least four steps of the fastest motion energy allows (speed v_max, plus gravity over
   // the whole time limit, and spin ω_max = v_max √(m/I_min) at distance `reach`).

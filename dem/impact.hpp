@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "dem/material.hpp"
@@ -70,6 +71,26 @@ struct ImpactOptions {
   IntegratorOptions integrator;
 };
 
+/// A broken rule of the impact options: `field` is spelt as the scene key that sets it
+/// ("particle.material.E", "wall.nu", "impacts.v0", "effects.restitution", "integrator.dt",
+/// "particle.mass_kg", "particle.inertia", "particle.spheres[3]"), so a scene can name its line.
+struct OptionProblem {
+  std::string field, rule;
+};
+
+/// The rules of each part of the options, checked once, at set-up, and worded once: the scene
+/// parser tags these problems with key and line, the engine raises the first as an InputError.
+std::vector<OptionProblem> check_materials(const Material& particle, const Material& wall);
+std::vector<OptionProblem> check_effects(const EffectOptions& e);
+/// Rules of the step and limit as given (an automatic step is checked against the limit by the engine).
+std::vector<OptionProblem> check_integrator(const IntegratorOptions& in);
+std::vector<OptionProblem> check_motion(double v0, const Eigen::Vector2d& v_tangential);
+/// The mass, and the inertia tensor when a rotation model needs it.
+std::vector<OptionProblem> check_mass(const MassProperties& m, bool needs_inertia);
+std::vector<OptionProblem> check_spheres(const std::vector<Subsphere>& spheres);
+/// All of the above.
+std::vector<OptionProblem> check(const ImpactOptions& o);
+
 /// What one impact gives (the columns of impacts.csv).
 struct ImpactResult {
   int contacts_max = 0;       ///< most subspheres in contact at one step
@@ -100,9 +121,9 @@ class ImpactEngine {
     std::vector<std::uint8_t> state;
   };
 
-  /// Checks the options once (std::invalid_argument naming the rule) and precomputes per-
-  /// subsphere stiffnesses, the step and the contact skin; picks the loop specialised for the
-  /// effect set, so effects not asked for cost nothing per step.
+  /// Checks the options once (check(); the first problem as InputError("ImpactOptions", field,
+  /// rule)) and precomputes per-subsphere stiffnesses, the step and the contact skin; picks the
+  /// loop specialised for the effect set, so effects not asked for cost nothing per step.
   explicit ImpactEngine(const ImpactOptions& o);
   ~ImpactEngine();
   ImpactEngine(ImpactEngine&&) noexcept;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <fstream>
 #include <map>
 #include <set>
@@ -72,8 +73,11 @@ std::string where(const std::string& key, const toml::node* n) {
 // One TOML table being read: every key must be taken by a getter, so what is left is unknown.
 class Section {
  public:
-  Section(const toml::table* t, std::string name, const std::string& source, const toml::node* self)
-      : t_(t), name_(std::move(name)), source_(source), self_(self) {}
+  Section(const toml::table* t, std::string name, const std::string& source, const toml::node* self,
+          std::map<std::string, std::size_t>& lines)
+      : t_(t), name_(std::move(name)), source_(source), self_(self), lines_(lines) {
+    if (!name_.empty() && self_ && self_->source().begin.line > 0) lines_[name_] = self_->source().begin.line;
+  }
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule) const {
     throw InputError(source_, where(full(key), node(key)), rule);
@@ -83,7 +87,7 @@ class Section {
   std::string full(const std::string& key) const { return name_.empty() ? key : name_ + "." + key; }
 
   double number(const std::string& key, std::optional<double> fallback = std::nullopt) {
-    used_.insert(key);
+    use(key);
     const toml::node* n = node(key);
     if (!n) {
       if (fallback) return *fallback;
@@ -96,7 +100,7 @@ class Section {
     fail(key, "must be a number");
   }
   std::uint64_t integer(const std::string& key, std::uint64_t fallback, std::uint64_t lo, std::uint64_t hi) {
-    used_.insert(key);
+    use(key);
     const toml::node* n = node(key);
     if (!n) return fallback;
     if (!n->is_integer()) fail(key, "must be an integer");
@@ -106,7 +110,7 @@ class Section {
     return std::uint64_t(v);
   }
   std::string text(const std::string& key, std::optional<std::string> fallback = std::nullopt) {
-    used_.insert(key);
+    use(key);
     const toml::node* n = node(key);
     if (!n) {
       if (fallback) return *fallback;
@@ -116,14 +120,14 @@ class Section {
     return n->value<std::string>().value();
   }
   bool flag(const std::string& key, bool fallback) {
-    used_.insert(key);
+    use(key);
     const toml::node* n = node(key);
     if (!n) return fallback;
     if (!n->is_boolean()) fail(key, "must be true or false");
     return n->value<bool>().value();
   }
   std::vector<double> numbers(const std::string& key) {
-    used_.insert(key);
+    use(key);
     const toml::node* n = node(key);
     if (!n) missing(key);
     const toml::array* a = n->as_array();
@@ -139,7 +143,7 @@ class Section {
   template <class E>
   E choice(const std::string& key, const std::map<std::string, E>& options, E fallback) {
     if (!has(key)) {
-      used_.insert(key);
+      use(key);
       return fallback;
     }
     const std::string v = text(key);
@@ -156,10 +160,10 @@ class Section {
     const toml::node* n = node(key);
     if (!n) {
       if (required) missing(key);
-      return Section(nullptr, full(key), source_, nullptr);
+      return Section(nullptr, full(key), source_, nullptr, lines_);
     }
     if (!n->is_table()) fail(key, "must be a table");
-    return Section(n->as_table(), full(key), source_, n);
+    return Section(n->as_table(), full(key), source_, n, lines_);
   }
   /// Unknown keys are errors: a misspelt effect must not silently fall back to a default.
   void done() const {
@@ -170,6 +174,11 @@ class Section {
   }
 
  private:
+  // Marks `key` as read and records its line for later messages.
+  void use(const std::string& key) {
+    used_.insert(key);
+    if (const toml::node* n = node(key); n && n->source().begin.line > 0) lines_[full(key)] = n->source().begin.line;
+  }
   [[noreturn]] void missing(const std::string& key) const {
     throw InputError(source_, where(name_.empty() ? key : name_, self_), "missing required key \"" + full(key) + "\"");
   }
@@ -178,7 +187,14 @@ class Section {
   const std::string& source_;
   const toml::node* self_;
   std::set<std::string> used_;
+  std::map<std::string, std::size_t>& lines_;
 };
+
+// The first of the shared rules (impact.hpp) that `s` breaks, as an InputError naming the file
+// and the key's line.
+void raise_first(const Scene& s, const std::vector<OptionProblem>& problems) {
+  if (!problems.empty()) throw InputError(s.source, s.where(problems.front().field), problems.front().rule);
+}
 
 // `no_density`: why this material takes no density (empty: it needs one).
 void read_material(Section& m, Material& out, const std::string& no_density) {
@@ -187,9 +203,7 @@ void read_material(Section& m, Material& out, const std::string& no_density) {
     if (m.has("E") || m.has("nu")) m.fail(m.has("E") ? "E" : "nu", "a rigid material takes no elastic constants");
   } else {
     out.E = m.number("E");
-    if (!(out.E > 0)) m.fail("E", "Young's modulus must be > 0 Pa");
     out.nu = m.number("nu");
-    if (!(out.nu > -1 && out.nu < 0.5)) m.fail("nu", "Poisson's ratio must be in (-1, 0.5)");
   }
   if (no_density.empty()) {
     out.density = m.number("density");
@@ -211,7 +225,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   }
   Scene s;
   s.source = source;
-  Section top(&root, "", s.source, nullptr);
+  Section top(&root, "", s.source, nullptr, s.key_lines);
 
   Section part = top.sub("particle", true);
   if (part.has("file")) s.particle_file = resolve(source, part.text("file"));
@@ -221,15 +235,11 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   const bool given = s.mass_model == MassModel::given;
   if (given) {
     s.given_mass = part.number("mass_kg");
-    if (!(s.given_mass > 0)) part.fail("mass_kg", "mass must be > 0 kg");
     const std::vector<double> I = part.numbers("inertia");
     if (I.size() == 3) s.given_inertia = Eigen::Vector3d(I[0], I[1], I[2]).asDiagonal();
     else if (I.size() == 6) s.given_inertia << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
     else part.fail("inertia", "must be [Ixx, Iyy, Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (kg m^2)");
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(s.given_inertia);
-    const Eigen::Vector3d ev = es.eigenvalues();
-    if (!(ev[0] > 0) || ev[0] + ev[1] < ev[2] * (1 - 1e-12))
-      part.fail("inertia", "must be positive definite with principal moments obeying the triangle inequality");
+    raise_first(s, check_mass({s.given_mass, s.given_inertia}, true));
     if (part.has("centre_of_mass")) {
       const std::vector<double> c = part.numbers("centre_of_mass");
       if (c.size() != 3) part.fail("centre_of_mass", "must be [x, y, z] (m, body frame)");
@@ -247,12 +257,12 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   {
     Section wall = top.sub("wall", true);
     read_material(wall, s.wall, "not used: the wall's mass plays no part (it is fixed)");
-    if (s.wall.rigid && s.particle.rigid) wall.fail("rigid", "particle and wall cannot both be rigid");
   }
+  raise_first(s, check_materials(s.particle, s.wall));
 
   Section imp = top.sub("impacts", true);
   s.v0 = imp.number("v0");
-  if (!(s.v0 > 0)) imp.fail("v0", "impact speed must be > 0 m/s");
+  raise_first(s, check_motion(s.v0, Eigen::Vector2d::Zero()));
   s.count = imp.integer("count", s.count, 1, 100'000'000);
   s.seed = imp.integer("seed", s.seed, 0, std::uint64_t(INT64_MAX));
   if (imp.has("orientation_file")) {
@@ -269,14 +279,12 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   e.damping = fx.choice("damping", options<Damping>(), Damping::none);
   if (e.damping == Damping::viscoelastic) {
     e.restitution = fx.number("restitution");
-    if (!(e.restitution > 0 && e.restitution <= 1)) fx.fail("restitution", "must be in (0, 1]");
   } else if (fx.has("restitution")) {
     fx.fail("restitution", "only with damping = \"viscoelastic\"");
   }
   e.tangential = fx.choice("tangential", options<Tangential>(), Tangential::none);
   if (e.tangential == Tangential::coulomb) {
     e.friction = fx.number("friction");
-    if (!(e.friction >= 0)) fx.fail("friction", "friction coefficient must be >= 0");
   } else if (fx.has("friction")) {
     fx.fail("friction", "only with tangential = \"coulomb\"");
   }
@@ -287,8 +295,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     e.g = Eigen::Vector3d(g[0], g[1], g[2]);
   }
   e.rotation = fx.choice("rotation", options<Rotation>(), Rotation::isotropic);
-  if (e.tangential == Tangential::coulomb && e.rotation == Rotation::none)
-    fx.fail("rotation", "coulomb friction needs rotation: its torque would be dropped");
+  raise_first(s, check_effects(e));
   fx.done();
 
   Section in = top.sub("integrator", false);
@@ -300,16 +307,15 @@ Scene parse_scene(std::string_view text, const std::string& source) {
       s.integrator.dt = 0;
     } else {
       s.integrator.dt = in.number("dt");
-      if (!(s.integrator.dt > 0 && s.integrator.dt < 1)) in.fail("dt", "time step must be in (0, 1) s");
+      // 0 would mean "auto" to the engine: here it is a value out of range.
+      if (!(s.integrator.dt > 0)) in.fail("dt", "time step must be in (0, 1) s");
     }
   }  // absent: IntegratorOptions' default
   s.integrator.auto_fraction = in.number("auto_fraction", s.integrator.auto_fraction);
-  if (!(s.integrator.auto_fraction > 0 && s.integrator.auto_fraction <= 0.1)) in.fail("auto_fraction", "must be in (0, 0.1]");
   if (in.has("auto_fraction") && s.integrator.dt > 0) in.fail("auto_fraction", "only with dt = \"auto\"");
   s.integrator.max_time = in.number("max_time", 0.0);
-  if (!(s.integrator.max_time >= 0)) in.fail("max_time", "must be >= 0 s (0: 50 single-contact times)");
-  if (s.integrator.max_time > 0 && s.integrator.dt >= s.integrator.max_time) in.fail("max_time", "must be longer than dt");
   s.integrator.endpoint_correction = in.flag("endpoint_correction", true);
+  raise_first(s, check_integrator(s.integrator));
   in.done();
 
   Section out = top.sub("output", false);
@@ -336,6 +342,64 @@ template std::optional<Tangential> from_name(std::string_view);
 template std::optional<Rotation> from_name(std::string_view);
 template std::optional<MassModel> from_name(std::string_view);
 template std::optional<OrientationSampling> from_name(std::string_view);
+
+std::string Scene::where(const std::string& key) const {
+  const auto it = key_lines.find(key);
+  return it == key_lines.end() ? key : key + " (line " + std::to_string(it->second) + ")";
+}
+
+ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres, const UnitSolid* solid) {
+  const double R = s.scale;
+  ImpactOptions o;
+  o.particle = s.particle;
+  o.wall = s.wall;
+  o.v0 = s.v0;
+  o.effects = s.effects;
+  o.integrator = s.integrator;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // centre of mass, m, body frame (origin O)
+  switch (s.mass_model) {
+    case MassModel::enveloping_sphere:
+      o.mass.mass = s.particle.density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+      o.mass.inertia = Eigen::Matrix3d::Identity() * 0.4 * o.mass.mass * R * R;
+      break;
+    case MassModel::solid:
+      if (!solid) throw InputError(s.source, s.where("particle.mass"), "mass = \"solid\" needs the solid's mass properties");
+      o.mass.mass = s.particle.density * solid->volume * R * R * R;
+      o.mass.inertia = s.particle.density * std::pow(R, 5) * solid->inertia;
+      centre = solid->centroid * R;
+      break;
+    case MassModel::given:
+      o.mass.mass = s.given_mass;
+      o.mass.inertia = s.given_inertia;
+      centre = s.given_centre;
+      break;
+  }
+  for (const auto& sp : spheres) o.spheres.push_back({sp.centre * R - centre, sp.radius * R});
+  return o;
+}
+
+ImpactEngine make_engine(const Scene& s, const ImpactOptions& o) {
+  raise_first(s, check(o));
+  try {
+    return ImpactEngine(o);
+  } catch (const InputError& e) {  // the rules only the engine can check (an automatic step)
+    throw InputError(s.source, s.where(e.entry()), e.rule());
+  }
+}
+
+std::vector<Eigen::Quaterniond> impact_orientations(const Scene& s, std::uint64_t count, std::uint64_t seed) {
+  if (!s.orientation_file.empty()) {
+    std::vector<Eigen::Quaterniond> q = read_orientations(s.orientation_file);
+    if (count > q.size())
+      throw InputError("--count", "", "the orientation file " + s.orientation_file + " has only " + std::to_string(q.size()) +
+                                          " orientations");
+    if (count) q.resize(count);
+    return q;
+  }
+  std::vector<Eigen::Quaterniond> q(count);
+  for (std::uint64_t i = 0; i < count; ++i) q[i] = ensemble_orientation(s.orientation, seed, i);
+  return q;
+}
 
 Scene load_scene(const std::string& path) {
   std::ifstream f(path, std::ios::binary);

@@ -6,7 +6,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,6 +41,11 @@ struct Scene {
   EffectOptions effects;
   IntegratorOptions integrator;
   std::size_t histogram_bins = 40;
+  /// The line of every key the file set ("effects.restitution" → 15), so that rules checked
+  /// later (the engine's) can still name the line.
+  std::map<std::string, std::size_t> key_lines;
+  /// "key (line N)" when the file set `key`, else the key itself.
+  std::string where(const std::string& key) const;
 };
 
 /// The scene's spelling of each choice, also used by summaries and command-line overrides.
@@ -57,6 +64,29 @@ std::optional<E> from_name(std::string_view text);
 /// and combinations that make no sense (e.g. a restitution without viscoelastic damping).
 Scene parse_scene(std::string_view text, const std::string& source);
 Scene load_scene(const std::string& path);
+
+/// The particle solid's mass properties per unit density in units of R, about O in the particle
+/// frame (geometry's mass_properties of the normalised particle): what mass = "solid" needs.
+struct UnitSolid {
+  double volume = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< about the centroid
+};
+
+/// The engine options of scene `s` for a particle whose subspheres, in units of R in the particle
+/// frame, are `spheres`: lengths × scale, the body frame at the centre of mass of the scene's
+/// mass model (enveloping sphere: m = density·4/3 πR³, I = 2/5 mR² about O; solid: from `solid`,
+/// which must then be given; given: the scene's values). Throws InputError naming the scene for a
+/// solid mass model without `solid`.
+ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres, const UnitSolid* solid = nullptr);
+
+/// The engine for `o`, with any rule it breaks reported as an InputError naming the scene's
+/// file and the key's line (check() of impact.hpp).
+ImpactEngine make_engine(const Scene& s, const ImpactOptions& o);
+
+/// The orientations of the ensemble: the scene's file (its first `count` if count > 0), or
+/// `count` samples under `seed`.
+std::vector<Eigen::Quaterniond> impact_orientations(const Scene& s, std::uint64_t count, std::uint64_t seed);
 
 /// Reads orientations, one `qw,qx,qy,qz` per line (a first line starting `qw` and # comments
 /// allowed);

@@ -2,6 +2,8 @@
 // Thread-safety: pure functions.
 #include "dem/viscoelastic.hpp"
 
+#include "geometry/error.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -36,7 +38,7 @@ double tsuji_restitution(double alpha) {
 }
 
 double tsuji_alpha(double e) {
-  if (!(e > 0 && e <= 1)) throw std::invalid_argument("restitution must be in (0, 1], got " + std::to_string(e));
+  require(e > 0 && e <= 1, "tsuji_alpha", "restitution", "must be in (0, 1], got " + std::to_string(e));
   if (e == 1) return 0;
   double lo = 0, hi = 1;
   while (tsuji_restitution(hi) > e) hi *= 2;

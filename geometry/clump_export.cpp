@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/version.hpp"
 
@@ -16,11 +17,12 @@ ClumpFormat parse_clump_format(const std::string& n) {
   if (n == "lammps") return ClumpFormat::LammpsMolecule;
   if (n == "deme") return ClumpFormat::DemeCsv;
   if (n == "vtp") return ClumpFormat::Vtp;
-  throw std::invalid_argument("unknown export format '" + n + "' (xyzr, liggghts, yade, lammps, deme, vtp)");
+  throw InputError("export format", n, "unknown (xyzr, liggghts, yade, lammps, deme, vtp)");
 }
 
 std::vector<ExportFile> export_clump(const Particle& p, const MassProperties& props, const ExportOptions& o) {
-  if (!(o.scale > 0) || !(o.density > 0)) throw std::invalid_argument("scale and density must be > 0");
+  require(o.scale > 0, "ExportOptions", "scale", "must be > 0");
+  require(o.density > 0, "ExportOptions", "density", "must be > 0");
   const double L = o.scale, L3 = L * L * L, L5 = L3 * L * L;
   const double mass = props.volume * L3 * o.density;
   auto f = [](double v) { return format_double(v); };

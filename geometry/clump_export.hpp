@@ -13,7 +13,7 @@ namespace qsphere {
 
 enum class ClumpFormat { Xyzr, Liggghts, Yade, LammpsMolecule, DemeCsv, Vtp };
 
-/// Parses "xyzr", "liggghts", "yade", "lammps", "deme", "vtp"; throws std::invalid_argument.
+/// Parses "xyzr", "liggghts", "yade", "lammps", "deme", "vtp"; throws InputError.
 ClumpFormat parse_clump_format(const std::string& name);
 
 struct ExportOptions {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "geometry/deepest_point.hpp"
+#include "geometry/error.hpp"
 
 namespace qsphere {
 
@@ -26,11 +27,11 @@ struct Sum {
 }  // namespace
 
 DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& o) {
-  if (o.rays == 0) throw std::invalid_argument("rays must be >= 1");
-  if (o.bins < 1) throw std::invalid_argument("bins must be >= 1");
-  if (o.range && !(std::isfinite(o.range->first) && std::isfinite(o.range->second) &&
-                   o.range->first < o.range->second))
-    throw std::invalid_argument("histogram range must be finite with lo < hi");
+  require(o.rays >= 1, "ProfileOptions", "rays", "must be >= 1");
+  require(o.bins >= 1, "ProfileOptions", "bins", "must be >= 1");
+  if (o.range)
+    require(std::isfinite(o.range->first) && std::isfinite(o.range->second) && o.range->first < o.range->second,
+            "ProfileOptions", "range", "must be finite with lo < hi");
   const Particle& part = caster.particle();
   const double R = part.enveloping_radius;
   const DirectionSampler sampler{o.rays, o.measure, o.random, o.seed};
@@ -118,6 +119,8 @@ DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& o) {
   if (z.size() % 2 == 0) r.z_median = 0.5 * (r.z_median + *std::max_element(z.begin(), z.begin() + mid));
   return r;
 }
+
+DepthProfile depth_profile(const ParticleGeometry& g, const ProfileOptions& o) { return depth_profile(g.caster(), o); }
 
 DepthProfile depth_profile(const Particle& p, const ProfileOptions& o) {
   return depth_profile(RayCaster(p), o);

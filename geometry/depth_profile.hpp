@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "geometry/direction_sampler.hpp"
+#include "geometry/particle_geometry.hpp"
 #include "geometry/radial_depth.hpp"
 
 namespace qsphere {
@@ -50,8 +51,11 @@ struct DepthProfile {
 };
 
 /// Casts options.rays directions of the chosen set and reduces them to the statistics above.
-/// Throws std::invalid_argument for rays == 0, bins < 1 or an empty or inverted range.
+/// Throws InputError ("ProfileOptions") for rays == 0, bins < 1 or an empty or inverted range.
 DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& options);
+
+/// The same with the particle's shared caster (g.caster()).
+DepthProfile depth_profile(const ParticleGeometry& g, const ProfileOptions& options);
 
 /// One-off form building its own caster.
 DepthProfile depth_profile(const Particle& p, const ProfileOptions& options);

@@ -13,6 +13,7 @@
 
 #include "geometry/depth_profile.hpp"
 #include "geometry/outer_surface.hpp"
+#include "geometry/particle_geometry.hpp"
 
 namespace qsphere {
 
@@ -42,7 +43,11 @@ struct ExactProfile {
   std::size_t patches = 0, arcs = 0, vertices = 0;
 };
 
-/// Exact profile. Throws std::invalid_argument for tol ≤ 0, bins < 1 or a bad range.
+/// Exact profile of the particle's normalised outer surface (g.surface(), g.radial_graph()).
+/// Throws InputError ("ExactOptions") for tol ≤ 0, bins < 1 or a bad range. Values are exact only
+/// when graph.radial_graph; the caller decides whether to refuse otherwise.
+ExactProfile exact_profile(const ParticleGeometry& g, const ExactOptions& options = {});
+/// One-off form.
 ExactProfile exact_profile(const Particle& p, const ExactOptions& options = {});
 
 /// Mass properties of the particle solid (the star-shaped region under the outer surface,
@@ -58,7 +63,10 @@ struct MassProperties {
   RadialGraphReport graph;
 };
 
-/// Exact mass properties with integrals converged to `tol` (relative to R-normalised values).
+/// Exact mass properties with integrals converged to `tol` (relative to R-normalised values), in
+/// the particle's unit.
+MassProperties mass_properties(const ParticleGeometry& g, double tol = 1e-12);
+/// One-off form.
 MassProperties mass_properties(const Particle& p, double tol = 1e-12);
 
 /// The enveloping sphere's values the paper assumes: V = 4/3 πR³, A = 4πR², I = 2/5 V R² · 1.

@@ -68,7 +68,7 @@ MeshIntegrals integrate_mesh(const TriangleMesh& m, const Particle& p, MeshQuadr
     static const Rule rule;
     for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
       const std::uint32_t k = m.triangle_sphere[ti];
-      if (k == kNoSphere) throw std::invalid_argument("curved quadrature needs triangles tagged with their subsphere");
+      if (k == kNoSphere) throw std::logic_error("curved quadrature needs triangles tagged with their subsphere");
       const Sphere& S = p.spheres[k];
       const auto& t = m.triangles[ti];
       const Eigen::Vector3d P[3] = {m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]};

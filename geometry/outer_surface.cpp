@@ -176,15 +176,21 @@ class Builder {
     const auto& sp = p.spheres;
     buried_ = buried_spheres(sp);
     s_.neighbours = surface_neighbours(sp, buried_);
-    s_.state.assign(sp.size(), PatchState::Covered);
-    s_.patch_arcs.assign(sp.size(), {});
+    s_.patches.resize(sp.size());
+    for (std::size_t k = 0; k < sp.size(); ++k) {
+      Patch& P = s_.patches[k];
+      P.centre = sp[k].centre;
+      P.radius = sp[k].radius;
+      const double a = sp[k].centre.norm();
+      P.pole = a > 0 ? Eigen::Vector3d(sp[k].centre / a) : Eigen::Vector3d::UnitZ();
+    }
   }
 
   OuterSurface build() {
     const auto& sp = s_.particle.spheres;
     for (std::uint32_t k = 0; k < sp.size(); ++k) {
       if (buried_[k]) {
-        s_.state[k] = PatchState::Buried;
+        s_.patches[k].state = PatchState::Buried;
         bool inside_other = false;
         for (std::uint32_t j = 0; j < sp.size() && !inside_other; ++j)
           inside_other = j != k && (sp[j].centre - sp[k].centre).norm() + sp[k].radius <= sp[j].radius;
@@ -196,20 +202,21 @@ class Builder {
       if (has_silhouette(k)) silhouette(k);
     }
     for (std::uint32_t a = 0; a < s_.arcs.size(); ++a) {
-      s_.patch_arcs[s_.arcs[a].left].push_back(a);
-      if (s_.arcs[a].right != kNoSphere) s_.patch_arcs[s_.arcs[a].right].push_back(a);
+      s_.patches[s_.arcs[a].left].arcs.push_back(a);
+      if (s_.arcs[a].right != kNoSphere) s_.patches[s_.arcs[a].right].arcs.push_back(a);
     }
     for (std::uint32_t k = 0; k < sp.size(); ++k) {
       if (buried_[k]) continue;
-      if (!s_.patch_arcs[k].empty()) {
-        s_.state[k] = PatchState::Bounded;
+      if (!s_.patches[k].arcs.empty()) {
+        s_.patches[k].state = PatchState::Bounded;
       } else {
         const Eigen::Vector3d dir =
             sp[k].centre.norm() > 0 ? Eigen::Vector3d(sp[k].centre.normalized()) : Eigen::Vector3d::UnitZ();
-        s_.state[k] = on_patch(s_, k, sp[k].centre + sp[k].radius * dir) ? PatchState::Whole
-                                                                           : PatchState::Covered;
+        s_.patches[k].state = on_patch(s_, k, sp[k].centre + sp[k].radius * dir) ? PatchState::Whole
+                                                                                   : PatchState::Covered;
       }
     }
+    decide_antipoles(s_, [this](std::uint32_t k, const Eigen::Vector3d& p) { return on_patch(s_, k, p); });
     return std::move(s_);
   }
 
@@ -247,7 +254,7 @@ class Builder {
 
   void add_arc(const Circle3& c, const KeptArc& ka, std::uint32_t left, std::uint32_t right, ArcKind kind,
                int v0, int v1) {
-    SurfaceArc arc;
+    PatchArc arc;
     arc.circle = c;
     arc.t0 = ka.t0;
     arc.t1 = ka.t1;
@@ -366,7 +373,7 @@ bool silhouette_exposed(const Sphere& k, const std::vector<const Sphere*>& other
 
 bool on_patch(const OuterSurface& s, std::uint32_t k, const Eigen::Vector3d& p) {
   const auto& sp = s.particle.spheres;
-  if (s.state[k] == PatchState::Buried) return false;
+  if (s.patches[k].state == PatchState::Buried) return false;
   for (std::uint32_t l : s.neighbours[k])
     if ((p - sp[l].centre).squaredNorm() < sp[l].radius * sp[l].radius) return false;
   if (sp[k].centre.norm() > sp[k].radius && (p - sp[k].centre).dot(p) < 0.0) return false;
@@ -384,7 +391,7 @@ RadialGraphReport check_radial_graph(const OuterSurface& s, const RayCaster& cas
   const std::size_t tries = std::size_t(16) * std::max(1, probes_per_patch);
   const auto nodes = fibonacci_nodes(tries);
   for (std::uint32_t k = 0; k < sp.size(); ++k) {
-    if (s.state[k] != PatchState::Bounded && s.state[k] != PatchState::Whole) continue;
+    if (!s.integrable(k)) continue;
     int found = 0;
     for (std::size_t i = 0; i < tries && found < probes_per_patch; ++i) {
       const Eigen::Vector3d p = sp[k].centre + sp[k].radius * nodes[i];

@@ -11,45 +11,19 @@
 #include <vector>
 
 #include "geometry/particle.hpp"
+#include "geometry/patch_arrangement.hpp"
 #include "geometry/radial_depth.hpp"
 #include "geometry/sphere_intersection.hpp"
 
 namespace qsphere {
 
-enum class ArcKind { Crease, Silhouette };
-
-/// A boundary arc t ∈ [t0, t1] (t1 > t0; t1 − t0 = 2π for a whole circle). The patch of sphere
-/// `left` lies to the left walking in +t seen from outside; for a crease the patch of `right` lies
-/// on the other side (walked in −t). A silhouette has right = kNoSphere: beyond it lies a cliff
-/// down to a lower subsphere, or a hole. v0, v1 index `vertices`, −1 for a whole circle.
-struct SurfaceArc {
-  Circle3 circle;
-  double t0 = 0.0, t1 = 0.0;
-  std::uint32_t left = kNoSphere, right = kNoSphere;
-  ArcKind kind = ArcKind::Crease;
-  int v0 = -1, v1 = -1;
-};
-
-/// A vertex where arcs meet: a corner of three subsphere surfaces, or where a crease of
-/// spheres[0], spheres[1] meets the silhouette of spheres[0] (spheres[2] = kNoSphere).
-struct SurfaceVertex {
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  std::array<std::uint32_t, 3> spheres{kNoSphere, kNoSphere, kNoSphere};
-};
-
-enum class PatchState : std::uint8_t {
-  Buried,   ///< inside another subsphere (or a later duplicate): contributes nothing
-  Covered,  ///< surface never outermost
-  Whole,    ///< the whole subsphere surface is outer surface (no boundary)
-  Bounded   ///< bounded by the arcs listed in OuterSurface::patch_arcs
-};
-
-struct OuterSurface {
+/// The radial outer surface as a sphere-patch arrangement (the first builder of one): patch k
+/// lies on subsphere k (pole X̂_k, or +z for a centred subsphere), bounded by crease arcs (left:
+/// the lower index) and silhouette arcs; vertices are corners of three subsphere surfaces, or
+/// where a crease of spheres[0], spheres[1] meets the silhouette of spheres[0] (spheres[2] =
+/// kNoSphere). Buried: inside another subsphere (or a later duplicate); Covered: never outermost.
+struct OuterSurface : PatchArrangement {
   Particle particle;
-  std::vector<SurfaceArc> arcs;
-  std::vector<SurfaceVertex> vertices;
-  std::vector<PatchState> state;                    ///< per subsphere
-  std::vector<std::vector<std::uint32_t>> patch_arcs;  ///< per subsphere: arcs bounding its patch
   std::vector<std::vector<std::uint32_t>> neighbours;  ///< per subsphere: surface-intersecting, unburied
   std::size_t exposed_silhouette_arcs = 0;  ///< > 0: the boundary has cliffs or holes
   /// Crease arcs outside every other subsphere that face O on exactly one of their two spheres:
@@ -60,7 +34,8 @@ struct OuterSurface {
 
 /// Builds the arrangement. Each crease arc is decided once for its pair of subspheres (a sub-arc
 /// is kept where it lies outside every other subsphere and faces away from O on both), so
-/// neighbouring patches share arcs and vertices exactly. Corners are computed once per triple.
+/// neighbouring patches share arcs and vertices exactly. Corners are computed once per triple;
+/// each patch's antipole flag is decided by the winding of its boundary (decide_antipoles).
 /// Assumes general position (no four surfaces through one point); near-degenerate input still
 /// gives a valid but possibly slightly perturbed arrangement.
 OuterSurface outer_surface(const Particle& p);

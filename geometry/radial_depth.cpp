@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/error.hpp"
 #include "geometry/sphere_exit.hpp"
 
 namespace qsphere {
@@ -117,38 +118,59 @@ void intersect_callback(const RTCIntersectFunctionNArguments* args) {
 
 void occluded_callback(const RTCOccludedFunctionNArguments*) {}
 
-// Embree may report from any thread; the first error is kept and rethrown after the call.
-struct ErrorSink {
+void error_callback(void* user, RTCError code, const char* str);
+
+}  // namespace
+
+// Embree may report from any thread; the first error is kept and rethrown by check().
+struct EmbreeDevice::Impl {
   std::mutex mutex;
   std::string message;
+  RTCDevice device = nullptr;
+  ~Impl() {
+    if (device) rtcReleaseDevice(device);
+  }
 };
 
+namespace {
 void error_callback(void* user, RTCError code, const char* str) {
-  auto* sink = static_cast<ErrorSink*>(user);
+  auto* sink = static_cast<EmbreeDevice::Impl*>(user);
   std::lock_guard<std::mutex> lock(sink->mutex);
   if (sink->message.empty())
     sink->message = "Embree error " + std::to_string(int(code)) + ": " + (str ? str : "");
 }
-
 }  // namespace
+
+EmbreeDevice::EmbreeDevice() : impl_(std::make_shared<Impl>()) {
+  impl_->device = rtcNewDevice("verbose=0");
+  if (!impl_->device) throw Error("Embree: cannot create a device");
+  rtcSetDeviceErrorFunction(impl_->device, error_callback, impl_.get());
+}
+
+void* EmbreeDevice::handle() const { return impl_->device; }
+
+void EmbreeDevice::check() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (!impl_->message.empty()) {
+    const std::string m = impl_->message;
+    impl_->message.clear();
+    throw Error(m);
+  }
+}
 
 struct RayCaster::Impl {
   Particle particle;
   SceneData data;
   double origin = 0.0;
-  mutable ErrorSink embree_error;
-  RTCDevice device = nullptr;
+  EmbreeDevice device;  // shared: kept alive as long as the scene
   RTCScene scene = nullptr;
 
+  explicit Impl(EmbreeDevice d) : device(std::move(d)) {}
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
   }
 
-  void check() const {
-    std::lock_guard<std::mutex> lock(embree_error.mutex);
-    if (!embree_error.message.empty()) throw std::runtime_error(embree_error.message);
-  }
+  void check() const { device.check(); }
 
   // One ray. `guess` is a subsphere likely to own u (the previous ray's owner): its exact ρ seeds
   // the search so Embree prunes from the first node on; a wrong guess only costs pruning.
@@ -220,10 +242,12 @@ struct RayCaster::Impl {
   }
 };
 
-RayCaster::RayCaster(const Particle& p) : impl_(std::make_unique<Impl>()) {
+RayCaster::RayCaster(const Particle& p) : RayCaster(p, EmbreeDevice()) {}
+
+RayCaster::RayCaster(const Particle& p, const EmbreeDevice& device) : impl_(std::make_unique<Impl>(device)) {
   Impl& m = *impl_;
   m.particle = p;
-  if (p.spheres.size() >= kNoSphere) throw std::invalid_argument("too many subspheres");
+  if (p.spheres.size() >= kNoSphere) throw InputError("particle", "spheres", "more than 2^32 - 2 subspheres");
   const double size = std::max(p.enveloping_radius, outer_reach(p));
   m.data.pad = 1e-5 * size;
   m.origin = 1.001 * size + 2.0 * m.data.pad;
@@ -231,12 +255,10 @@ RayCaster::RayCaster(const Particle& p) : impl_(std::make_unique<Impl>()) {
   for (const Sphere& s : p.spheres)
     m.data.spheres.push_back({s.centre.x(), s.centre.y(), s.centre.z(), s.radius});
 
-  m.device = rtcNewDevice("verbose=0");
-  if (!m.device) throw std::runtime_error("Embree: cannot create a device");
-  rtcSetDeviceErrorFunction(m.device, error_callback, &m.embree_error);
-  m.scene = rtcNewScene(m.device);
+  const auto dev = static_cast<RTCDevice>(m.device.handle());
+  m.scene = rtcNewScene(dev);
   rtcSetSceneBuildQuality(m.scene, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry g = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_USER);
+  RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(m.data.spheres.size()));
   rtcSetGeometryUserData(g, &m.data);
   rtcSetGeometryBoundsFunction(g, bounds_callback, nullptr);
@@ -255,6 +277,7 @@ RayCaster::RayCaster(RayCaster&&) noexcept = default;
 RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
 
 const Particle& RayCaster::particle() const { return impl_->particle; }
+const EmbreeDevice& RayCaster::device() const { return impl_->device; }
 
 std::optional<RayHit> RayCaster::cast(const Eigen::Vector3d& u) const {
   CastContext ctx;
@@ -268,7 +291,7 @@ std::optional<RayHit> RayCaster::cast(const Eigen::Vector3d& u) const {
 void RayCaster::cast(std::span<const Eigen::Vector3d> dirs, std::span<double> rho,
                      std::span<std::uint32_t> owner) const {
   if (rho.size() != dirs.size() || (!owner.empty() && owner.size() != dirs.size()))
-    throw std::invalid_argument("RayCaster::cast: span sizes differ");
+    throw std::logic_error("RayCaster::cast: span sizes differ");
   impl_->cast_batch(
       dirs.size(), [&](std::size_t i) { return dirs[i]; }, rho.data(),
       owner.empty() ? nullptr : owner.data());
@@ -278,7 +301,7 @@ void RayCaster::cast(std::span<const Eigen::Vector3d> dirs, std::span<double> rh
 void RayCaster::cast(const DirectionSampler& sampler, std::uint64_t first, std::span<double> rho,
                      std::span<std::uint32_t> owner) const {
   if (!owner.empty() && owner.size() != rho.size())
-    throw std::invalid_argument("RayCaster::cast: span sizes differ");
+    throw std::logic_error("RayCaster::cast: span sizes differ");
   impl_->cast_batch(
       rho.size(), [&](std::size_t i) { return sampler(first + i); }, rho.data(),
       owner.empty() ? nullptr : owner.data());

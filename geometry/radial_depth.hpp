@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "geometry/direction_sampler.hpp"
+#include "geometry/embree_device.hpp"
 #include "geometry/particle.hpp"
 
 namespace qsphere {
@@ -35,7 +36,10 @@ std::optional<RayHit> radial_distance_brute_force(const Particle& p, const Eigen
 /// Owns a committed Embree scene of the particle's subspheres for repeated exact ρ queries.
 class RayCaster {
  public:
-  /// Builds the scene (O(N log N)). The particle is copied; it should satisfy validate_particle.
+  /// Builds the scene (O(N log N)) on `device`. The particle is copied; it should satisfy
+  /// validate_particle.
+  RayCaster(const Particle& p, const EmbreeDevice& device);
+  /// One-off form with a device of its own.
   explicit RayCaster(const Particle& p);
   ~RayCaster();
   RayCaster(RayCaster&&) noexcept;
@@ -57,6 +61,7 @@ class RayCaster {
             std::span<std::uint32_t> owner = {}) const;
 
   const Particle& particle() const;
+  const EmbreeDevice& device() const;
 
  private:
   struct Impl;

@@ -4,22 +4,23 @@
 #include <stdexcept>
 
 #include "geometry/counter_rng.hpp"
+#include "geometry/error.hpp"
 #include "geometry/sphere_grid.hpp"
 #include "geometry/version.hpp"
 
 namespace qsphere {
 
 ParticleFile generate_regular_particle(const RegularParticleOptions& o) {
-  if (o.n < 1) throw std::invalid_argument("n must be >= 1");
-  if (!(o.radius > 0.0 && o.radius <= 1.0)) throw std::invalid_argument("radius must be in (0, 1]");
-  if (!(o.depth >= 0.0 && o.depth <= 1.0 - o.radius))
-    throw std::invalid_argument("depth must be in [0, 1 - radius] so that |X_k| >= 0");
+  require(o.n >= 1, "RegularParticleOptions", "n", "must be >= 1");
+  require(o.radius > 0.0 && o.radius <= 1.0, "RegularParticleOptions", "radius", "must be in (0, 1]");
+  require(o.depth >= 0.0 && o.depth <= 1.0 - o.radius, "RegularParticleOptions", "depth",
+          "must be in [0, 1 - radius] so that |X_k| >= 0");
   std::vector<Eigen::Vector3d> nodes;
   if (o.grid == GridKind::Fibonacci) {
     nodes = fibonacci_nodes(o.n);
   } else {
     const int level = icosphere_level_for(o.n);
-    if (level < 0) throw std::invalid_argument("icosphere grids have 10*4^L + 2 nodes (12, 42, 162, 642, ...)");
+    require(level >= 0, "RegularParticleOptions", "n", "icosphere grids have 10*4^L + 2 nodes (12, 42, 162, 642, ...)");
     nodes = icosphere(level).nodes;
   }
   ParticleFile f;

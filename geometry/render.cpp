@@ -14,6 +14,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "geometry/error.hpp"
+
 namespace qsphere {
 
 namespace {
@@ -66,16 +68,16 @@ Eigen::Vector3d viridis(double t) {
 
 }  // namespace
 
-Image render_particle(const Particle& p, const RenderOptions& o) {
-  if (o.size < 16 || o.size > 8192) throw std::invalid_argument("render size must be in [16, 8192]");
-  if (!(o.view.norm() > 0) || !o.view.allFinite()) throw std::invalid_argument("render view direction must be non-zero");
-  if (o.supersample < 1 || o.supersample > 8) throw std::invalid_argument("supersample must be in [1, 8]");
-  const Particle q = normalised(p);
-  Scene scene{q.spheres};
-  std::unique_ptr<RTCDeviceTy, void (*)(RTCDevice)> device(rtcNewDevice(nullptr), rtcReleaseDevice);
-  if (!device) throw std::runtime_error("Embree device creation failed");
-  std::unique_ptr<RTCSceneTy, void (*)(RTCScene)> rs(rtcNewScene(device.get()), rtcReleaseScene);
-  RTCGeometry g = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_USER);
+Image render_particle(const Particle& p, const RenderOptions& o) { return render_particle(ParticleGeometry(p), o); }
+
+Image render_particle(const ParticleGeometry& pg, const RenderOptions& o) {
+  require(o.size >= 16 && o.size <= 8192, "RenderOptions", "size", "must be in [16, 8192]");
+  require(o.view.norm() > 0 && o.view.allFinite(), "RenderOptions", "view", "must be a finite non-zero direction");
+  require(o.supersample >= 1 && o.supersample <= 8, "RenderOptions", "supersample", "must be in [1, 8]");
+  Scene scene{pg.normalised().spheres};
+  const auto device = static_cast<RTCDevice>(pg.device().handle());
+  std::unique_ptr<RTCSceneTy, void (*)(RTCScene)> rs(rtcNewScene(device), rtcReleaseScene);
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(g, unsigned(scene.spheres.size()));
   rtcSetGeometryUserData(g, &scene);
   rtcSetGeometryBoundsFunction(g, bounds, nullptr);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "geometry/particle.hpp"
+#include "geometry/particle_geometry.hpp"
 
 namespace qsphere {
 
@@ -26,8 +27,11 @@ struct Image {
   std::vector<std::uint8_t> rgb;  ///< width·height·3 bytes
 };
 
-/// Renders the particle seen from `o.view` with the whole enveloping sphere in the frame.
-/// Throws std::invalid_argument for a size outside [16, 8192] or a zero view direction.
+/// Renders the (normalised) particle seen from `o.view` with the whole enveloping sphere in the
+/// frame, on g's Embree device. Throws InputError ("RenderOptions") for a size outside
+/// [16, 8192], a zero view direction or a supersampling outside [1, 8].
+Image render_particle(const ParticleGeometry& g, const RenderOptions& o = {});
+/// One-off form.
 Image render_particle(const Particle& p, const RenderOptions& o = {});
 
 /// The image as PNG bytes (stb_image_write).

@@ -1,6 +1,8 @@
 // Fibonacci lattice and icosphere. Unit vectors. Thread-safety: pure functions.
 #include "geometry/sphere_grid.hpp"
 
+#include "geometry/error.hpp"
+
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -25,7 +27,7 @@ std::vector<Eigen::Vector3d> fibonacci_nodes(std::size_t n) {
 }
 
 SphereGrid icosphere(int level) {
-  if (level < 0 || level > 10) throw std::invalid_argument("icosphere level must be in [0, 10]");
+  require(level >= 0 && level <= 10, "icosphere", "level", "must be in [0, 10]");
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   SphereGrid g;
   const double raw[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},

@@ -14,14 +14,14 @@ namespace qsphere {
 SphereGrid triangulate_sphere_nodes(std::vector<Eigen::Vector3d> nodes) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   using Mesh = CGAL::Surface_mesh<K::Point_3>;
-  if (nodes.size() < 4) throw std::invalid_argument("triangulation needs at least 4 nodes");
+  if (nodes.size() < 4) throw std::logic_error("triangulation needs at least 4 nodes");
   std::vector<K::Point_3> pts;
   pts.reserve(nodes.size());
   for (const auto& n : nodes) pts.emplace_back(n.x(), n.y(), n.z());
   Mesh hull;
   CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
   if (hull.number_of_vertices() != nodes.size())
-    throw std::invalid_argument("triangulation: nodes are not all extreme (not on one sphere?)");
+    throw std::logic_error("triangulation: nodes are not all extreme (not on one sphere?)");
   // Hull vertices come back in a different order: map them to input indices by exact position.
   std::map<std::array<double, 3>, int> index;
   for (std::size_t i = 0; i < nodes.size(); ++i)

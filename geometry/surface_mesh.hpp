@@ -12,6 +12,7 @@
 
 #include "geometry/outer_surface.hpp"
 #include "geometry/particle.hpp"
+#include "geometry/particle_geometry.hpp"
 
 namespace qsphere {
 
@@ -38,8 +39,11 @@ struct MeshOptions {
   double tolerance = 1e-3;  ///< bound on the chord error (triangle to surface distance), /R
 };
 
-/// Meshes the outer surface. Throws std::domain_error when the outer boundary is not a closed
-/// radial graph (holes, cliffs, overhangs), which has no closed mesh of this kind.
+/// Meshes the outer surface (g.surface(), in the particle's unit). Throws GeometryError when the
+/// outer boundary is not a closed radial graph (holes, cliffs, overhangs), which has no closed
+/// mesh of this kind; InputError ("MeshOptions") for a tolerance outside (0, 0.1).
+TriangleMesh mesh_outer_surface(const ParticleGeometry& g, const MeshOptions& options = {});
+/// One-off form.
 TriangleMesh mesh_outer_surface(const Particle& p, const MeshOptions& options = {});
 
 /// The uniform "flat" mesh of the accuracy benchmark: an icosphere of `level` whose vertices are
@@ -57,11 +61,13 @@ struct MeshReport {
   double max_crease_error = 0;             ///< max distance of crease vertices to either subsphere
   double max_chord_error = 0;              ///< max distance from a triangle to its subsphere
 };
+MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g);
+/// One-off form.
 MeshReport check_mesh(const TriangleMesh& m, const Particle& p);
 
 /// File formats by extension: off, obj, ply (ASCII), stl (ASCII) through CGAL; vtp (VTK XML
 /// PolyData, ASCII) written here. Coordinates with 17 significant digits. Returns the file text.
-/// Throws std::invalid_argument for an unknown extension.
+/// Throws InputError for an unknown extension.
 std::string mesh_to_string(const TriangleMesh& m, const std::string& extension);
 
 }  // namespace qsphere

@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "geometry/error.hpp"
 #include "geometry/outer_surface.hpp"
 #include "geometry/sphere_grid.hpp"
 #include "geometry/surface_mesh.hpp"
@@ -120,8 +121,8 @@ class Mesher {
     for (const auto& v : s_.vertices) add_vertex(v.p, MeshVertexKind::Corner, v.spheres);
     subdivide_arcs();
     for (std::uint32_t k = 0; k < s_.particle.spheres.size(); ++k) {
-      if (s_.state[k] == PatchState::Bounded) mesh_patch(k);
-      else if (s_.state[k] == PatchState::Whole) mesh_whole(k);
+      if (s_.patches[k].state == PatchState::Bounded) mesh_patch(k);
+      else if (s_.patches[k].state == PatchState::Whole) mesh_whole(k);
     }
     return std::move(m_);
   }
@@ -138,7 +139,7 @@ class Mesher {
     const auto& sp = s_.particle.spheres;
     chains_.resize(s_.arcs.size());
     for (std::size_t a = 0; a < s_.arcs.size(); ++a) {
-      const SurfaceArc& arc = s_.arcs[a];
+      const PatchArc& arc = s_.arcs[a];
       double r = sp[arc.left].radius;
       if (arc.right != kNoSphere) r = std::min(r, sp[arc.right].radius);
       const double h = edge_length(r, eps_);
@@ -189,7 +190,7 @@ class Mesher {
     // Boundary vertices and constraint segments of this patch.
     std::vector<int> boundary;
     std::vector<std::pair<int, int>> segments;
-    for (std::uint32_t a : s_.patch_arcs[k]) {
+    for (std::uint32_t a : s_.patches[k].arcs) {
       const auto& chain = chains_[a];
       for (std::size_t i = 0; i + 1 < chain.size(); ++i) segments.emplace_back(chain[i], chain[i + 1]);
       boundary.insert(boundary.end(), chain.begin(), chain.end());
@@ -268,13 +269,23 @@ class Mesher {
 
 }  // namespace
 
-TriangleMesh mesh_outer_surface(const Particle& p, const MeshOptions& o) {
-  if (!(o.tolerance > 0 && o.tolerance < 0.1)) throw std::invalid_argument("mesh tolerance must be in (0, 0.1) R");
-  const OuterSurface s = outer_surface(p);
-  const RadialGraphReport g = check_radial_graph(s, RayCaster(p));
-  if (!g.radial_graph) throw std::domain_error("cannot mesh: " + g.summary());
-  return Mesher(s, o.tolerance * p.enveloping_radius).run();
+TriangleMesh mesh_outer_surface(const ParticleGeometry& g, const MeshOptions& o) {
+  require(o.tolerance > 0 && o.tolerance < 0.1, "MeshOptions", "tolerance", "must be in (0, 0.1) R");
+  if (!g.radial_graph().radial_graph) throw GeometryError(g.source(), "cannot mesh: " + g.radial_graph().summary());
+  // Meshed in units of R, then scaled: the arrangement is built once, for the normalised particle.
+  TriangleMesh m = Mesher(g.surface(), o.tolerance).run();
+  const double R = g.enveloping_radius();
+  if (R != 1.0) {
+    for (auto& v : m.vertices) v *= R;
+    for (auto& c : m.circles) {
+      c.centre *= R;
+      c.radius *= R;
+    }
+  }
+  return m;
 }
+
+TriangleMesh mesh_outer_surface(const Particle& p, const MeshOptions& o) { return mesh_outer_surface(ParticleGeometry(p), o); }
 
 TriangleMesh radial_icosphere_mesh(const Particle& p, int level) {
   const SphereGrid g = icosphere(level);
@@ -282,7 +293,7 @@ TriangleMesh radial_icosphere_mesh(const Particle& p, int level) {
   RayCaster(p).cast(g.nodes, rho);
   TriangleMesh m;
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
-    if (std::isnan(rho[i])) throw std::domain_error("cannot mesh radially: the particle has holes");
+    if (std::isnan(rho[i])) throw GeometryError("particle", "the particle has holes: it cannot be meshed radially");
     m.vertices.push_back(rho[i] * g.nodes[i]);
     m.kind.push_back(MeshVertexKind::Interior);
     m.spheres.push_back({kNoSphere, kNoSphere, kNoSphere});

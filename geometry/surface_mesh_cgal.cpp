@@ -15,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/radial_depth.hpp"
 #include "geometry/surface_mesh.hpp"
@@ -83,7 +84,10 @@ std::string vtp(const TriangleMesh& m) {
 
 }  // namespace
 
-MeshReport check_mesh(const TriangleMesh& m, const Particle& p) {
+MeshReport check_mesh(const TriangleMesh& m, const Particle& p) { return check_mesh(m, ParticleGeometry(p)); }
+
+MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g) {
+  const Particle& p = g.particle();
   MeshReport r;
   r.vertices = m.vertices.size();
   r.triangles = m.triangles.size();
@@ -101,7 +105,7 @@ MeshReport check_mesh(const TriangleMesh& m, const Particle& p) {
   }
   r.area = r.manifold ? PMP::area(sm) : 0.0;
 
-  const RayCaster caster(p);
+  const RayCaster& caster = g.caster();
   std::vector<Eigen::Vector3d> dirs(m.vertices.size());
   for (std::size_t i = 0; i < dirs.size(); ++i) dirs[i] = m.vertices[i].normalized();
   std::vector<double> rho(dirs.size());
@@ -130,7 +134,7 @@ MeshReport check_mesh(const TriangleMesh& m, const Particle& p) {
 std::string mesh_to_string(const TriangleMesh& m, const std::string& ext) {
   if (ext == "vtp") return vtp(m);
   Mesh sm;
-  if (!to_surface_mesh(m, sm)) throw std::invalid_argument("mesh is not 2-manifold; cannot write " + ext);
+  if (!to_surface_mesh(m, sm)) throw std::logic_error("mesh is not 2-manifold; cannot write " + ext);
   std::ostringstream o;
   const auto np = CGAL::parameters::stream_precision(17).use_binary_mode(false);
   bool ok = false;
@@ -138,8 +142,8 @@ std::string mesh_to_string(const TriangleMesh& m, const std::string& ext) {
   else if (ext == "obj") ok = CGAL::IO::write_OBJ(o, sm, np);
   else if (ext == "ply") ok = CGAL::IO::write_PLY(o, sm, np);
   else if (ext == "stl") ok = CGAL::IO::write_STL(o, sm, np);
-  else throw std::invalid_argument("unknown mesh format '" + ext + "' (off, obj, ply, stl, vtp)");
-  if (!ok) throw std::runtime_error("CGAL could not write the " + ext + " mesh");
+  else throw InputError("mesh format", ext, "unknown (off, obj, ply, stl, vtp)");
+  if (!ok) throw Error("CGAL could not write the " + ext + " mesh");
   return o.str();
 }
 

@@ -13,6 +13,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "geometry/error.hpp"
+
 namespace qsphere::optimize {
 
 namespace {
@@ -40,7 +42,7 @@ std::string to_hex(const void* p, std::size_t n) {
 }
 
 void from_hex(const std::string& s, void* p, std::size_t n) {
-  if (s.size() != 2 * n) throw std::invalid_argument("generator state has the wrong size");
+  if (s.size() != 2 * n) throw InputError("checkpoint", "state.rng_state", "generator state has the wrong size");
   auto* b = static_cast<unsigned char*>(p);
   auto v = [](char c) { return c <= '9' ? c - '0' : c - 'a' + 10; };
   for (std::size_t i = 0; i < n; ++i) b[i] = static_cast<unsigned char>(v(s[2 * i]) * 16 + v(s[2 * i + 1]));
@@ -61,7 +63,7 @@ double reflect(double v, double lo, double hi) {
 FunctionProblem::FunctionProblem(Function f, std::vector<double> lo, std::vector<double> hi,
                                  std::vector<double> x0, bool block_per_variable)
     : f_(std::move(f)), lo_(std::move(lo)), hi_(std::move(hi)), x_(std::move(x0)) {
-  if (lo_.size() != x_.size() || hi_.size() != x_.size()) throw std::invalid_argument("bounds and x0 differ in size");
+  if (lo_.size() != x_.size() || hi_.size() != x_.size()) throw std::logic_error("bounds and x0 differ in size");
   if (block_per_variable)
     for (std::size_t i = 0; i < x_.size(); ++i) blocks_.push_back({i});
   else {
@@ -107,8 +109,8 @@ HroResult heuristic_random_optimize(BlockProblem& p, const HroOptions& o, const 
   HroState& s = res.state;
   if (resume) {
     s = *resume;
-    if (s.x.size() != n || s.sigma.size() != n) throw std::invalid_argument("checkpoint does not match the problem");
-    if (!p.set_point(s.x)) throw std::invalid_argument("checkpoint point is infeasible");
+    require(s.x.size() == n && s.sigma.size() == n, "checkpoint", "state", "does not match the problem (its size)");
+    require(p.set_point(s.x), "checkpoint", "state.x", "the saved point is infeasible");
     from_hex(s.rng_state, gsl_rng_state(rng.get()), gsl_rng_size(rng.get()));
   } else {
     s.x = p.point();

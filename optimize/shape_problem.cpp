@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "geometry/counter_rng.hpp"
+#include "geometry/error.hpp"
 #include "geometry/outer_surface.hpp"
 #include "geometry/radial_depth.hpp"
 #include "geometry/sphere_grid.hpp"
@@ -39,19 +40,29 @@ int cell_of(const Eigen::Vector3d& u) {
 }
 }  // namespace
 
+ShapeBounds shape_bounds(const ReferenceHistogram& ref, const ShapeOptions& o) {
+  require(o.n >= 4, "ShapeOptions", "n", "the shape problem needs at least 4 subspheres");
+  const double rc = ref.radius * std::sqrt(double(ref.n) / double(o.n));
+  ShapeBounds b;
+  b.r_min = o.r_min > 0 ? o.r_min : 0.5 * rc;
+  b.r_max = o.r_max > 0 ? o.r_max : std::min(1.5 * rc, 0.9);
+  b.sink_max = o.sink_max > 0 ? o.sink_max : 2 * ref.depth;
+  require(b.r_min < b.r_max, "ShapeOptions", "r_min", "must be below the upper radius bound " + std::to_string(b.r_max));
+  require(b.r_max + b.sink_max < 1.0, "ShapeOptions", "r_max", "radius and sink bounds leave no room inside R");
+  const double spacing = std::sqrt(4 * std::numbers::pi / double(o.n));
+  b.tangential_max = o.tangential_max > 0 ? o.tangential_max : 0.25 * spacing;
+  return b;
+}
+
 ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o, std::uint64_t seed)
     : o_(o), ref_(ref), n_(o.n) {
-  if (n_ < 4) throw std::invalid_argument("the shape problem needs at least 4 subspheres");
-  if (ref.edges.size() < 2 || ref.p.size() + 1 != ref.edges.size()) throw std::invalid_argument("bad reference histogram");
-  if (o.rays < 1000) throw std::invalid_argument("at least 1000 rays");
+  const ShapeBounds bounds = shape_bounds(ref, o);
+  if (ref.edges.size() < 2 || ref.p.size() + 1 != ref.edges.size()) throw std::logic_error("bad reference histogram");
+  require(o.rays >= 1000, "ShapeOptions", "rays", "at least 1000 training directions");
   const double rc = ref.radius * std::sqrt(double(ref.n) / double(n_));
-  const double rmin = o.r_min > 0 ? o.r_min : 0.5 * rc;
-  const double rmax = o.r_max > 0 ? o.r_max : std::min(1.5 * rc, 0.9);
-  const double smax = o.sink_max > 0 ? o.sink_max : 2 * ref.depth;
-  if (!(rmin < rmax) || rmax + smax >= 1.0) throw std::invalid_argument("radius and sink bounds leave no room inside R");
+  const double rmin = bounds.r_min, rmax = bounds.r_max, smax = bounds.sink_max;
   per_ = o.free_directions ? 4 : 2;
-  const double spacing = std::sqrt(4 * std::numbers::pi / double(n_));
-  const double tmax = o.tangential_max > 0 ? o.tangential_max : 0.25 * spacing;
+  const double tmax = bounds.tangential_max;
   lo_ = {rmin, 0.0};
   hi_ = {rmax, smax};
   if (o.free_directions) {
@@ -84,7 +95,7 @@ ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o,
   }
   for (int attempt = 0;; ++attempt) {
     if (set_point(x_)) break;
-    if (attempt == 40) throw std::runtime_error("no feasible start: widen the radius bounds (--r-max)");
+    require(attempt < 40, "ShapeOptions", "r_max", "no feasible start after 40 radius increases of 5 %: widen the radius bounds");
     for (std::size_t k = 0; k < n_; ++k) x_[k * per_] = std::min(x_[k * per_] * 1.05, rmax);
   }
 }

@@ -34,6 +34,14 @@ struct ShapeOptions {
   double tangential_max = 0;    ///< its bound per axis; 0 = a quarter of the node spacing
 };
 
+/// The variables' bounds for `o` against `ref`, defaults filled in (/R): R_k ∈ [r_min, r_max],
+/// s_k ∈ [0, sink_max], tangential offsets in [−tangential_max, tangential_max]. Throws
+/// InputError ("ShapeOptions") when they leave no room inside R.
+struct ShapeBounds {
+  double r_min = 0, r_max = 0, sink_max = 0, tangential_max = 0;
+};
+ShapeBounds shape_bounds(const ReferenceHistogram& ref, const ShapeOptions& o);
+
 /// Variables per subsphere k, in this order: R_k, s_k (and t1_k, t2_k with free directions);
 /// X_k = (R − R_k − s_k)·normalise(node_k + t1 e1_k + t2 e2_k).
 ///

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <string>
 
+#include "geometry/error.hpp"
 #include "geometry/clump_export.hpp"
 #include "geometry/regular_particle.hpp"
 
@@ -162,7 +163,7 @@ TEST(ClumpExport, VtpHasCentresAndRadii) {
 }
 
 TEST(ClumpExport, UnknownFormatAndBadScaleAreRejected) {
-  EXPECT_THROW(parse_clump_format("pfc"), std::invalid_argument);
+  EXPECT_THROW(parse_clump_format("pfc"), qsphere::InputError);
   const Fixture f;
-  EXPECT_THROW(export_clump(f.p, f.m, {ClumpFormat::Xyzr, 0.0, 1.0}), std::invalid_argument);
+  EXPECT_THROW(export_clump(f.p, f.m, {ClumpFormat::Xyzr, 0.0, 1.0}), qsphere::InputError);
 }

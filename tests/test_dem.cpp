@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "geometry/error.hpp"
 #include "dem/coulomb_friction.hpp"
 #include "dem/ensemble.hpp"
 #include "dem/hertz.hpp"
@@ -190,8 +191,8 @@ TEST(ChungOoi, Test2SphereOnRigidPlaneAluminiumAndMagnesium) {
 TEST(Viscoelastic, CalibrationReproducesRestitution) {
   for (double e : {0.1, 0.5, 0.9, 0.99}) EXPECT_NEAR(tsuji_restitution(tsuji_alpha(e)), e, 1e-9);
   EXPECT_EQ(tsuji_alpha(1.0), 0.0);
-  EXPECT_THROW(tsuji_alpha(0.0), std::invalid_argument);
-  EXPECT_THROW(tsuji_alpha(1.1), std::invalid_argument);
+  EXPECT_THROW(tsuji_alpha(0.0), qsphere::InputError);
+  EXPECT_THROW(tsuji_alpha(1.1), qsphere::InputError);
 }
 
 TEST(Viscoelastic, ReboundGivesTargetRestitutionAtAnySpeed) {
@@ -485,7 +486,7 @@ TEST(InvalidInput, EngineRejectsNonsense) {
   auto bad = [&](auto edit) {
     ImpactOptions b = o;
     edit(b);
-    EXPECT_THROW(ImpactEngine{b}, std::invalid_argument);
+    EXPECT_THROW(ImpactEngine{b}, qsphere::InputError);
   };
   bad([](ImpactOptions& b) { b.particle.nu = 0.5; });
   bad([](ImpactOptions& b) { b.wall.E = 0; });

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "geometry/error.hpp"
 #include "geometry/deepest_point.hpp"
 #include "geometry/depth_profile.hpp"
 #include "geometry/regular_particle.hpp"
@@ -167,11 +168,11 @@ TEST(DepthProfile, BadOptionsAreRejected) {
   const Particle p = make_particle({{0, 0, 0, 1}});
   ProfileOptions o;
   o.rays = 0;
-  EXPECT_THROW(depth_profile(p, o), std::invalid_argument);
+  EXPECT_THROW(depth_profile(p, o), qsphere::InputError);
   o = {};
   o.bins = 0;
-  EXPECT_THROW(depth_profile(p, o), std::invalid_argument);
+  EXPECT_THROW(depth_profile(p, o), qsphere::InputError);
   o = {};
   o.range = std::make_pair(0.1, 0.05);
-  EXPECT_THROW(depth_profile(p, o), std::invalid_argument);
+  EXPECT_THROW(depth_profile(p, o), qsphere::InputError);
 }

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/regular_particle.hpp"
 #include "geometry/sphere_grid.hpp"
@@ -49,13 +50,13 @@ TEST(RegularParticle, IcosphereGridAndBadParameters) {
   o.n = 162;
   EXPECT_EQ(generate_regular_particle(o).particle.spheres.size(), 162u);
   o.n = 300;
-  EXPECT_THROW(generate_regular_particle(o), std::invalid_argument);
+  EXPECT_THROW(generate_regular_particle(o), qsphere::InputError);
   o = {};
   o.radius = 0;
-  EXPECT_THROW(generate_regular_particle(o), std::invalid_argument);
+  EXPECT_THROW(generate_regular_particle(o), qsphere::InputError);
   o = {};
   o.depth = 0.9;
-  EXPECT_THROW(generate_regular_particle(o), std::invalid_argument);
+  EXPECT_THROW(generate_regular_particle(o), qsphere::InputError);
 }
 
 TEST(RegularParticle, SingleSubsphere) {

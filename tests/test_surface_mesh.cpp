@@ -7,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/mesh_integrals.hpp"
 #include "geometry/regular_particle.hpp"
@@ -90,10 +91,10 @@ TEST(SurfaceMesh, CurvedQuadratureConvergesFastToTheExactMean) {
 }
 
 TEST(SurfaceMesh, OverhangsAndHolesCannotBeMeshed) {
-  EXPECT_THROW(mesh_outer_surface(make_particle({{0, 0, 0.7, 0.3}})), std::domain_error);
+  EXPECT_THROW(mesh_outer_surface(make_particle({{0, 0, 0.7, 0.3}})), qsphere::GeometryError);
   Particle p = test::random_particle(2, 30, 0.2, 0.5);
   p.spheres.push_back({Eigen::Vector3d::Zero(), 0.3});
-  EXPECT_THROW(mesh_outer_surface(p), std::domain_error);
+  EXPECT_THROW(mesh_outer_surface(p), qsphere::GeometryError);
 }
 
 TEST(SurfaceMesh, TextFormatsCarrySeventeenDigits) {
@@ -117,5 +118,5 @@ TEST(SurfaceMesh, TextFormatsCarrySeventeenDigits) {
   for (const char* ext : {"obj", "ply", "stl", "vtp"}) EXPECT_GT(mesh_to_string(m, ext).size(), 1000u) << ext;
   const std::string vtp = mesh_to_string(m, "vtp");
   EXPECT_NE(vtp.find("NumberOfPolys=\"" + std::to_string(m.triangles.size()) + "\""), std::string::npos);
-  EXPECT_THROW(mesh_to_string(m, "xyz"), std::invalid_argument);
+  EXPECT_THROW(mesh_to_string(m, "xyz"), qsphere::InputError);
 }

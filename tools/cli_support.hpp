@@ -2,6 +2,7 @@
 // global options. Thread-safety: Progress is used from one thread; the rest are pure functions.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -34,6 +35,18 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text);
 /// The histogram error g = Σⱼ |aⱼ − bⱼ| (the paper's goal function) of two probability vectors,
 /// over the bins both have.
 double histogram_l1(const std::vector<double>& a, const std::vector<double>& b);
+
+/// While alive, SIGINT and SIGTERM set flag() instead of killing the process, so long work can
+/// stop cleanly (the library polls the flag); the previous handlers come back on destruction.
+/// Signals are process-wide, so this is the one place a static flag lives. One at a time.
+class StopOnSignal {
+ public:
+  StopOnSignal();
+  ~StopOnSignal();
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+  const std::atomic<bool>& flag() const;
+};
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal and not --quiet.
 class Progress {

@@ -37,8 +37,8 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
   cmd->callback([a, &g, &action] {
     action = [a, &g] {
       const dem::Scene s = dem::load_scene(a->scene);
-      dem::ImpactOptions base = impact_options(s, a->particle);
-      const auto q = impact_orientations(s, s.orientation_file.empty() ? std::max(a->count, a->timing) : 0, s.seed);
+      dem::ImpactOptions base = scene_impact_options(s, a->particle);
+      const auto q = dem::impact_orientations(s, s.orientation_file.empty() ? std::max(a->count, a->timing) : 0, s.seed);
       const std::vector<Eigen::Quaterniond> qc(q.begin(), q.begin() + std::min<std::size_t>(a->count, q.size()));
       const std::vector<Eigen::Quaterniond> qt(q.begin(), q.begin() + std::min<std::size_t>(a->timing, q.size()));
       Progress bar("bench dem", g);
@@ -49,7 +49,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
         o.integrator.dt = dt;
         o.integrator.endpoint_correction = endpoint;
         o.integrator.max_time = 0;
-        return make_engine(a->scene, o);
+        return dem::make_engine(s, o);
       };
       const auto converged = dem::run_ensemble(engine_at(1e-10, base.integrator.endpoint_correction), qc);
       bar.update(++done, dts.size() + 1);

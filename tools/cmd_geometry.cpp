@@ -12,6 +12,7 @@
 #include "geometry/clump_export.hpp"
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
+#include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/surface_mesh.hpp"
 #include "geometry/version.hpp"
@@ -70,12 +71,10 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_flag("--force", a->force, "print values even when the outer boundary is not a closed radial graph");
   cmd->callback([a, &action] {
     action = [a] {
-      const ParticleFile pf = read_particle(a->particle);
-      const MassProperties m = mass_properties(pf.particle);
-      if (!m.graph.radial_graph && !a->force)
-        throw InputError(a->particle, "outer surface",
-                         m.graph.summary() + ": exact values need a closed radial graph (--force prints them anyway)");
-      const MassProperties e = enveloping_sphere_properties(pf.particle.enveloping_radius);
+      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
+      if (!a->force) geometry.require_radial_graph("exact values need a closed radial graph (--force prints them anyway)");
+      const MassProperties m = mass_properties(geometry);
+      const MassProperties e = enveloping_sphere_properties(geometry.enveloping_radius());
       nlohmann::json solid = props_json(m, a->scale, a->density), env = props_json(e, a->scale, a->density);
       if (a->json) {
         nlohmann::json j = solid;
@@ -146,19 +145,14 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
       const std::string ext = extension_of(a->output);
       if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl" && ext != "vtp")
         throw InputError(a->output, "", "unknown mesh extension (use .off, .obj, .ply, .stl or .vtp)");
-      const ParticleFile pf = read_particle(a->particle);
+      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
       const auto t0 = std::chrono::steady_clock::now();
-      TriangleMesh m;
-      try {
-        m = mesh_outer_surface(pf.particle, {a->tolerance});
-      } catch (const std::domain_error& e) {
-        throw InputError(a->particle, "outer surface", e.what());
-      }
+      const TriangleMesh m = mesh_outer_surface(geometry, {a->tolerance});
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const MeshReport r = check_mesh(m, pf.particle);
+      const MeshReport r = check_mesh(m, geometry);
       const std::string text = mesh_to_string(m, ext);
       write_file_atomic(a->output, text);
-      const double R = pf.particle.enveloping_radius;
+      const double R = geometry.enveloping_radius();
       char buf[512];
       std::snprintf(buf, sizeof buf,
                     "wrote %s: %zu vertices (%zu on creases, %zu corners), %zu triangles in %.3f s\n"
@@ -202,17 +196,16 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_flag("--force", a->force, "lammps, deme: write masses even when the outer boundary is not a closed radial graph");
   cmd->callback([a, &action] {
     action = [a] {
-      const ParticleFile pf = read_particle(a->particle);
+      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
       ExportOptions o;
       o.format = parse_clump_format(a->format);
       o.scale = a->scale;
       o.density = a->density;
       const bool needs_mass = o.format == ClumpFormat::LammpsMolecule || o.format == ClumpFormat::DemeCsv;
-      const MassProperties m = needs_mass ? mass_properties(pf.particle) : MassProperties{};
-      if (needs_mass && !m.graph.radial_graph && !a->force)
-        throw InputError(a->particle, "outer surface",
-                         m.graph.summary() + ": its mass properties are not exact (--force writes them anyway)");
-      const auto files = export_clump(pf.particle, m, o);
+      if (needs_mass && !a->force)
+        geometry.require_radial_graph("its mass properties are not exact (--force writes them anyway)");
+      const MassProperties m = needs_mass ? mass_properties(geometry) : MassProperties{};
+      const auto files = export_clump(geometry.particle(), m, o);
       for (const auto& f : files) write_file_atomic(a->output + f.suffix, f.content);
       return 0;
     };

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "dem/ensemble.hpp"
+#include "dem/impact_table.hpp"
 #include "dem/scene.hpp"
 #include "geometry/counter_rng.hpp"
 #include "geometry/error.hpp"
@@ -149,14 +150,14 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       }
       if (!a->rotation.empty())
         s.effects.rotation = *dem::from_name<dem::Rotation>(a->rotation);
-      const dem::ImpactOptions o = impact_options(s, a->particle);
+      const dem::ImpactOptions o = scene_impact_options(s, a->particle);
       const std::string particle = a->particle.empty() ? s.particle_file : a->particle;
-      dem::ImpactEngine engine = make_engine(a->scene, o);
+      dem::ImpactEngine engine = dem::make_engine(s, o);
       if (a->seed_given && !s.orientation_file.empty())
         throw InputError("--seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
       const std::uint64_t seed = a->seed_given ? a->seed : s.seed;
       const std::uint64_t count = a->count ? a->count : (s.orientation_file.empty() ? s.count : 0);
-      const auto q = impact_orientations(s, count, seed);
+      const auto q = dem::impact_orientations(s, count, seed);
       std::filesystem::create_directories(a->out);
       Progress bar("impact", g);
       const auto t0 = std::chrono::steady_clock::now();
@@ -166,7 +167,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
       summary["run"] = {{"wall_time_s", wall}, {"threads", threads},
                         {"impacts_per_s", double(r.size()) / wall}};
-      write_file_atomic(a->out + "/impacts.csv", impacts_csv(q, r));
+      write_file_atomic(a->out + "/impacts.csv", dem::impacts_csv(q, r));
       write_file_atomic(a->out + "/summary.json", summary.dump(2) + "\n");
       const auto& st = summary["statistics"];
       std::fprintf(stderr, "impact: %zu impacts in %.2f s (%.0f /s, %d threads); F_max %.4g ± %.2g N, T_c %.5g ± %.2g us, contacts %.3g\n",

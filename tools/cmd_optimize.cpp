@@ -1,56 +1,28 @@
-// `qsphere optimize` (statistically similar irregular particles, the paper's section 3) and
-// `qsphere table1` (the paper's Table 1 recomputed from files). Normalised units (R = 1).
-// Thread-safety: single-threaded CLI; SIGINT/SIGTERM only set an atomic flag.
+// `qsphere optimize` (statistically similar irregular particles, the paper's section 3: the
+// search is optimize/shape_optimizer) and `qsphere table1` (the paper's Table 1 recomputed from
+// files). Normalised units (R = 1). Thread-safety: single-threaded CLI; SIGINT/SIGTERM only set
+// an atomic flag (StopOnSignal).
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
-
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
-#include <tbb/task_arena.h>
 
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/version.hpp"
+#include "geometry/particle_geometry.hpp"
 #include "optimize/heuristic_random.hpp"
-#include "optimize/shape_problem.hpp"
+#include "optimize/shape_optimizer.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
-
-// The reference's exact histogram on B bins over [0, z_max], and its generation parameters.
-optimize::ReferenceHistogram reference_histogram(const Particle& ref, const std::string& path, int bins) {
-  ExactOptions eo;
-  eo.bins = bins;
-  const ExactProfile e = exact_profile(ref, eo);
-  if (!e.graph.radial_graph) throw InputError(path, "outer surface", e.graph.summary());
-  optimize::ReferenceHistogram h;
-  h.edges = e.edges;
-  h.p = e.solid_angle.p;
-  h.n = ref.spheres.size();
-  double rsum = 0, depth = 0;
-  for (const auto& s : ref.spheres) {
-    rsum += s.radius;
-    depth = std::max(depth, 1.0 - (s.centre.norm() + s.radius) / ref.enveloping_radius);
-  }
-  h.radius = rsum / double(h.n) / ref.enveloping_radius;
-  h.depth = std::max(depth, 1e-3);
-  return h;
-}
 
 struct OptimizeArgs {
   std::string reference, output, checkpoint;
@@ -66,17 +38,35 @@ nlohmann::json state_json(const optimize::HroState& s) {
           {"last_improvement", s.last_improvement}, {"seconds", s.seconds}, {"rng_state", s.rng_state}};
 }
 
-optimize::HroState state_from(const nlohmann::json& j) {
-  optimize::HroState s;
-  s.x = j.at("x").get<std::vector<double>>();
-  s.sigma = j.at("sigma").get<std::vector<double>>();
-  s.goal = j.at("goal");
-  s.evals = j.at("evals");
-  s.accepted = j.at("accepted");
-  s.last_improvement = j.at("last_improvement");
-  s.seconds = j.at("seconds");
-  s.rng_state = j.at("rng_state");
-  return s;
+// The checkpoint at `path`, refused (InputError naming the file) when malformed or written by
+// another run: other parameters, reference or seed.
+optimize::ShapeCheckpoint read_checkpoint(const std::string& path, const nlohmann::json& params, std::uint64_t seed) {
+  nlohmann::json cj;
+  try {
+    cj = nlohmann::json::parse(read_text(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "", std::string("malformed checkpoint: ") + e.what());
+  }
+  if (!cj.is_object() || !cj.contains("run_seed") || !cj["run_seed"].is_number_unsigned())
+    throw InputError(path, "run_seed", "checkpoint was written by a different run (no run seed)");
+  if (cj.value("format", "") != "qsphere-checkpoint/1" || cj["parameters"] != params || cj["seed"] != seed)
+    throw InputError(path, "", "checkpoint was written by a different run (reference, options or seed)");
+  optimize::ShapeCheckpoint c;
+  c.run_seed = cj["run_seed"].get<std::uint64_t>();
+  try {
+    const nlohmann::json& j = cj.at("state");
+    c.state.x = j.at("x").get<std::vector<double>>();
+    c.state.sigma = j.at("sigma").get<std::vector<double>>();
+    c.state.goal = j.at("goal");
+    c.state.evals = j.at("evals");
+    c.state.accepted = j.at("accepted");
+    c.state.last_improvement = j.at("last_improvement");
+    c.state.seconds = j.at("seconds");
+    c.state.rng_state = j.at("rng_state");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, "state", std::string("malformed checkpoint state: ") + e.what());
+  }
+  return c;
 }
 
 }  // namespace
@@ -121,172 +111,62 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
     action = [a, &g] {
       if (a->max_evals == 0 && a->max_seconds <= 0 && a->stall == 0 && a->target <= 0)
         throw InputError("--max-evals", "", "give at least one stopping rule (evaluations, seconds, stall or target)");
+      const StopOnSignal stop;  // from here on SIGINT/SIGTERM stop cleanly
+      const EmbreeDevice device;
       const ParticleFile rf = read_particle(a->reference);
-      const Particle ref = normalised(rf.particle);
-      const optimize::ReferenceHistogram h = reference_histogram(ref, a->reference, a->bins);
-      optimize::ShapeOptions so;
-      so.n = a->n;
-      // Enough rays that the training histogram's noise (Fibonacci sets under a rotation) stays
-      // well below the 0.5 % target: with 2e5 the held-out error ran 0.1-0.2 % above the training
-      // error; 8e5 closed the gap at N >= 80. Small N has large cones, so fewer rays keep the
-      // evaluation rate up (each trial visits ~rays/N directions).
-      if (a->rays == 0) a->rays = std::clamp<std::uint64_t>(10000 * a->n, 200000, 800000);
-      if (a->rays < 1000) throw InputError("--rays", "", "at least 1000 training directions");
-      so.rays = a->rays;
-      so.r_min = a->r_min;
-      so.r_max = a->r_max;
-      so.sink_max = a->sink_max;
-      so.free_directions = a->free_directions;
-      // Several starts (seeds derived from --seed) compete for the first 40 % of a time budget;
-      // the best two continue: a few random starts avoid most of the poor basins a single one
-      // can fall into. Without a time budget, or when resuming, one start.
-      const bool resuming = !a->checkpoint.empty() && std::filesystem::exists(a->checkpoint);
-      nlohmann::json cj;
-      if (resuming) {
-        try {
-          cj = nlohmann::json::parse(read_text(a->checkpoint));
-        } catch (const nlohmann::json::exception& e) {
-          throw InputError(a->checkpoint, "", std::string("malformed checkpoint: ") + e.what());
-        }
-        if (!cj.is_object() || !cj.contains("run_seed") || !cj["run_seed"].is_number_unsigned())
-          throw InputError(a->checkpoint, "run_seed", "checkpoint was written by a different run (no run seed)");
-      }
-      const std::uint64_t starts = (a->max_seconds > 0 && !resuming) ? a->starts : 1;
-      std::signal(SIGINT, on_signal);  // from here on an interrupt stops cleanly
-      std::signal(SIGTERM, on_signal);
-      std::uint64_t chosen = 0, second = 0;
-      std::unique_ptr<optimize::HroState> head_start, runner_up;
-      double start_seconds = 0;
-      std::uint64_t start_evals = 0;
-      if (starts > 1) {
-        // The starts run concurrently (TBB, one per worker): 40 % of the budget in wall time,
-        // each start getting its share of the machine's threads.
-        const auto w0 = std::chrono::steady_clock::now();
-        const double threads = double(tbb::this_task_arena::max_concurrency());
-        const bool spare_thread = threads >= 2;
-        const double per_start = 0.4 * a->max_seconds * std::min(threads, double(starts)) / double(starts);
-        std::vector<optimize::HroState> results(starts);
-        tbb::parallel_for(std::uint64_t(0), starts, [&](std::uint64_t i) {
-          optimize::ShapeProblem trial(h, so, a->seed * 1000003 + i);
-          optimize::HroOptions ho;
-          ho.seed = a->seed * 1000003 + i;
-          ho.max_seconds = per_start;
-          ho.refresh_evals = a->refresh;
-          ho.stop = &g_stop;
-          results[i] = optimize::heuristic_random_optimize(trial, ho).state;
-        });
-        start_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-        for (std::uint64_t i = 0; i < starts; ++i) {
-          start_evals += results[i].evals;
-          if (results[i].goal < results[chosen].goal) chosen = i;
-        }
-        head_start = std::make_unique<optimize::HroState>(results[chosen]);
-        // The second-best start continues too, on the other thread, and the better one is kept:
-        // otherwise a core idles for the remaining 60 % while one chain finishes.
-        second = chosen == 0 ? 1 : 0;
-        for (std::uint64_t i = 0; i < starts; ++i)
-          if (i != chosen && results[i].goal < results[second].goal) second = i;
-        if (spare_thread) runner_up = std::make_unique<optimize::HroState>(results[second]);
-      }
-      // The chain that continues: the chosen start's seed, or the checkpoint's.
-      std::uint64_t run_seed = resuming ? cj["run_seed"].get<std::uint64_t>()
-                                        : (starts > 1 ? a->seed * 1000003 + chosen : a->seed);
-      auto problem_ptr = std::make_unique<optimize::ShapeProblem>(h, so, run_seed);
-      optimize::ShapeProblem& problem0 = *problem_ptr;
-      const nlohmann::json params = {{"n", a->n}, {"bins", a->bins}, {"rays", a->rays}, {"refresh", a->refresh},
-                                     {"r_min", problem0.r_min()}, {"r_max", problem0.r_max()},
-                                     {"sink_max", problem0.sink_max()}, {"free_directions", a->free_directions},
+      const ParticleGeometry ref(normalised(rf.particle), device, a->reference);
+      optimize::ShapeOptimizeOptions o;
+      o.shape.n = a->n;
+      o.shape.rays = a->rays ? a->rays : optimize::default_training_rays(a->n);
+      if (o.shape.rays < 1000) throw InputError("--rays", "", "at least 1000 training directions");
+      o.shape.r_min = a->r_min;
+      o.shape.r_max = a->r_max;
+      o.shape.sink_max = a->sink_max;
+      o.shape.free_directions = a->free_directions;
+      o.seed = a->seed;
+      o.max_evals = a->max_evals;
+      o.max_seconds = a->max_seconds;
+      o.target = a->target;
+      o.stall = a->stall;
+      o.refresh = a->refresh;
+      o.starts = a->starts;
+      o.stop = &stop.flag();
+      const optimize::ReferenceHistogram h = optimize::reference_histogram(ref, a->bins);
+      const optimize::ShapeBounds b = optimize::shape_bounds(h, o.shape);
+      // The run's identity: a checkpoint resumes only the run that wrote it.
+      const nlohmann::json params = {{"n", a->n}, {"bins", a->bins}, {"rays", o.shape.rays}, {"refresh", a->refresh},
+                                     {"r_min", b.r_min}, {"r_max", b.r_max},
+                                     {"sink_max", b.sink_max}, {"free_directions", a->free_directions},
                                      {"reference", particle_to_json(rf)}};
-      std::unique_ptr<optimize::HroState> resume;
-      // Wall time and evaluations spent on the starts beyond the chosen chain's own.
-      double lost_seconds = head_start ? start_seconds - head_start->seconds : 0.0;
-      std::uint64_t lost_evals = head_start ? start_evals - head_start->evals : 0;
-      if (head_start) {
-        resume = std::move(head_start);
-        if (a->refresh && resume->evals >= a->refresh) problem0.refresh(resume->evals / a->refresh);
-      }
-      if (resuming) {
-        if (cj.value("format", "") != "qsphere-checkpoint/1" || cj["parameters"] != params || cj["seed"] != a->seed)
-          throw InputError(a->checkpoint, "", "checkpoint was written by a different run (reference, options or seed)");
-        resume = std::make_unique<optimize::HroState>(state_from(cj["state"]));
-        // Each refresh depends only on its epoch: restore the rays of the epoch in progress.
-        if (a->refresh && resume->evals >= a->refresh) problem0.refresh(resume->evals / a->refresh);
-      }
-      optimize::HroOptions ho;
-      ho.seed = run_seed;
-      ho.max_evals = a->max_evals ? a->max_evals : std::numeric_limits<std::uint64_t>::max();
-      ho.max_seconds = a->max_seconds > 0 ? std::max(1e-3, a->max_seconds - lost_seconds) : 0.0;
-      ho.target = a->target > 0 ? a->target : -INFINITY;
-      ho.stall_evals = a->stall;
-      ho.refresh_evals = a->refresh;
-      ho.stop = &g_stop;
+      std::optional<optimize::ShapeCheckpoint> resume;
+      if (!a->checkpoint.empty() && std::filesystem::exists(a->checkpoint)) resume = read_checkpoint(a->checkpoint, params, a->seed);
       Progress bar("optimize N=" + std::to_string(a->n), g);
-      const auto t0 = std::chrono::steady_clock::now();
-      ho.progress = [&](std::uint64_t evals, double) {
-        if (a->max_seconds > 0)
-          bar.update(std::uint64_t(1000 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()),
-                     std::uint64_t(1000 * a->max_seconds));
-        else if (a->max_evals)
-          bar.update(evals, a->max_evals);
-      };
-      optimize::HroResult r;
-      if (runner_up) {
-        const std::uint64_t seed2 = a->seed * 1000003 + second;
-        auto problem2 = std::make_unique<optimize::ShapeProblem>(h, so, seed2);
-        if (a->refresh && runner_up->evals >= a->refresh) problem2->refresh(runner_up->evals / a->refresh);
-        optimize::HroOptions ho2 = ho;
-        ho2.seed = seed2;
-        ho2.progress = {};
-        const double lost2 = start_seconds - runner_up->seconds;
-        ho2.max_seconds = std::max(1e-3, a->max_seconds - lost2);
-        optimize::HroResult r2;
-        const std::uint64_t before = resume->evals + runner_up->evals;
-        tbb::parallel_invoke([&] { r = optimize::heuristic_random_optimize(*problem_ptr, ho, resume.get()); },
-                             [&] { r2 = optimize::heuristic_random_optimize(*problem2, ho2, runner_up.get()); });
-        const std::uint64_t all_evals = start_evals + r.state.evals + r2.state.evals - before;
-        if (r2.state.goal < r.state.goal) {
-          std::swap(r, r2);
-          problem_ptr = std::move(problem2);
-          run_seed = seed2;
-          chosen = second;
-          lost_seconds = lost2;
-        }
-        lost_evals = all_evals - r.state.evals;
-      } else {
-        r = optimize::heuristic_random_optimize(*problem_ptr, ho, resume.get());
-      }
-      optimize::ShapeProblem& problem = *problem_ptr;
-      std::signal(SIGINT, SIG_DFL);
-      std::signal(SIGTERM, SIG_DFL);
-      if (r.stop_reason == "interrupted") {
+      o.progress = [&bar](double f) { bar.update(std::uint64_t(1000 * f), 1000); };
+      const optimize::ShapeOptimizeResult r = optimize::optimize_shape(h, o, resume ? &*resume : nullptr, device);
+      if (r.interrupted) {
         if (a->checkpoint.empty()) {
           std::fprintf(stderr, "qsphere: interrupted; nothing written (use --checkpoint to resume)\n");
         } else {
           const nlohmann::json ck = {{"format", "qsphere-checkpoint/1"}, {"parameters", params}, {"seed", a->seed},
-                                     {"run_seed", run_seed},
-                                     {"state", state_json(r.state)}};
+                                     {"run_seed", r.checkpoint.run_seed},
+                                     {"state", state_json(r.checkpoint.state)}};
           write_file_atomic(a->checkpoint, ck.dump() + "\n");
           std::fprintf(stderr, "qsphere: interrupted after %llu evaluations; state saved to %s\n",
-                       (unsigned long long)r.state.evals, a->checkpoint.c_str());
+                       (unsigned long long)r.checkpoint.state.evals, a->checkpoint.c_str());
         }
         return 130;
       }
-      // Held out: the exact histogram of the result on the reference's bins.
       ParticleFile out;
-      out.particle = problem.particle();
-      ExactOptions eo;
-      eo.bins = a->bins;
-      eo.range = std::make_pair(h.edges.front(), h.edges.back());
-      const ExactProfile e = exact_profile(out.particle, eo);
+      out.particle = r.particle;
+      const ExactProfile& e = r.heldout;
       double rmin = INFINITY;
       for (const auto& s : out.particle.spheres) rmin = std::min(rmin, s.radius);
-      const double held_out = histogram_l1(h.p, e.solid_angle.p);
       out.meta = {{"generator", "hro-shape"},
-                  {"parameters", {{"n", a->n}, {"bins", a->bins}, {"rays", a->rays}, {"refresh", a->refresh},
-                                  {"r_min", problem.r_min()}, {"r_max", problem.r_max()}, {"sink_max", problem.sink_max()},
+                  {"parameters", {{"n", a->n}, {"bins", a->bins}, {"rays", r.rays}, {"refresh", a->refresh},
+                                  {"r_min", r.r_min}, {"r_max", r.r_max}, {"sink_max", r.sink_max},
                                   {"free_directions", a->free_directions}, {"max_evals", a->max_evals},
                                   {"max_seconds", a->max_seconds}, {"target", a->target}, {"stall", a->stall},
-                                  {"starts", starts}, {"chosen_start", chosen}, {"run_seed", run_seed}}},
+                                  {"starts", r.starts}, {"chosen_start", r.chosen_start}, {"run_seed", r.run_seed}}},
                   {"reference", a->reference},
                   {"bin_edges", h.edges},
                   {"p_reference", h.p},
@@ -294,7 +174,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
                   {"rng", optimize::kHroGenerator},
                   {"goal", r.state.goal},
                   {"histogram_error_training_percent", 100 * r.state.goal},
-                  {"histogram_error_heldout_percent", 100 * held_out},
+                  {"histogram_error_heldout_percent", 100 * r.heldout_error},
                   {"heldout_method", "exact band areas (profile --exact)"},
                   {"z_max", e.z_max},
                   {"z_mean", e.solid_angle.z_mean},
@@ -304,8 +184,8 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
                   {"evaluations", r.state.evals},
                   {"accepted", r.state.accepted},
                   {"stop_reason", r.stop_reason},
-                  {"evaluations_all_starts", r.state.evals + lost_evals},
-                  {"time_s", r.state.seconds + lost_seconds},
+                  {"evaluations_all_starts", r.evaluations_all_starts},
+                  {"time_s", r.time_s},
                   {"version", kVersion}};
       write_file_atomic(a->output, particle_to_json(out));
       if (!a->checkpoint.empty()) std::filesystem::remove(a->checkpoint);
@@ -313,10 +193,9 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       std::snprintf(buf, sizeof buf,
                     "wrote %s: N = %zu, histogram error %.3f %% held out (exact), %.3f %% on the training rays;\n"
                     "z_max %.5f, z_mean %.5f, z_median %.5f; %llu evaluations (%llu accepted) in %.1f s, stopped on %s%s\n",
-                    a->output.c_str(), a->n, 100 * held_out, 100 * r.state.goal, e.z_max, e.solid_angle.z_mean,
+                    a->output.c_str(), a->n, 100 * r.heldout_error, 100 * r.state.goal, e.z_max, e.solid_angle.z_mean,
                     e.solid_angle.z_median, (unsigned long long)r.state.evals, (unsigned long long)r.state.accepted,
-                    r.state.seconds + lost_seconds, r.stop_reason.c_str(),
-                    e.graph.radial_graph ? "" : ("\nwarning: " + e.graph.summary()).c_str());
+                    r.time_s, r.stop_reason.c_str(), e.graph.radial_graph ? "" : ("\nwarning: " + e.graph.summary()).c_str());
       write_stdout(buf);
       return 0;
     };

@@ -9,6 +9,7 @@
 #include "geometry/depth_profile.hpp"
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
+#include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
@@ -183,16 +184,14 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto t0 = std::chrono::steady_clock::now();
       a->o.measure = a->measure == "paper-angles" ? Measure::PaperAngles : Measure::SolidAngle;
       if (a->range.size() == 2) a->o.range = std::make_pair(a->range[0], a->range[1]);
-      const ParticleFile pf = read_particle(a->particle);
+      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
       if (a->exact) {
         ExactOptions eo;
         eo.tol = a->tol;
         eo.bins = a->o.bins;
         eo.range = a->o.range;
-        const ExactProfile e = exact_profile(pf.particle, eo);
-        if (!e.graph.radial_graph && !a->force)
-          throw InputError(a->particle, "outer surface",
-                           e.graph.summary() + ": exact values need a closed radial graph (--force prints them anyway)");
+        if (!a->force) geometry.require_radial_graph("exact values need a closed radial graph (--force prints them anyway)");
+        const ExactProfile e = exact_profile(geometry, eo);
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::string text = a->json ? render_exact_json(*a, e, secs) : render_exact_text(*a, e, secs);
         if (a->output.empty()) write_stdout(text);
@@ -201,7 +200,7 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
       }
       Progress bar("profile", g);
       a->o.progress = [&bar](std::uint64_t d, std::uint64_t t) { bar.update(d, t); };
-      const DepthProfile r = depth_profile(pf.particle, a->o);
+      const DepthProfile r = depth_profile(geometry, a->o);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::string text = a->json ? render_json(*a, r, secs) : render_text(*a, r, secs);
       if (a->output.empty()) write_stdout(text);

@@ -1,5 +1,7 @@
-// The qsphere command: parses the command line, runs one subcommand, and maps errors to exit
-// codes (0 ok, 2 bad input or usage, 1 internal failure). Thread-safety: single-threaded driver.
+// The qsphere command: parses the command line, runs one subcommand, and maps the library's one
+// error model (geometry/error.hpp) to exit codes, here and nowhere else: 0 ok, 2 bad input or
+// usage, 130 interrupted, a failed step's own code, 1 any other failure. Thread-safety:
+// single-threaded driver.
 #include <tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
@@ -57,9 +59,15 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "qsphere: error: %s\n", e.what());
     return 2;
-  } catch (const std::invalid_argument& e) {
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "qsphere: %s\n", e.what());
+    return 130;
+  } catch (const StepError& e) {
     std::fprintf(stderr, "qsphere: error: %s\n", e.what());
-    return 2;
+    return e.exit_code();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "qsphere: error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "qsphere: internal error: %s\n", e.what());
     return 1;

@@ -1,0 +1,77 @@
+// impacts.csv formatting. SI units. Thread-safety: pure functions.
+#include "dem/impact_table.hpp"
+
+#include <charconv>
+#include <stdexcept>
+
+namespace qsphere::dem {
+
+double impact_value(std::size_t column, std::size_t i, const Eigen::Quaterniond& q, const ImpactResult& x) {
+  switch (column) {
+    case 0: return double(i);
+    case 1: return q.w();
+    case 2: return q.x();
+    case 3: return q.y();
+    case 4: return q.z();
+    case 5: return x.contacts_max;
+    case 6: return x.contacts_distinct;
+    case 7: return x.f_max;
+    case 8: return x.t_contact;
+    case 9: return x.t_in_contact;
+    case 10: return x.contact_phases;
+    case 11: return x.v.x();
+    case 12: return x.v.y();
+    case 13: return x.v.z();
+    case 14: return x.w.x();
+    case 15: return x.w.y();
+    case 16: return x.w.z();
+    case 17: return x.restitution;
+    case 18: return x.rotational_energy_fraction;
+    case 19: return x.energy_error;
+    case 20: return double(x.steps);
+    case 21: return x.complete ? 1.0 : 0.0;
+  }
+  throw std::logic_error("impact_value: no column " + std::to_string(column));
+}
+
+namespace {
+void put(std::string& out, double v) {
+  v += 0.0;  // −0 prints as 0
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+void put(std::string& out, std::uint64_t v) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+}  // namespace
+
+std::string impacts_csv(std::span<const Eigen::Quaterniond> q, std::span<const ImpactResult> r) {
+  std::string out;
+  for (std::size_t c = 0; c < kImpactColumns.size(); ++c) {
+    out += c ? "," : "";
+    out += kImpactColumns[c];
+  }
+  out += '\n';
+  out.reserve(out.size() + r.size() * 300);
+  // Integer columns print as integers; the rest as shortest round-trip doubles.
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const auto& x = r[i];
+    put(out, std::uint64_t(i));
+    for (double v : {q[i].w(), q[i].x(), q[i].y(), q[i].z()}) out += ',', put(out, v);
+    out += ',', put(out, std::uint64_t(x.contacts_max));
+    out += ',', put(out, std::uint64_t(x.contacts_distinct));
+    for (double v : {x.f_max, x.t_contact, x.t_in_contact}) out += ',', put(out, v);
+    out += ',', put(out, std::uint64_t(x.contact_phases));
+    for (double v : {x.v.x(), x.v.y(), x.v.z(), x.w.x(), x.w.y(), x.w.z(), x.restitution,
+                     x.rotational_energy_fraction, x.energy_error})
+      out += ',', put(out, v);
+    out += ',', put(out, x.steps);
+    out += x.complete ? ",1\n" : ",0\n";
+  }
+  return out;
+}
+
+}  // namespace qsphere::dem
