@@ -90,18 +90,21 @@ bool may_return(double gap, double vz, double rate, double drop) {
   return hertz_endpoint_impulse(K, rate, frac, dt);
 }
 
-// The impact's state between steps (world frame, SI): centre x, velocity v, angular momentum
-// L and velocity ω, orientation q and its matrix R, the forces of the last contact stage, the
-// dissipative work booked so far and the candidate refresh's motion bound.
+// The impact's state between steps, world frame, SI, in small parts (each one the compiler keeps
+// in registers; a single struct of all of it would live in memory): the body's motion, its
+// orientation, and the forces of the last contact stage with their dissipative parts.
 struct Motion {
-  Vector3d x, v, L = Vector3d::Zero(), omega = Vector3d::Zero();
-  Quaterniond q;
+  Vector3d x, v, L = Vector3d::Zero(), omega = Vector3d::Zero();  // centre, velocity, angular momentum and velocity
+};
+struct Pose {
+  Quaterniond q;  // world_from_body
   Eigen::Matrix3d R;
+};
+struct Loads {
   Vector3d F = Vector3d::Zero(), T = Vector3d::Zero(), F_diss = Vector3d::Zero(), T_diss = Vector3d::Zero();
-  double W_diss = 0, moved = 0, t = 0;
 };
 
-// The half-kicked velocities of a step: v and L at t + dt/2, ω from them (w_half; w_start at the
+// The half-kicked velocities of a step: v and L at t + dt/2, ω from them (w; w_start at the
 // orientation before the drift), and a bound on |ω| for the candidate refresh.
 struct HalfStep {
   Vector3d v, L, w = Vector3d::Zero(), w_start;
@@ -139,11 +142,12 @@ inline Vector3d world_omega(const ImpactEngine::Setup& s, const Eigen::Matrix3d&
 // skin when the list was built and has since come closer by at most `moved`, so the list is
 // rebuilt before moved could reach skin: no contact is ever missed.
 template <bool kSpin>
-inline void refresh_candidates(const ImpactEngine::Setup& s, Motion& m, ImpactEngine::Workspace& w, bool fresh) {
+inline void refresh_candidates(const ImpactEngine::Setup& s, const Vector3d& x, const Eigen::Matrix3d& R,
+                               ImpactEngine::Workspace& w, bool fresh) {
   w.candidates.clear();
   for (std::size_t k = 0; k < s.n; ++k) {
-    if (!fresh && kSpin) w.offset[k] = m.R * s.body[k];
-    const double gap = m.x.z() + (w.offset[k].z() - s.r[k]);
+    if (!fresh && kSpin) w.offset[k] = R * s.body[k];
+    const double gap = x.z() + (w.offset[k].z() - s.r[k]);
     w.gap[k] = gap;  // for the unlisted: a lower bound is gap − moved later on
     if (gap <= s.skin || (w.state[k] & kTouching) || s.brute_force) {
       w.candidates.push_back(std::uint32_t(k));
@@ -152,17 +156,17 @@ inline void refresh_candidates(const ImpactEngine::Setup& s, Motion& m, ImpactEn
       w.state[k] &= std::uint8_t(~kListed);
     }
   }
-  m.moved = 0;
 }
 
 // First half kick: v and L to t + dt/2; books the first half of the dissipative work.
 template <bool kDissipative, Rotation kRot>
-inline HalfStep half_kick(const ImpactEngine::Setup& s, Motion& m, double h) {
+inline HalfStep half_kick(const ImpactEngine::Setup& s, const Motion& m, const Pose& p, const Loads& f, double& W_diss,
+                          double h) {
   constexpr bool kSpin = kRot != Rotation::none;
   HalfStep hs;
-  hs.v = m.v + (m.F * s.inv_m) * h;
+  hs.v = m.v + (f.F * s.inv_m) * h;
   hs.L = m.L;
-  if constexpr (kSpin) hs.L = m.L + m.T * h;
+  if constexpr (kSpin) hs.L = m.L + f.T * h;
   if constexpr (kRot == Rotation::isotropic) {
     hs.w = hs.L * s.inv_I_iso;
     // |ω|₁ ≥ |ω|₂: a bound without a square root on the step's critical path.
@@ -172,69 +176,72 @@ inline HalfStep half_kick(const ImpactEngine::Setup& s, Motion& m, double h) {
   }
   // ω from the half-kicked L at the orientation before the drift.
   hs.w_start = hs.w;
-  if constexpr (kRot == Rotation::full) hs.w_start = world_omega<kRot>(s, m.R, hs.L);
+  if constexpr (kRot == Rotation::full) hs.w_start = world_omega<kRot>(s, p.R, hs.L);
   if constexpr (kDissipative) {
-    m.W_diss += m.F_diss.dot(m.v + hs.v) * (0.5 * h);
-    if constexpr (kSpin) m.W_diss += m.T_diss.dot(m.omega + hs.w_start) * (0.5 * h);
+    W_diss += f.F_diss.dot(m.v + hs.v) * (0.5 * h);
+    if constexpr (kSpin) W_diss += f.T_diss.dot(m.omega + hs.w_start) * (0.5 * h);
   }
   return hs;
 }
 
 // Drift: the centre by v dt, the orientation by the exponential map of ω dt.
 template <Rotation kRot>
-inline void drift(const ImpactEngine::Setup& s, Motion& m, HalfStep& hs, double dt, double h) {
+inline void drift(const ImpactEngine::Setup& s, Motion& m, Pose& p, HalfStep& hs, double dt, double h) {
   m.x += hs.v * dt;
   if constexpr (kRot != Rotation::none) {
     if constexpr (kRot == Rotation::full) {
       // Implicit-midpoint-like update: ω at the half-rotated orientation (second order).
-      const Eigen::Matrix3d R_mid = (exp_map(hs.w_start * h) * m.q).toRotationMatrix();
+      const Eigen::Matrix3d R_mid = (exp_map(hs.w_start * h) * p.q).toRotationMatrix();
       hs.w = world_omega<kRot>(s, R_mid, hs.L);
     }
     // The product of unit quaternions drifts from unit length by rounding only; one Newton step
     // q·(3 − |q|²)/2 restores it to O(ε²) without a square root or division.
-    m.q = exp_map(hs.w * dt) * m.q;
-    m.q.coeffs() *= 0.5 * (3 - m.q.squaredNorm());
-    m.R = m.q.toRotationMatrix();
+    p.q = exp_map(hs.w * dt) * p.q;
+    p.q.coeffs() *= 0.5 * (3 - p.q.squaredNorm());
+    p.R = p.q.toRotationMatrix();
   }
 }
 
-// Contacts at the new positions: Hertz for every listed subsphere below the wall, damping and
-// friction if asked for, onset and separation located inside the step and corrected at the end.
-// Velocity-dependent parts use the half-step velocity; the damping force at t + dt needs the
-// velocity there, which the second kick has not made yet: predicted with the previous forces
-// (error O(dt²); the half-step velocity would lag by O(dt) and shift the restitution by ~1e-4).
+// Contacts at the new positions (time t + dt): Hertz for every listed subsphere below the wall,
+// damping and friction if asked for, onset and separation located inside the step and corrected
+// at its ends. Velocity-dependent parts use the half-step velocity; the damping force at t + dt
+// needs the velocity there, which the second kick has not made yet: predicted with the previous
+// forces (error O(dt²); the half-step velocity would lag by O(dt) and shift the restitution by
+// ~1e-4). Replaces the loads.
 template <bool kDamp, bool kFric, Rotation kRot>
-inline ContactSum contacts(const ImpactEngine::Setup& s, Motion& m, const HalfStep& hs, ImpactEngine::Workspace& w,
-                           ImpactResult& res, double dt, double h) {
+inline ContactSum contacts(const ImpactEngine::Setup& s, const Vector3d& x, const Eigen::Matrix3d& R, Loads& f,
+                           const HalfStep& hs, ImpactEngine::Workspace& w, ImpactResult& res, double t, double dt,
+                           double h) {
   constexpr bool kSpin = kRot != Rotation::none;
   Vector3d v_pred = hs.v, w_pred = hs.w;
   if constexpr (kDamp) {
-    v_pred = hs.v + (m.F * s.inv_m) * h;
-    if constexpr (kSpin) w_pred = world_omega<kRot>(s, m.R, hs.L + m.T * h);
+    v_pred = hs.v + (f.F * s.inv_m) * h;
+    if constexpr (kSpin) w_pred = world_omega<kRot>(s, R, hs.L + f.T * h);
   }
-  m.F = Vector3d::Zero();
-  m.T = Vector3d::Zero();
+  f.F.setZero();
+  f.T.setZero();
   if constexpr (kDamp || kFric) {
-    m.F_diss.setZero();
-    m.T_diss.setZero();
+    f.F_diss.setZero();
+    f.T_diss.setZero();
   }
-  ContactSum c;
-  c.first_onset = m.t + dt;
-  c.final_off = m.t;
+  // Accumulated in locals and returned at the end: kept in registers through the loop.
+  double Fn_total = 0, first_onset = t + dt, final_off = t;
+  int count = 0;
+  EndImpulse end;
   for (const std::uint32_t k : w.candidates) {
-    if constexpr (kSpin) w.offset[k] = m.R * s.body[k];
+    if constexpr (kSpin) w.offset[k] = R * s.body[k];
     const Vector3d& o = w.offset[k];
-    const double gap = m.x.z() + (o.z() - s.r[k]), gap_old = w.gap[k];
+    const double gap = x.z() + (o.z() - s.r[k]), gap_old = w.gap[k];
     w.gap[k] = gap;
     std::uint8_t& st = w.state[k];
     if (gap < 0) {
       if (!(st & kTouching)) {  // onset inside the step, by linear interpolation of the gap
-        c.first_onset = std::min(c.first_onset, m.t + dt * gap_old / (gap_old - gap));
-        if (s.endpoint) c.end.add(s.K[k], gap, gap_old, dt, o);
+        first_onset = std::min(first_onset, t + dt * gap_old / (gap_old - gap));
+        if (s.endpoint) end.add(s.K[k], gap, gap_old, dt, o);
         if (!(st & kTouched)) ++res.contacts_distinct;
         st = kTouching | kTouched;
       }
-      ++c.count;
+      ++count;
       const double delta = -gap;
       double Fn = hertz_force(s.K[k], delta);
       Vector3d Fk(0, 0, 0);
@@ -242,11 +249,11 @@ inline ContactSum contacts(const ImpactEngine::Setup& s, Motion& m, const HalfSt
         const double rate = -(v_pred.z() + w_pred.cross(o).z());  // dδ/dt at t + dt
         const double Fd = tsuji_damping_force(s.eta[k], delta, rate);
         Fn += Fd;
-        m.F_diss.z() += Fd;
-        if constexpr (kSpin) m.T_diss += o.cross(Vector3d(0, 0, Fd));
+        f.F_diss.z() += Fd;
+        if constexpr (kSpin) f.T_diss += o.cross(Vector3d(0, 0, Fd));
       }
       Fk.z() = Fn;
-      c.Fn_total += Fn;
+      Fn_total += Fn;
       if constexpr (kFric) {
         const Vector3d arm = o - Vector3d(0, 0, s.r[k] - 0.5 * delta);
         const Vector3d vc = hs.v + hs.w.cross(arm);
@@ -258,15 +265,15 @@ inline ContactSum contacts(const ImpactEngine::Setup& s, Motion& m, const HalfSt
         Fk.x() = Ft.x();
         Fk.y() = Ft.y();
         const Vector3d Tt = arm.cross(Vector3d(Ft.x(), Ft.y(), 0));
-        m.F_diss += Vector3d(Ft.x(), Ft.y(), 0);
-        m.T_diss += Tt;
-        m.T += Tt;
+        f.F_diss += Vector3d(Ft.x(), Ft.y(), 0);
+        f.T_diss += Tt;
+        f.T += Tt;
       }
-      m.F += Fk;
-      if constexpr (kSpin) m.T += o.cross(Vector3d(0, 0, Fn));
+      f.F += Fk;
+      if constexpr (kSpin) f.T += o.cross(Vector3d(0, 0, Fn));
     } else if (st & kTouching) {  // separation inside the step
-      c.final_off = std::max(c.final_off, m.t + dt * (-gap_old) / (gap - gap_old));
-      if (s.endpoint) c.end.add(s.K[k], gap_old, gap, dt, o);
+      final_off = std::max(final_off, t + dt * (-gap_old) / (gap - gap_old));
+      if (s.endpoint) end.add(s.K[k], gap_old, gap, dt, o);
       st &= std::uint8_t(~kTouching);
       if constexpr (kFric) {
         w.ft[k].setZero();
@@ -274,29 +281,31 @@ inline ContactSum contacts(const ImpactEngine::Setup& s, Motion& m, const HalfSt
       }
     }
   }
-  return c;
+  return ContactSum{Fn_total, first_onset, final_off, count, end};
 }
 
-// Second half kick: v and L to t + dt with the new forces and the endpoint impulse; books the
+// Second half kick: v and L to t + dt with the new loads and the endpoint impulse; books the
 // second half of the dissipative work.
 template <bool kDissipative, Rotation kRot>
-inline void second_kick(const ImpactEngine::Setup& s, Motion& m, const HalfStep& hs, const EndImpulse& end, double h) {
-  m.v = hs.v + (m.F * s.inv_m) * h;
+inline void second_kick(const ImpactEngine::Setup& s, Motion& m, const Eigen::Matrix3d& R, const Loads& f,
+                        const HalfStep& hs, const EndImpulse& end, double& W_diss, double h) {
+  m.v = hs.v + (f.F * s.inv_m) * h;
   m.v.z() += end.J * s.inv_m;
   if constexpr (kRot != Rotation::none) {
-    m.L = hs.L + m.T * h + Vector3d(end.Tx, end.Ty, 0);
-    const Vector3d w_end = world_omega<kRot>(s, m.R, m.L);
-    if constexpr (kDissipative) m.W_diss += m.T_diss.dot(world_omega<kRot>(s, m.R, hs.L) + w_end) * (0.5 * h);
+    m.L = hs.L + f.T * h + Vector3d(end.Tx, end.Ty, 0);
+    const Vector3d w_end = world_omega<kRot>(s, R, m.L);
+    if constexpr (kDissipative) W_diss += f.T_diss.dot(world_omega<kRot>(s, R, hs.L) + w_end) * (0.5 * h);
     m.omega = w_end;
   }
-  if constexpr (kDissipative) m.W_diss += m.F_diss.dot(hs.v + m.v) * (0.5 * h);
+  if constexpr (kDissipative) W_diss += f.F_diss.dot(hs.v + m.v) * (0.5 * h);
 }
 
 // The end test, once in free flight after a contact and rising: whether any subsphere can come
 // back to the wall (for gravity: before the centre's apex, where the rise v_z t − g t²/2 is at
-// least v_z t / 2).
+// least v_z t / 2). `moved` bounds how far the unlisted came since the candidates were built.
 template <bool kGrav, Rotation kRot>
-inline bool may_touch_again(const ImpactEngine::Setup& s, const Motion& m, const ImpactEngine::Workspace& w) {
+inline bool may_touch_again(const ImpactEngine::Setup& s, const Motion& m, const Eigen::Matrix3d& R,
+                            const ImpactEngine::Workspace& w, double moved) {
   constexpr bool kSpin = kRot != Rotation::none;
   const double vz = kGrav ? 0.5 * m.v.z() : m.v.z();
   bool again = false;
@@ -310,8 +319,8 @@ inline bool may_touch_again(const ImpactEngine::Setup& s, const Motion& m, const
     const double Om = Ln > 0 ? 2 * E_rot / Ln : 0.0, w_perp = std::sqrt(std::max(0.0, w_b * w_b - Om * Om));
     const Vector3d spin = Ln > 0 ? Vector3d(Om * m.L / Ln) : Vector3d::Zero();
     for (std::size_t k = 0; k < s.n && !again; ++k) {
-      if (!(w.state[k] & kListed) && !may_return(w.gap[k] - m.moved, vz, w_b * s.dist[k], 2 * s.dist[k])) continue;
-      const Vector3d o = m.R * s.body[k];
+      if (!(w.state[k] & kListed) && !may_return(w.gap[k] - moved, vz, w_b * s.dist[k], 2 * s.dist[k])) continue;
+      const Vector3d o = R * s.body[k];
       const double gap = m.x.z() + (o.z() - s.r[k]), vz_k = vz - w_perp * s.dist[k];
       again = vz_k > 0 ? orbit_may_return(gap, vz_k, o, spin) : may_return(gap, vz, w_b * s.dist[k], o.z() + s.dist[k]);
     }
@@ -322,8 +331,8 @@ inline bool may_touch_again(const ImpactEngine::Setup& s, const Motion& m, const
     for (std::size_t k = 0; k < s.n && !again; ++k) {
       // An unlisted subsphere is cleared first by a bound (gap ≥ gap at the rebuild − moved,
       // speed ≤ |ω| |X_k|, drop ≤ 2|X_k|), without rotating it.
-      if (!(w.state[k] & kListed) && !may_return(w.gap[k] - m.moved, vz, wn * s.dist[k], 2 * s.dist[k])) continue;
-      const Vector3d o = kSpin ? Vector3d(m.R * s.body[k]) : w.offset[k];
+      if (!(w.state[k] & kListed) && !may_return(w.gap[k] - moved, vz, wn * s.dist[k], 2 * s.dist[k])) continue;
+      const Vector3d o = kSpin ? Vector3d(R * s.body[k]) : w.offset[k];
       again = orbit_may_return(m.x.z() + (o.z() - s.r[k]), vz, o, m.omega);
     }
   }
@@ -336,9 +345,9 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
 [[gnu::flatten]] ImpactResult impact_loop(const ImpactEngine::Setup& s, const Quaterniond& q0, ImpactEngine::Workspace& w) {
   constexpr bool kSpin = kRot != Rotation::none, kDissipative = kDamp || kFric;
   const double dt = s.dt, h = 0.5 * dt;
-  Motion m;
-  m.q = q0.normalized();
-  m.R = m.q.toRotationMatrix();
+  Pose p;
+  p.q = q0.normalized();
+  p.R = p.q.toRotationMatrix();
   w.gap.resize(s.n);
   w.offset.resize(s.n);
   w.state.assign(s.n, 0);
@@ -349,31 +358,41 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
   // Analytic first contact: the lowest point on the wall at t = 0.
   double low = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < s.n; ++k) {
-    w.offset[k] = m.R * s.body[k];
+    w.offset[k] = p.R * s.body[k];
     low = std::min(low, w.offset[k].z() - s.r[k]);
   }
+  Motion m;
   m.x = Vector3d(0, 0, -low);
   m.v = Vector3d(s.vt.x(), s.vt.y(), -s.v0);
-  refresh_candidates<kSpin>(s, m, w, true);
+  refresh_candidates<kSpin>(s, m.x, p.R, w, true);
+  double moved = 0;  // motion bound since the candidates were built
   const double E0 = 0.5 * s.m * m.v.squaredNorm() - (kGrav ? s.m * s.g.dot(m.x) : 0.0);
-  if constexpr (kGrav) m.F = s.m * s.g;
+  // Work of damping and tangential forces, booked per half-kick as the integrator applies them,
+  // so energy_error measures the conservative (Hertz) integration error alone. (The endpoint
+  // impulse joins the second half-kick's velocity, shifting the booked work by O(F_d J dt / m).)
+  double W_diss = 0;
+  Loads f;
+  if constexpr (kGrav) f.F = s.m * s.g;
 
   ImpactResult res;
-  double phase_start = 0, last_separation = 0;
+  double t = 0, phase_start = 0, last_separation = 0;
   int in_contact = 0;
   const auto max_steps = std::uint64_t(std::ceil(s.max_time / dt));
   std::uint64_t step = 0;
   for (; step < max_steps; ++step) {
-    HalfStep hs = half_kick<kDissipative, kRot>(s, m, h);
+    HalfStep hs = half_kick<kDissipative, kRot>(s, m, p, f, W_diss, h);
     // (The skin is at least 4 steps of the fastest possible motion, so one rebuild suffices.)
     const double step_motion = (std::abs(hs.v.z()) + hs.spin_bound * s.reach) * dt;
-    if (m.moved + step_motion >= s.skin && !s.brute_force) refresh_candidates<kSpin>(s, m, w, false);
-    drift<kRot>(s, m, hs, dt, h);
-    m.moved += step_motion;
-    const ContactSum c = contacts<kDamp, kFric, kRot>(s, m, hs, w, res, dt, h);
-    if constexpr (kGrav) m.F += s.m * s.g;
-    second_kick<kDissipative, kRot>(s, m, hs, c.end, h);
-    m.t += dt;
+    if (moved + step_motion >= s.skin && !s.brute_force) {
+      refresh_candidates<kSpin>(s, m.x, p.R, w, false);
+      moved = 0;
+    }
+    drift<kRot>(s, m, p, hs, dt, h);
+    moved += step_motion;
+    const ContactSum c = contacts<kDamp, kFric, kRot>(s, m.x, p.R, f, hs, w, res, t, dt, h);
+    if constexpr (kGrav) f.F += s.m * s.g;
+    second_kick<kDissipative, kRot>(s, m, p.R, f, hs, c.end, W_diss, h);
+    t += dt;
 
     // Statistics. The force exists at the steps: its largest sample, as LAMMPS, LIGGGHTS and
     // Yade report it.
@@ -387,7 +406,8 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
     }
     in_contact = c.count;
     res.f_max = std::max(res.f_max, c.Fn_total);
-    if (c.count == 0 && res.contact_phases > 0 && m.v.z() > 0 && !s.brute_force && !may_touch_again<kGrav, kRot>(s, m, w))
+    if (c.count == 0 && res.contact_phases > 0 && m.v.z() > 0 && !s.brute_force &&
+        !may_touch_again<kGrav, kRot>(s, m, p.R, w, moved))
       break;
   }
   // The loop breaks inside step `step` (which then counts) or runs out after max_steps.
@@ -403,7 +423,7 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
   double E_el = 0;
   for (const std::uint32_t k : w.candidates) E_el += hertz_energy(s.K[k], -w.gap[k]);
   const double E1 = E_trans + E_rot + E_el - (kGrav ? s.m * s.g.dot(m.x) : 0.0);
-  res.energy_error = (E1 - E0 - m.W_diss) / E0;
+  res.energy_error = (E1 - E0 - W_diss) / E0;
   return res;
 }
 
