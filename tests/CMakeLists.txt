@@ -15,9 +15,11 @@ add_executable(qsphere_tests
   test_dem.cpp
   test_scene.cpp
   test_cli.cpp
+  test_library_api.cpp
+  test_study_plan.cpp
 )
 target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem GTest::gtest_main GSL::gsl TBB::tbb)
+target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb)
 target_compile_definitions(qsphere_tests PRIVATE
   QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   QSPHERE_BIN="$<TARGET_FILE:qsphere>")

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -444,4 +445,48 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
   EXPECT_EQ(nlohmann::json::parse(slurp(s / "impacts/a/summary.json"))["count"], 50);
   for (const char* s2 : {"reference", "optimize-a", "optimize-d", "profile-a", "mesh-a-ply", "render-a", "table1"})
     EXPECT_EQ(status_of(s2), "skipped") << s2 << "\n" << more.err;
+}
+
+TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) {
+  // Two runs of the same small study in two directories: one thread and one step at a time,
+  // against two threads and three steps at once. Every file is compared byte for byte, JSON
+  // files without their wall-time fields (wall_time_s, time_s, run); the manifests are not outputs.
+  fs::create_directories(dir_ / "one");
+  fs::create_directories(dir_ / "many");
+  const std::string study = "reproduce --impacts 40 --optimize-evals 400 --rays 20000 -o study";
+  const Outcome a = run("--threads 1 " + study + " --jobs 1");
+  ASSERT_EQ(a.code, 0) << a.err;
+  fs::rename(dir_ / "study", dir_ / "one/study");
+  const Outcome b = run("--threads 2 " + study + " --jobs 3");
+  ASSERT_EQ(b.code, 0) << b.err;
+  fs::rename(dir_ / "study", dir_ / "many/study");
+  std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& j) {
+    if (j.is_object()) {
+      for (const char* k : {"wall_time_s", "time_s", "run"}) j.erase(k);
+      for (auto& [k, v] : j.items()) strip(v);
+    } else if (j.is_array()) {
+      for (auto& v : j) strip(v);
+    }
+  };
+  std::size_t compared = 0;
+  const fs::path one = dir_ / "one/study", many = dir_ / "many/study";
+  for (const auto& e : fs::recursive_directory_iterator(one)) {
+    if (!e.is_regular_file() || e.path().string().find("/.steps/") != std::string::npos) continue;
+    const fs::path rel = fs::relative(e.path(), one), other = many / rel;
+    ASSERT_TRUE(fs::exists(other)) << rel;
+    std::string x = slurp(e.path()), y = slurp(other);
+    if (rel.extension() == ".json") {
+      auto jx = nlohmann::json::parse(x), jy = nlohmann::json::parse(y);
+      strip(jx);
+      strip(jy);
+      EXPECT_EQ(jx, jy) << rel;
+    } else {
+      EXPECT_TRUE(x == y) << rel << " differs";
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 70u);  // particles, profiles, meshes, clumps, renders, impacts, tables, figures, report
+  const auto meta = qsphere::read_particle((one / "particles/a.json").string()).meta;
+  EXPECT_EQ(meta["evaluations"], 400) << "the budget is evaluations, not seconds";
+  EXPECT_NE(slurp(one / "report.md").find("400 evaluations of optimisation per particle"), std::string::npos);
 }

@@ -1,10 +1,15 @@
-# The qsphere command: wires the modules into subcommands.
-add_executable(qsphere main.cpp cli_support.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp
+# The qsphere command: wires the modules into subcommands. The study plan's runner and the file
+# plumbing (atomic output, CSV tables, progress, signals) form a small library the tests link.
+add_library(qsphere_cli_support STATIC cli_support.cpp study_plan.cpp)
+target_include_directories(qsphere_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qsphere_cli_support PUBLIC nlohmann_json::nlohmann_json TBB::tbb)
+
+add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp
   cmd_impact.cpp impact_setup.cpp cmd_bench_dem.cpp
   cmd_render.cpp cmd_reproduce.cpp study_report.cpp)
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_include_directories(qsphere PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(qsphere PRIVATE qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)
+target_link_libraries(qsphere PRIVATE qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)
 # Twelve of these files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
 # mode): two unity batches parse it twice instead of twelve times and keep both cores busy (a
 # cold build of this target: 105 s → 38 s on the 2-core machine).

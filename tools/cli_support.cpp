@@ -54,7 +54,11 @@ void write_file_atomic(const std::string& path, const std::string& content) {
     return;
   }
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  // Built by appends: GCC 12 flags `"." + string` with a false -Wrestrict positive.
+  std::string name = ".";
+  name += target.filename().string();
+  name += ".tmp.XXXXXX";
+  std::string tmpl = (dir / name).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0)
     throw InputError(path, "", "cannot create a temporary file in " + dir.string() + ": " +
@@ -126,6 +130,25 @@ StopOnSignal::~StopOnSignal() {
 }
 
 const std::atomic<bool>& StopOnSignal::flag() const { return g_stop_requested; }
+
+CsvTable::CsvTable(const std::string& text, std::string source) : source_(std::move(source)) {
+  rows_ = parse_csv(text);
+  if (rows_.empty()) throw InputError(source_, "", "no header row");
+  header_ = std::move(rows_.front());
+  rows_.erase(rows_.begin());
+}
+
+std::size_t CsvTable::column(std::string_view name) const {
+  for (std::size_t i = 0; i < header_.size(); ++i)
+    if (header_[i] == name) return i;
+  throw InputError(source_, "header", "no column \"" + std::string(name) + "\"");
+}
+
+const std::string& CsvTable::cell(std::size_t row, std::size_t column) const {
+  static const std::string empty;
+  const auto& r = rows_.at(row);
+  return column < r.size() ? r[column] : empty;
+}
 
 Progress::Progress(std::string label, const GlobalOptions& g)
     : label_(std::move(label)),

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -228,29 +229,33 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
       if (bins <= 0 && pf.size() > 1 && pf[1].meta.contains("parameters") && pf[1].meta["parameters"].contains("bins"))
         bins = pf[1].meta["parameters"]["bins"];
       if (bins <= 0) bins = 20;
-      // Published values: sample,n,z_max_1e2,z_mean_1e2,z_median_1e2,histogram_error_percent.
-      std::vector<std::vector<std::string>> paper = parse_csv(read_text(a->paper));
-      if (!paper.empty()) paper.erase(paper.begin());  // the header
-      for (auto& row : paper) row.resize(6);
+      // Published values by sample: z_max_1e2, z_mean_1e2, z_median_1e2, histogram_error_percent.
+      const CsvTable published(read_text(a->paper), a->paper);
+      std::map<std::string, std::vector<std::string>> paper;
+      for (std::size_t r = 0; r < published.rows(); ++r)
+        for (const char* c : {"z_max_1e2", "z_mean_1e2", "z_median_1e2", "histogram_error_percent"})
+          paper[published.cell(r, "sample")].push_back(published.cell(r, c));
       std::vector<double> ref_p, edges;
       std::ostringstream md, csv;
       md << "| sample | N | z_max ×10⁻² (ours / paper) | z_mean ×10⁻² (ours / paper) | z_median ×10⁻² (ours / paper) | histogram error % (ours / paper) |\n"
          << "|---|---:|---:|---:|---:|---:|\n";
       csv << "sample,file,n,z_max_1e2,z_mean_1e2,z_median_1e2,histogram_error_percent,paper_z_max_1e2,paper_z_mean_1e2,paper_z_median_1e2,paper_histogram_error_percent\n";
+      const EmbreeDevice device;
       for (std::size_t i = 0; i < pf.size(); ++i) {
-        const Particle p = normalised(pf[i].particle);
+        const ParticleGeometry g(normalised(pf[i].particle), device, a->files[i]);
+        const Particle& p = g.normalised();
         ExactOptions eo;
         eo.bins = bins;
         if (i > 0) eo.range = std::make_pair(edges.front(), edges.back());
-        const ExactProfile e = exact_profile(p, eo);
-        if (!e.graph.radial_graph) throw InputError(a->files[i], "outer surface", e.graph.summary());
+        g.require_radial_graph("Table 1 needs exact values");
+        const ExactProfile e = exact_profile(g, eo);
         if (i == 0) {
           ref_p = e.solid_angle.p;
           edges = e.edges;
         }
         const std::string name = i == 0 ? "reference" : std::string(1, char('a' + i - 1));
-        const std::vector<std::string> none(6, "");
-        const std::vector<std::string>& pp = i < paper.size() ? paper[i] : none;
+        const std::vector<std::string> none(4, "");
+        const std::vector<std::string>& pp = paper.count(name) ? paper[name] : none;
         char buf[512];
         const double herr = i == 0 ? NAN : 100 * histogram_l1(ref_p, e.solid_angle.p);
         auto ours = [](double v) {
@@ -260,15 +265,15 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
         };
         auto theirs = [](const std::string& s) { return s.empty() ? std::string("–") : s; };
         std::snprintf(buf, sizeof buf, "| %s | %zu | %s / %s | %s / %s | %s / %s | %s / %s |\n", name.c_str(),
-                        p.spheres.size(), ours(100 * e.z_max).c_str(), theirs(pp[2]).c_str(),
-                        ours(100 * e.solid_angle.z_mean).c_str(), theirs(pp[3]).c_str(),
-                        ours(100 * e.solid_angle.z_median).c_str(), theirs(pp[4]).c_str(), ours(herr).c_str(),
-                        theirs(pp[5]).c_str());
+                        p.spheres.size(), ours(100 * e.z_max).c_str(), theirs(pp[0]).c_str(),
+                        ours(100 * e.solid_angle.z_mean).c_str(), theirs(pp[1]).c_str(),
+                        ours(100 * e.solid_angle.z_median).c_str(), theirs(pp[2]).c_str(), ours(herr).c_str(),
+                        theirs(pp[3]).c_str());
         md << buf;
         std::snprintf(buf, sizeof buf, "%s,%s,%zu,%.6f,%.6f,%.6f,%s,%s,%s,%s,%s\n", name.c_str(), a->files[i].c_str(),
                         p.spheres.size(), 100 * e.z_max, 100 * e.solid_angle.z_mean, 100 * e.solid_angle.z_median,
-                        std::isnan(herr) ? "" : std::to_string(herr).c_str(), pp[2].c_str(), pp[3].c_str(),
-                        pp[4].c_str(), pp[5].c_str());
+                        std::isnan(herr) ? "" : std::to_string(herr).c_str(), pp[0].c_str(), pp[1].c_str(),
+                        pp[2].c_str(), pp[3].c_str());
         csv << buf;
       }
       if (!a->csv.empty()) write_file_atomic(a->csv, csv.str());

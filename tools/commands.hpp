@@ -39,7 +39,7 @@ struct StudyVariant {
 
 /// report.md of a reproduction in `out` (see tools/study_report.cpp); `variants` as run.
 std::string study_report(const std::filesystem::path& out, const std::string& scene, std::uint64_t seed,
-                         std::uint64_t impacts, double optimize_seconds, bool plots,
+                         std::uint64_t impacts, const std::string& optimize_budget, bool plots,
                          const std::vector<StudyVariant>& variants);
 
 }  // namespace qsphere::cli

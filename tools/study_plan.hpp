@@ -1,0 +1,58 @@
+// A study as a plan: every step declared first with the files it reads and writes, so that the
+// dependencies follow from outputs → inputs; a runner executes the ready steps concurrently on k
+// slots (each child with threads/k), skips a step whose fingerprint (its parameters, its inputs'
+// contents and this executable's bytes) is unchanged and whose outputs exist, and keeps every
+// output atomic. Units: none. Thread-safety: a plan is built and run from one thread; children
+// run as processes.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace qsphere::cli {
+
+/// One step. Exactly one of `command` (a child process) and `make` (in-process work) is set.
+struct PlanStep {
+  std::string name;                           ///< unique; names its manifest OUT/.steps/NAME.json
+  std::vector<std::filesystem::path> inputs;  ///< files whose contents the outputs depend on
+  std::vector<std::filesystem::path> outputs; ///< files it writes (all must exist to skip it)
+  /// The child's arguments, called when the step becomes ready (its inputs exist then), so they
+  /// may depend on earlier results: a qsphere subcommand line, or `program`'s arguments.
+  std::function<std::vector<std::string>()> command;
+  std::string program;                        ///< empty: this qsphere executable (given threads)
+  std::filesystem::path stdout_to;            ///< the child's stdout goes here (atomically), if set
+  /// In-process work: the contents of each output; `params` joins its fingerprint.
+  std::function<std::map<std::filesystem::path, std::string>()> make;
+  std::string params;
+};
+
+class StudyPlan {
+ public:
+  /// Adds a step; throws std::logic_error for a repeated name or an output another step writes.
+  void add(PlanStep step);
+  const std::vector<PlanStep>& steps() const { return steps_; }
+  /// For each step, the steps that write its inputs (indices into steps(), ascending). Throws
+  /// std::logic_error when a step depends on a later one (the plan lists steps in an order that
+  /// respects their dependencies, which also rules out cycles).
+  std::vector<std::vector<std::size_t>> dependencies() const;
+
+ private:
+  std::vector<PlanStep> steps_;
+};
+
+struct RunnerOptions {
+  std::filesystem::path out;  ///< the study directory (manifests in OUT/.steps/)
+  int threads = 0;            ///< threads for the whole run (0: all cores)
+  int jobs = 1;               ///< steps run at once; each child gets max(1, threads / jobs)
+};
+
+/// Runs the plan: ready steps start in plan order while a slot is free. Prints one line per step
+/// to stderr ("done in", "unchanged, skipped"). When a step fails, the running ones are stopped
+/// (SIGTERM) and waited for, and a StepError (exit code of the child, or 1) is thrown; its
+/// manifest and those of the stopped steps are absent, so a rerun redoes exactly them.
+void run_plan(const StudyPlan& plan, const RunnerOptions& options);
+
+}  // namespace qsphere::cli
