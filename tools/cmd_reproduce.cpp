@@ -91,9 +91,13 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       "three of the scene's choices reversed (orientations uniform <-> paper-angles, mass\n"
       "enveloping-sphere <-> solid, rotation on <-> off); Tables 1-2; figures (matplotlib);\n"
       "report.md. The scene must sample its orientations and use a mass model, not given values.\n"
-      "A step is skipped when the content hash of its inputs and parameters (recorded in\n"
-      "OUT/.steps/) is unchanged, so changing only --impacts reruns only the impacts and what\n"
-      "depends on them. Outputs are written atomically; an interrupted run leaves none half-written.");
+      "The steps form a plan: each starts once the steps writing its inputs are done, --jobs at a\n"
+      "time (each child with threads/jobs threads). A step is skipped when the content hash of its\n"
+      "inputs and parameters (recorded in OUT/.steps/) is unchanged, so changing only --impacts\n"
+      "reruns only the impacts and what depends on them. Outputs are written atomically; an\n"
+      "interrupted run leaves none half-written. With --optimize-evals the whole study is the same\n"
+      "bytes on any machine, at any --threads and --jobs (wall-time fields aside); a time budget\n"
+      "(--optimize-seconds) makes the particles depend on the machine's speed.");
   struct Args {
     std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", out;
     std::uint64_t impacts = 10000, seed = 1, rays = 0, optimize_evals = 0;
