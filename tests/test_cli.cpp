@@ -13,8 +13,11 @@
 
 #include "geometry/particle_io.hpp"
 #include "geometry/radial_depth.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
+
+using qsphere::test::slurp;
 
 namespace {
 
@@ -36,13 +39,6 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
     row.push_back(line.substr(start));
   }
   return rows;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 class Cli : public ::testing::Test {

@@ -261,7 +261,10 @@ TEST(ImpactTable, TheSchemaNamesEveryColumnOfTheCsvInOrder) {
   const std::string csv = dem::impacts_csv(std::span(&q, 1), std::span(&r, 1));
   const std::string header = csv.substr(0, csv.find('\n'));
   std::string expected;
-  for (auto c : dem::kImpactColumns) expected += (expected.empty() ? "" : ",") + std::string(c);
+  for (auto c : dem::kImpactColumns) {
+    if (!expected.empty()) expected += ',';
+    expected.append(c);
+  }
   EXPECT_EQ(header, expected);
   EXPECT_EQ(dem::impact_value(dem::impact_column("f_max"), 0, q, r), 1.5);
   EXPECT_EQ(dem::impact_value(dem::impact_column("contacts_max"), 0, q, r), 2);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "geometry/error.hpp"
+#include "test_support.hpp"
 #include "tools/study_plan.hpp"
 
 namespace fs = std::filesystem;
@@ -14,14 +15,9 @@ using qsphere::cli::PlanStep;
 using qsphere::cli::run_plan;
 using qsphere::cli::StudyPlan;
 
-namespace {
+using qsphere::test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+namespace {
 
 class Plan : public ::testing::Test {
  protected:

@@ -6,7 +6,11 @@
 
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <initializer_list>
+#include <sstream>
+#include <string>
 
 #include "geometry/counter_rng.hpp"
 #include "geometry/particle.hpp"
@@ -19,6 +23,14 @@ inline Particle make_particle(std::initializer_list<std::array<double, 4>> s, do
   p.enveloping_radius = R;
   for (const auto& e : s) p.spheres.push_back({Eigen::Vector3d(e[0], e[1], e[2]), e[3]});
   return p;
+}
+
+/// The whole contents of a file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 /// A uniformly random unit vector from the counter RNG.
