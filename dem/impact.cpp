@@ -487,8 +487,9 @@ std::vector<OptionProblem> check_effects(const EffectOptions& e) {
 
 std::vector<OptionProblem> check_integrator(const IntegratorOptions& in) {
   Problems p;
-  if (!(in.dt == 0 || (in.dt > 0 && in.dt < 1))) p.push_back({"integrator.dt", "time step must be in (0, 1) s"});
-  if (!(in.auto_fraction > 0 && in.auto_fraction <= 0.1)) p.push_back({"integrator.auto_fraction", "must be in (0, 0.1]"});
+  if (!(in.dt >= 0 && std::isfinite(in.dt))) p.push_back({"integrator.dt", "time step must be > 0 s (0: automatic)"});
+  if (in.dt == 0 && !(in.auto_fraction > 0 && in.auto_fraction <= 0.1))
+    p.push_back({"integrator.auto_fraction", "must be in (0, 0.1]"});
   if (!(in.max_time >= 0 && std::isfinite(in.max_time)))
     p.push_back({"integrator.max_time", "must be >= 0 s (0: 50 single-contact times)"});
   else if (in.max_time > 0 && in.dt > 0 && in.dt >= in.max_time)
@@ -509,7 +510,7 @@ std::vector<OptionProblem> check_mass(const MassProperties& m, bool needs_inerti
   if (needs_inertia) {
     const Eigen::Matrix3d& I = m.inertia;
     if (!(I.allFinite() && (I - I.transpose()).norm() <= 1e-12 * I.norm())) {
-      p.push_back({"particle.inertia", "must be a symmetric tensor"});
+      p.push_back({"particle.inertia", "must be a finite symmetric tensor"});
     } else {
       const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
       if (!(ev[0] > 0) || ev[0] + ev[1] < ev[2] * (1 - 1e-12))

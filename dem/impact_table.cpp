@@ -51,26 +51,19 @@ void put(std::string& out, std::uint64_t v) {
 std::string impacts_csv(std::span<const Eigen::Quaterniond> q, std::span<const ImpactResult> r) {
   std::string out;
   for (std::size_t c = 0; c < kImpactColumns.size(); ++c) {
-    out += c ? "," : "";
-    out += kImpactColumns[c];
+    if (c) out += ',';
+    out.append(kImpactColumns[c]);
   }
   out += '\n';
   out.reserve(out.size() + r.size() * 300);
-  // Integer columns print as integers; the rest as shortest round-trip doubles.
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const auto& x = r[i];
-    put(out, std::uint64_t(i));
-    for (double v : {q[i].w(), q[i].x(), q[i].y(), q[i].z()}) out += ',', put(out, v);
-    out += ',', put(out, std::uint64_t(x.contacts_max));
-    out += ',', put(out, std::uint64_t(x.contacts_distinct));
-    for (double v : {x.f_max, x.t_contact, x.t_in_contact}) out += ',', put(out, v);
-    out += ',', put(out, std::uint64_t(x.contact_phases));
-    for (double v : {x.v.x(), x.v.y(), x.v.z(), x.w.x(), x.w.y(), x.w.z(), x.restitution,
-                     x.rotational_energy_fraction, x.energy_error})
-      out += ',', put(out, v);
-    out += ',', put(out, x.steps);
-    out += x.complete ? ",1\n" : ",0\n";
-  }
+  // Every row from the schema: counts as integers, the rest as shortest round-trip doubles.
+  for (std::size_t i = 0; i < r.size(); ++i)
+    for (std::size_t c = 0; c < kImpactColumns.size(); ++c) {
+      const double v = impact_value(c, i, q[i], r[i]);
+      if (kImpactIntegerColumns[c]) put(out, std::uint64_t(v));
+      else put(out, v);
+      out += c + 1 < kImpactColumns.size() ? ',' : '\n';
+    }
   return out;
 }
 

@@ -1,6 +1,6 @@
-// The impact table (impacts.csv): one schema of named columns shared by the writer, the readers
-// (the study's report, the plots) and the Python module. SI units (N, s, m/s, rad/s); quaternions
-// map body to world. Thread-safety: pure functions and constants.
+// The impact table (impacts.csv): one schema of named columns, from which the writer makes every
+// row and by whose names the readers (the study's report, the plots) find theirs. SI units (N, s,
+// m/s, rad/s); quaternions map body to world. Thread-safety: pure functions and constants.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -19,6 +19,11 @@ inline constexpr std::array<std::string_view, 22> kImpactColumns = {
     "index", "qw", "qx", "qy", "qz", "contacts_max", "contacts_distinct", "f_max", "t_contact", "t_in_contact",
     "contact_phases", "vx", "vy", "vz", "wx", "wy", "wz", "restitution", "rotational_energy_fraction", "energy_error",
     "steps", "complete"};
+
+/// Whether each column holds a count (printed as an integer): index, contacts, phases, steps, complete.
+inline constexpr std::array<bool, kImpactColumns.size()> kImpactIntegerColumns = {
+    true, false, false, false, false, true, true, false, false, false, true, false,
+    false, false, false, false, false, false, false, false, true, true};
 
 /// The position of column `name` in kImpactColumns, or kImpactColumns.size() when there is none.
 constexpr std::size_t impact_column(std::string_view name) {

@@ -1,4 +1,5 @@
-// TOML scene parsing with strict checking (toml++). SI units. Thread-safety: pure functions.
+// TOML scene parsing with strict checking (toml++), and a scene's translation into engine options,
+// engine and orientations. SI units. Thread-safety: pure functions.
 #include "dem/scene.hpp"
 
 #include <toml++/toml.h>
@@ -307,12 +308,13 @@ Scene parse_scene(std::string_view text, const std::string& source) {
       s.integrator.dt = 0;
     } else {
       s.integrator.dt = in.number("dt");
-      // 0 would mean "auto" to the engine: here it is a value out of range.
-      if (!(s.integrator.dt > 0)) in.fail("dt", "time step must be in (0, 1) s");
+      // 0 would mean "auto" to the engine: here it is a value out of range, as is a second or more.
+      if (!(s.integrator.dt > 0 && s.integrator.dt < 1)) in.fail("dt", "time step must be in (0, 1) s");
     }
   }  // absent: IntegratorOptions' default
   s.integrator.auto_fraction = in.number("auto_fraction", s.integrator.auto_fraction);
   if (in.has("auto_fraction") && s.integrator.dt > 0) in.fail("auto_fraction", "only with dt = \"auto\"");
+  if (!(s.integrator.auto_fraction > 0 && s.integrator.auto_fraction <= 0.1)) in.fail("auto_fraction", "must be in (0, 0.1]");
   s.integrator.max_time = in.number("max_time", 0.0);
   s.integrator.endpoint_correction = in.flag("endpoint_correction", true);
   raise_first(s, check_integrator(s.integrator));
@@ -343,7 +345,13 @@ template std::optional<Rotation> from_name(std::string_view);
 template std::optional<MassModel> from_name(std::string_view);
 template std::optional<OrientationSampling> from_name(std::string_view);
 
+void Scene::override_by(const std::string& key, const std::string& flag) {
+  key_lines.erase(key);
+  overridden[key] = flag;
+}
+
 std::string Scene::where(const std::string& key) const {
+  if (const auto o = overridden.find(key); o != overridden.end()) return key + " (set by " + o->second + ")";
   const auto it = key_lines.find(key);
   return it == key_lines.end() ? key : key + " (line " + std::to_string(it->second) + ")";
 }
@@ -378,8 +386,11 @@ ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres,
   return o;
 }
 
-ImpactEngine make_engine(const Scene& s, const ImpactOptions& o) {
-  raise_first(s, check(o));
+ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::string& particle_source) {
+  if (const auto p = check(o); !p.empty()) {
+    if (p.front().field.rfind("particle.spheres", 0) == 0) throw InputError(particle_source, p.front().field, p.front().rule);
+    raise_first(s, p);
+  }
   try {
     return ImpactEngine(o);
   } catch (const InputError& e) {  // the rules only the engine can check (an automatic step)

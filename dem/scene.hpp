@@ -44,7 +44,11 @@ struct Scene {
   /// The line of every key the file set ("effects.restitution" → 15), so that rules checked
   /// later (the engine's) can still name the line.
   std::map<std::string, std::size_t> key_lines;
-  /// "key (line N)" when the file set `key`, else the key itself.
+  /// Keys whose values a command-line flag replaced: key → flag ("effects.rotation" → "--rotation").
+  std::map<std::string, std::string> overridden;
+  /// Records that `flag` set `key`, so that messages about it name the flag, not the file's line.
+  void override_by(const std::string& key, const std::string& flag);
+  /// "key (line N)" when the file set `key`, "key (set by --flag)" when a flag did, else the key.
   std::string where(const std::string& key) const;
 };
 
@@ -81,8 +85,8 @@ struct UnitSolid {
 ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres, const UnitSolid* solid = nullptr);
 
 /// The engine for `o`, with any rule it breaks reported as an InputError naming the scene's
-/// file and the key's line (check() of impact.hpp).
-ImpactEngine make_engine(const Scene& s, const ImpactOptions& o);
+/// file and the key's line (check() of impact.hpp), or `particle_source` for the subspheres.
+ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::string& particle_source = "particle");
 
 /// The orientations of the ensemble: the scene's file (its first `count` if count > 0), or
 /// `count` samples under `seed`.

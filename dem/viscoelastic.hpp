@@ -18,7 +18,7 @@ inline double tsuji_damping_force(double eta, double delta, double delta_rate) {
 /// Tsuji's α makes e independent of the impact speed: in units of δ_max and δ_max/v0 the motion is
 /// x'' = −x^(3/2) − α x^(1/4) x', x(0) = 0, x'(0) = 1, whatever m, K and v0. Solved here by
 /// bisection on that ODE (classical RK4, step 1e-4 in those units, ~3e4 steps per contact), to
-/// |Δe| ≈ 2e-7 — below the integrator error of any practical DEM step. Throws std::invalid_argument outside (0, 1].
+/// |Δe| ≈ 2e-7 — below the integrator error of any practical DEM step. Throws InputError outside (0, 1].
 double tsuji_alpha(double restitution);
 
 /// The restitution of the dimensionless model above for a given α ≥ 0 (RK4, as tsuji_alpha).

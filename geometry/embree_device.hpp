@@ -16,6 +16,9 @@ class EmbreeDevice {
   void* handle() const;
   /// Throws qsphere::Error with the first error Embree reported on this device since the last
   /// check, if any (Embree reports from its worker threads; the caller rethrows on its own).
+  /// The channel is the device's: an error of one user of a shared device is raised by the next
+  /// check of any of them. Embree reports only failures of its own (memory, invalid use), which
+  /// end the command either way.
   void check() const;
 
   struct Impl;

@@ -1,6 +1,6 @@
 // The one error model of qsphere: every failure the library raises on purpose is a qsphere::Error.
 // Input errors carry the source (file, option set, flag), the entry in it and the rule broken;
-// tools/main.cpp alone maps them to exit codes (and the Python module to exceptions). Units: none.
+// tools/main.cpp alone maps them to exit codes. Units: none.
 // Thread-safety: value types. Header-only, shared by geometry/, optimize/ and dem/.
 #pragma once
 

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "geometry/circle_constraints.hpp"
 #include "geometry/sphere_neighbours.hpp"
 #include "geometry/sphere_grid.hpp"
 
@@ -19,13 +20,13 @@ namespace qsphere {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-// g(t) = A cos t + B sin t − C; the constraint holds where g ≥ 0.
-struct TrigConstraint {
-  double A, B, C;
-  int id;  // ≥ 0: outside subsphere id; −1, −2: front-facing on the first / second sphere
-  double eval(double t) const { return A * std::cos(t) + B * std::sin(t) - C; }
-};
+// Constraint ids of this builder: ≥ 0 outside subsphere id; −1, −2 front-facing on the first /
+// second sphere of a crease.
+using arcs::kept_arcs;
+using arcs::KeptArc;
+using arcs::kNoBreak;
+using arcs::TrigConstraint;
+using arcs::wrap;
 
 // Outside ball (X, r) along the circle: |q(t) − X|² − r² ≥ 0.
 TrigConstraint outside_ball(const Circle3& c, const Sphere& s, int id) {
@@ -40,100 +41,6 @@ TrigConstraint front_facing(const Circle3& c, const Eigen::Vector3d& X, int id) 
   const Eigen::Vector3d g = 2 * m - X;
   return {c.radius * g.dot(c.e1), c.radius * g.dot(c.e2),
           -(m.squaredNorm() + c.radius * c.radius - X.dot(m)), id};
-}
-
-double wrap(double t) {
-  t = std::fmod(t, kTwoPi);
-  return t < 0 ? t + kTwoPi : t;
-}
-
-struct Break {
-  double t;
-  int id;
-};
-
-// Sub-arcs of the circle where every constraint holds, as (t0, t1, id0, id1) with t1 > t0;
-// a whole circle is (0, 2π, INT_MIN, INT_MIN); no entry when nothing holds.
-struct KeptArc {
-  double t0, t1;
-  int id0, id1;
-};
-constexpr int kNoBreak = -1000;
-
-std::vector<KeptArc> kept_arcs(const std::vector<TrigConstraint>& cons) {
-  std::vector<Break> br;
-  for (const auto& g : cons) {
-    const double R = std::hypot(g.A, g.B);
-    if (!(R > 0.0) || std::abs(g.C) >= R) continue;  // no sign change (tangency has measure 0)
-    const double phi = std::atan2(g.B, g.A), delta = std::acos(g.C / R);
-    br.push_back({wrap(phi + delta), g.id});
-    br.push_back({wrap(phi - delta), g.id});
-  }
-  auto holds = [&](double t) {
-    for (const auto& g : cons)
-      if (g.eval(t) < 0.0) return false;
-    return true;
-  };
-  std::vector<KeptArc> out;
-  if (br.empty()) {
-    if (holds(0.0)) out.push_back({0.0, kTwoPi, kNoBreak, kNoBreak});
-    return out;
-  }
-  std::sort(br.begin(), br.end(), [](const Break& a, const Break& b) { return a.t < b.t; });
-  const std::size_t n = br.size();
-  std::vector<char> keep(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = br[i].t, b = i + 1 < n ? br[i + 1].t : br[0].t + kTwoPi;
-    keep[i] = holds(0.5 * (a + b));
-  }
-  // Maximal runs of kept pieces, walking once round from a rejected one (a breakpoint between two
-  // kept pieces is no vertex: a constraint that touches without cutting).
-  std::size_t first_rejected = n;
-  for (std::size_t i = 0; i < n && first_rejected == n; ++i)
-    if (!keep[i]) first_rejected = i;
-  if (first_rejected == n) {
-    out.push_back({0.0, kTwoPi, kNoBreak, kNoBreak});
-    return out;
-  }
-  auto emit = [&](std::size_t a, std::size_t b) {
-    const std::size_t e = (b + 1) % n;
-    double t1 = br[e].t;
-    if (t1 <= br[a].t) t1 += kTwoPi;
-    out.push_back({br[a].t, t1, br[a].id, br[e].id});
-  };
-  bool in_run = false;
-  std::size_t run_start = 0, run_end = 0;
-  for (std::size_t k = 1; k <= n; ++k) {
-    const std::size_t i = (first_rejected + k) % n;
-    if (keep[i]) {
-      if (!in_run) run_start = i;
-      in_run = true;
-      run_end = i;
-    } else if (in_run) {
-      emit(run_start, run_end);
-      in_run = false;
-    }
-  }
-  return out;
-}
-
-// The two points of sphere s on both planes n1·x = c1 and n2·x = c2 (unit normals).
-int sphere_two_planes(const Sphere& s, const Eigen::Vector3d& n1, double c1,
-                      const Eigen::Vector3d& n2, double c2, Eigen::Vector3d out[2]) {
-  const Eigen::Vector3d dir = n1.cross(n2);
-  const double dd = dir.squaredNorm();
-  if (!(dd > 1e-28)) return 0;
-  // Point on the line: x0 = ((c1 n2 − c2 n1) × dir) / |dir|²... solved as a combination of n1, n2.
-  const double g = n1.dot(n2);
-  const double a = (c1 - c2 * g) / (1 - g * g), b = (c2 - c1 * g) / (1 - g * g);
-  const Eigen::Vector3d x0 = a * n1 + b * n2;
-  const Eigen::Vector3d u = dir / std::sqrt(dd);
-  const Eigen::Vector3d w = x0 - s.centre;
-  const double bq = w.dot(u), cq = w.squaredNorm() - s.radius * s.radius;
-  const double disc = std::max(0.0, bq * bq - cq);
-  out[0] = x0 + (-bq + std::sqrt(disc)) * u;
-  out[1] = x0 + (-bq - std::sqrt(disc)) * u;
-  return 2;
 }
 
 // Pieces of the crease circle c of spheres a and b that lie outside every other ball (`outside`,

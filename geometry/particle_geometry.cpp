@@ -1,8 +1,11 @@
 // Lazily built, shared per-particle geometry. Units as the header. Thread-safety: each lazy member
-// is built once under its own std::once_flag; after that everything is read-only.
+// is built once under its own tbb::collaborative_once_flag (the builders run TBB work: a thread
+// waiting for a build helps with it instead of blocking a worker, and a TBB task that asks for a
+// member while it is being built cannot deadlock); after that everything is read-only.
 #include "geometry/particle_geometry.hpp"
 
-#include <mutex>
+#include <tbb/collaborative_call_once.h>
+
 #include <optional>
 
 #include "geometry/error.hpp"
@@ -14,7 +17,7 @@ struct ParticleGeometry::State {
   std::optional<Particle> normalised;  // empty when R = 1: particle is its own normalised form
   std::string source;
   EmbreeDevice device;
-  std::once_flag caster_once, normalised_caster_once, surface_once, graph_once;
+  tbb::collaborative_once_flag caster_once, normalised_caster_once, surface_once, graph_once;
   std::optional<RayCaster> caster, normalised_caster;
   std::optional<OuterSurface> surface;
   std::optional<RadialGraphReport> graph;
@@ -40,23 +43,23 @@ const std::string& ParticleGeometry::source() const { return s_->source; }
 const EmbreeDevice& ParticleGeometry::device() const { return s_->device; }
 
 const RayCaster& ParticleGeometry::caster() const {
-  std::call_once(s_->caster_once, [&] { s_->caster.emplace(s_->particle, s_->device); });
+  tbb::collaborative_call_once(s_->caster_once, [&] { s_->caster.emplace(s_->particle, s_->device); });
   return *s_->caster;
 }
 
 const RayCaster& ParticleGeometry::normalised_caster() const {
   if (!s_->normalised) return caster();
-  std::call_once(s_->normalised_caster_once, [&] { s_->normalised_caster.emplace(*s_->normalised, s_->device); });
+  tbb::collaborative_call_once(s_->normalised_caster_once, [&] { s_->normalised_caster.emplace(*s_->normalised, s_->device); });
   return *s_->normalised_caster;
 }
 
 const OuterSurface& ParticleGeometry::surface() const {
-  std::call_once(s_->surface_once, [&] { s_->surface.emplace(outer_surface(s_->unit())); });
+  tbb::collaborative_call_once(s_->surface_once, [&] { s_->surface.emplace(outer_surface(s_->unit())); });
   return *s_->surface;
 }
 
 const RadialGraphReport& ParticleGeometry::radial_graph() const {
-  std::call_once(s_->graph_once, [&] { s_->graph.emplace(check_radial_graph(surface(), normalised_caster())); });
+  tbb::collaborative_call_once(s_->graph_once, [&] { s_->graph.emplace(check_radial_graph(surface(), normalised_caster())); });
   return *s_->graph;
 }
 

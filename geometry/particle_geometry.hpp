@@ -2,8 +2,8 @@
 // casters on a shared Embree device, the outer-surface arrangement and its radial-graph report,
 // each built once on first use and shared by profile, exact statistics, mass properties, meshes,
 // renders and the optimiser's final checks. Lengths: the particle's unit, or R where a name says
-// "normalised". Thread-safety: const methods may be called from many threads (lazy members are
-// built under std::call_once).
+// "normalised". Thread-safety: const methods may be called from many threads and TBB tasks (lazy
+// members are built once under tbb::collaborative_call_once, whose waiters help the build).
 #pragma once
 
 #include <memory>

@@ -3,8 +3,8 @@
 // its azimuth, any integral is
 //     ∫_P f dσ = Σ_arcs ∫ G(θ(t), φ(t)) φ'(t) dt + [−pole ∈ P] ∫_{S²} f dσ,  G = ∫₀^θ f sinθ' dθ',
 // the arcs walked with P on the left: adaptive Gauss–Kronrod 7–15 along the arcs of the meridian
-// integrals G, which the integrand supplies. Used inside geometry/ only (not a public header of
-// the library's API). Lengths in the arrangement's unit. Thread-safety: integrate_patches is
+// integrals G, which the integrand supplies. Included by geometry/'s integrating builders and by
+// tests with integrands of their own; it needs TBB. Lengths in the arrangement's unit. Thread-safety: integrate_patches is
 // reentrant (TBB over patches inside; reductions in patch order, so results do not depend on the
 // thread count).
 #pragma once

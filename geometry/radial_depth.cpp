@@ -1,7 +1,8 @@
-// Embree-backed exact ray caster. The scene is a user geometry of padded sphere bounds; rays are
-// cast inward from outside the particle so Embree's closest hit is the outermost point, and the
-// intersection callback decides in double precision (state per ray in a context struct whose
-// first member is the RTCIntersectContext). Units: particle length. Thread-safety: see header.
+// Embree-backed exact ray caster, and the shared Embree device with its error channel. The scene
+// is a user geometry of padded sphere bounds; rays are cast inward from outside the particle so
+// Embree's closest hit is the outermost point, and the intersection callback decides in double
+// precision (state per ray in a context struct whose first member is the RTCIntersectContext).
+// Units: particle length. Thread-safety: see the headers.
 #include "geometry/radial_depth.hpp"
 
 #include <embree3/rtcore.h>
@@ -277,7 +278,6 @@ RayCaster::RayCaster(RayCaster&&) noexcept = default;
 RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
 
 const Particle& RayCaster::particle() const { return impl_->particle; }
-const EmbreeDevice& RayCaster::device() const { return impl_->device; }
 
 std::optional<RayHit> RayCaster::cast(const Eigen::Vector3d& u) const {
   CastContext ctx;

@@ -61,7 +61,6 @@ class RayCaster {
             std::span<std::uint32_t> owner = {}) const;
 
   const Particle& particle() const;
-  const EmbreeDevice& device() const;
 
  private:
   struct Impl;

@@ -22,7 +22,7 @@ struct RegularParticleOptions {
 
 /// Builds the particle; |X_k| = R − R_k − depth·R·U_k with U_k uniform in [0, 1) drawn from the
 /// counter RNG (seed, stream 0, index k). meta records generator, parameters, grid, seed, RNG and
-/// version. Throws std::invalid_argument for n < 1, radius ∉ (0, 1], depth ∉ [0, 1 − radius], or an
+/// version. Throws InputError for n < 1, radius ∉ (0, 1], depth ∉ [0, 1 − radius], or an
 /// icosphere n that is not 10·4^L + 2.
 ParticleFile generate_regular_particle(const RegularParticleOptions& options);
 

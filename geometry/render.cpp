@@ -86,6 +86,7 @@ Image render_particle(const ParticleGeometry& pg, const RenderOptions& o) {
   rtcAttachGeometry(rs.get(), g);
   rtcReleaseGeometry(g);
   rtcCommitScene(rs.get());
+  pg.device().check();
 
   const Eigen::Vector3d back = o.view.normalized();
   const Eigen::Vector3d up0 = std::abs(back.z()) < 0.99 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY();
@@ -143,6 +144,7 @@ Image render_particle(const ParticleGeometry& pg, const RenderOptions& o) {
         img.rgb[(std::size_t(row) * o.size + col) * 3 + c] = std::uint8_t(std::lround(255 * std::clamp(acc[c], 0.0, 1.0)));
     }
   });
+  pg.device().check();
   return img;
 }
 

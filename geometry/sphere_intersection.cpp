@@ -67,4 +67,22 @@ int triple_points(const Sphere& s1, const Sphere& s2, const Sphere& s3, Eigen::V
   return 2;
 }
 
+int sphere_two_planes(const Sphere& s, const Eigen::Vector3d& n1, double c1,
+                      const Eigen::Vector3d& n2, double c2, Eigen::Vector3d out[2]) {
+  const Eigen::Vector3d dir = n1.cross(n2);
+  const double dd = dir.squaredNorm();
+  if (!(dd > 1e-28)) return 0;
+  // Point on the line: x0 = ((c1 n2 − c2 n1) × dir) / |dir|²... solved as a combination of n1, n2.
+  const double g = n1.dot(n2);
+  const double a = (c1 - c2 * g) / (1 - g * g), b = (c2 - c1 * g) / (1 - g * g);
+  const Eigen::Vector3d x0 = a * n1 + b * n2;
+  const Eigen::Vector3d u = dir / std::sqrt(dd);
+  const Eigen::Vector3d w = x0 - s.centre;
+  const double bq = w.dot(u), cq = w.squaredNorm() - s.radius * s.radius;
+  const double disc = std::max(0.0, bq * bq - cq);
+  out[0] = x0 + (-bq + std::sqrt(disc)) * u;
+  out[1] = x0 + (-bq - std::sqrt(disc)) * u;
+  return 2;
+}
+
 }  // namespace qsphere

@@ -36,4 +36,10 @@ std::optional<Circle3> silhouette_circle(const Sphere& s);
 /// out (0 or 2; a tangent triple gives two equal points). Collinear centres give 0.
 int triple_points(const Sphere& s1, const Sphere& s2, const Sphere& s3, Eigen::Vector3d out[2]);
 
+/// The two points of sphere s on both planes n1·x = c1 and n2·x = c2 (unit normals n1, n2): returns
+/// 2 (equal points where the line only touches s, the nearest point of the line where it misses
+/// it), or 0 when the planes are parallel.
+int sphere_two_planes(const Sphere& s, const Eigen::Vector3d& n1, double c1, const Eigen::Vector3d& n2, double c2,
+                      Eigen::Vector3d out[2]);
+
 }  // namespace qsphere

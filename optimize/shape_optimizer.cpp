@@ -149,7 +149,8 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
   out.sink_max = problem.sink_max();
   out.evaluations_all_starts = r.state.evals + lost_evals;
   out.time_s = r.state.seconds + lost_seconds;
-  if (r.stop_reason == "interrupted") {
+  auto stopped = [&] { return r.stop_reason == "interrupted" || (o.stop && o.stop->load()); };
+  if (stopped()) {  // a stop after the search still counts: resuming only redoes the check below
     out.interrupted = true;
     out.checkpoint = {run_seed, r.state};
     return out;
@@ -164,6 +165,10 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
   out.heldout_error = 0;
   for (std::size_t j = 0; j < h.p.size() && j < out.heldout.solid_angle.p.size(); ++j)
     out.heldout_error += std::abs(h.p[j] - out.heldout.solid_angle.p[j]);
+  if (stopped()) {
+    out.interrupted = true;
+    out.checkpoint = {run_seed, r.state};
+  }
   return out;
 }
 

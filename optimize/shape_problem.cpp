@@ -44,6 +44,7 @@ ShapeBounds shape_bounds(const ReferenceHistogram& ref, const ShapeOptions& o) {
   require(o.n >= 4, "ShapeOptions", "n", "the shape problem needs at least 4 subspheres");
   const double rc = ref.radius * std::sqrt(double(ref.n) / double(o.n));
   ShapeBounds b;
+  b.r_c = rc;
   b.r_min = o.r_min > 0 ? o.r_min : 0.5 * rc;
   b.r_max = o.r_max > 0 ? o.r_max : std::min(1.5 * rc, 0.9);
   b.sink_max = o.sink_max > 0 ? o.sink_max : 2 * ref.depth;
@@ -59,7 +60,7 @@ ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o,
   const ShapeBounds bounds = shape_bounds(ref, o);
   if (ref.edges.size() < 2 || ref.p.size() + 1 != ref.edges.size()) throw std::logic_error("bad reference histogram");
   require(o.rays >= 1000, "ShapeOptions", "rays", "at least 1000 training directions");
-  const double rc = ref.radius * std::sqrt(double(ref.n) / double(n_));
+  const double rc = bounds.r_c;
   const double rmin = bounds.r_min, rmax = bounds.r_max, smax = bounds.sink_max;
   per_ = o.free_directions ? 4 : 2;
   const double tmax = bounds.tangential_max;

@@ -38,6 +38,7 @@ struct ShapeOptions {
 /// s_k ∈ [0, sink_max], tangential offsets in [−tangential_max, tangential_max]. Throws
 /// InputError ("ShapeOptions") when they leave no room inside R.
 struct ShapeBounds {
+  double r_c = 0;  ///< r_ref·√(N_ref/N): the radius that keeps the reference's coverage
   double r_min = 0, r_max = 0, sink_max = 0, tangential_max = 0;
 };
 ShapeBounds shape_bounds(const ReferenceHistogram& ref, const ShapeOptions& o);

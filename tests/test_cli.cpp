@@ -445,7 +445,7 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
 
 TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) {
   // Two runs of the same small study in two directories: one thread and one step at a time,
-  // against two threads and three steps at once. Every file is compared byte for byte, JSON
+  // against two steps at once with two threads each (--threads 4 --jobs 2). Every file is compared byte for byte, JSON
   // files without their wall-time fields (wall_time_s, time_s, run); the manifests are not outputs.
   fs::create_directories(dir_ / "one");
   fs::create_directories(dir_ / "many");
@@ -453,7 +453,7 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
   const Outcome a = run("--threads 1 " + study + " --jobs 1");
   ASSERT_EQ(a.code, 0) << a.err;
   fs::rename(dir_ / "study", dir_ / "one/study");
-  const Outcome b = run("--threads 2 " + study + " --jobs 3");
+  const Outcome b = run("--threads 4 " + study + " --jobs 2");
   ASSERT_EQ(b.code, 0) << b.err;
   fs::rename(dir_ / "study", dir_ / "many/study");
   std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& j) {

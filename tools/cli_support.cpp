@@ -1,5 +1,5 @@
-// Atomic output, input reading and the progress bar for the qsphere command. Thread-safety: see
-// header.
+// Atomic output, input reading, CSV tables, the progress bar and the stop-on-signal bridge for
+// the qsphere command. Thread-safety: see the header.
 #include "tools/cli_support.hpp"
 
 #include <fcntl.h>
@@ -10,6 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <filesystem>
@@ -115,18 +116,23 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
 
 namespace {
 std::atomic<bool> g_stop_requested{false};
+struct sigaction g_previous[2];
 extern "C" void on_stop_signal(int) { g_stop_requested.store(true); }
 }  // namespace
 
 StopOnSignal::StopOnSignal() {
   g_stop_requested.store(false);
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: a blocking wait (waitpid) returns EINTR and sees the flag
+  ::sigaction(SIGINT, &sa, &g_previous[0]);
+  ::sigaction(SIGTERM, &sa, &g_previous[1]);
 }
 
 StopOnSignal::~StopOnSignal() {
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  ::sigaction(SIGINT, &g_previous[0], nullptr);
+  ::sigaction(SIGTERM, &g_previous[1], nullptr);
 }
 
 const std::atomic<bool>& StopOnSignal::flag() const { return g_stop_requested; }
@@ -148,6 +154,15 @@ const std::string& CsvTable::cell(std::size_t row, std::size_t column) const {
   static const std::string empty;
   const auto& r = rows_.at(row);
   return column < r.size() ? r[column] : empty;
+}
+
+double CsvTable::number(std::size_t row, std::size_t column) const {
+  const std::string& c = cell(row, column);
+  char* end = nullptr;
+  const double v = std::strtod(c.c_str(), &end);
+  if (c.empty() || end != c.c_str() + c.size())
+    throw InputError(source_, "row " + std::to_string(row + 2) + ", column " + header_.at(column), "not a number: \"" + c + "\"");
+  return v;
 }
 
 Progress::Progress(std::string label, const GlobalOptions& g)

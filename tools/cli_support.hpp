@@ -1,5 +1,7 @@
-// Support shared by the qsphere subcommands: atomic file output, the stderr progress bar, and
-// global options. Thread-safety: Progress is used from one thread; the rest are pure functions.
+// Support shared by the qsphere subcommands: atomic file output, input reading, CSV tables by
+// column name, the stderr progress bar, the signal-to-stop-flag bridge and global options.
+// Thread-safety: Progress and StopOnSignal are used from one thread (StopOnSignal changes the
+// process's signal dispositions); the rest are pure functions and immutable values.
 #pragma once
 
 #include <atomic>
@@ -45,6 +47,9 @@ class CsvTable {
   /// Data row `row` (0: the first after the header), column `column`; "" past a short row's end.
   const std::string& cell(std::size_t row, std::size_t column) const;
   const std::string& cell(std::size_t row, std::string_view name) const { return cell(row, column(name)); }
+  /// The cell as a number; InputError naming the source, row and column when it is not one.
+  double number(std::size_t row, std::size_t column) const;
+  double number(std::size_t row, std::string_view name) const { return number(row, column(name)); }
 
  private:
   std::string source_;

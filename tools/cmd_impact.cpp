@@ -143,16 +143,20 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       if (!a->orientation.empty()) {
         if (!s.orientation_file.empty()) throw InputError("--orientation", "", "the scene reads its orientations from a file");
         s.orientation = *dem::from_name<dem::OrientationSampling>(a->orientation);  // checked by CLI11
+        s.override_by("impacts.orientation", "--orientation");
       }
       if (!a->mass.empty()) {
         if (s.mass_model == dem::MassModel::given) throw InputError("--mass", "", "the scene gives its own mass properties");
         s.mass_model = *dem::from_name<dem::MassModel>(a->mass);
+        s.override_by("particle.mass", "--mass");
       }
-      if (!a->rotation.empty())
+      if (!a->rotation.empty()) {
         s.effects.rotation = *dem::from_name<dem::Rotation>(a->rotation);
+        s.override_by("effects.rotation", "--rotation");
+      }
       const dem::ImpactOptions o = scene_impact_options(s, a->particle);
       const std::string particle = a->particle.empty() ? s.particle_file : a->particle;
-      dem::ImpactEngine engine = dem::make_engine(s, o);
+      dem::ImpactEngine engine = dem::make_engine(s, o, particle);
       if (a->seed_given && !s.orientation_file.empty())
         throw InputError("--seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
       const std::uint64_t seed = a->seed_given ? a->seed : s.seed;

@@ -112,7 +112,6 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
     action = [a, &g] {
       if (a->max_evals == 0 && a->max_seconds <= 0 && a->stall == 0 && a->target <= 0)
         throw InputError("--max-evals", "", "give at least one stopping rule (evaluations, seconds, stall or target)");
-      const StopOnSignal stop;  // from here on SIGINT/SIGTERM stop cleanly
       const EmbreeDevice device;
       const ParticleFile rf = read_particle(a->reference);
       const ParticleGeometry ref(normalised(rf.particle), device, a->reference);
@@ -131,7 +130,6 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       o.stall = a->stall;
       o.refresh = a->refresh;
       o.starts = a->starts;
-      o.stop = &stop.flag();
       const optimize::ReferenceHistogram h = optimize::reference_histogram(ref, a->bins);
       const optimize::ShapeBounds b = optimize::shape_bounds(h, o.shape);
       // The run's identity: a checkpoint resumes only the run that wrote it.
@@ -143,7 +141,12 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       if (!a->checkpoint.empty() && std::filesystem::exists(a->checkpoint)) resume = read_checkpoint(a->checkpoint, params, a->seed);
       Progress bar("optimize N=" + std::to_string(a->n), g);
       o.progress = [&bar](double f) { bar.update(std::uint64_t(1000 * f), 1000); };
-      const optimize::ShapeOptimizeResult r = optimize::optimize_shape(h, o, resume ? &*resume : nullptr, device);
+      // During the search SIGINT/SIGTERM stop it cleanly (a checkpoint is written if asked for).
+      const optimize::ShapeOptimizeResult r = [&] {
+        const StopOnSignal stop;
+        o.stop = &stop.flag();
+        return optimize::optimize_shape(h, o, resume ? &*resume : nullptr, device);
+      }();
       if (r.interrupted) {
         if (a->checkpoint.empty()) {
           std::fprintf(stderr, "qsphere: interrupted; nothing written (use --checkpoint to resume)\n");

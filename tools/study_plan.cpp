@@ -97,6 +97,9 @@ class Runner {
   }
 
   void run() {
+    // SIGINT or SIGTERM stops the run: the running steps are stopped too (Interrupted, exit 130).
+    const StopOnSignal stop;
+    stop_ = &stop.flag();
     const auto& steps = plan_.steps();
     const auto deps = plan_.dependencies();
     enum class State { waiting, running, done };
@@ -108,6 +111,7 @@ class Runner {
         // Start the ready steps, in plan order, while a slot is free; skip the unchanged ones.
         bool started = false;
         for (std::size_t i = 0; i < steps.size() && running_.size() < slots; ++i) {
+          if (stop_->load()) throw Interrupted("interrupted: the running steps were stopped");
           if (state[i] != State::waiting) continue;
           if (!std::all_of(deps[i].begin(), deps[i].end(), [&](std::size_t d) { return state[d] == State::done; })) continue;
           if (begin(i)) {
@@ -221,6 +225,15 @@ class Runner {
     pid_t pid;
     for (;;) {
       pid = waitpid(-1, &status, 0);
+      if (stop_->load()) {
+        if (const auto it = running_.find(pid); pid >= 0 && it != running_.end()) {  // ended just now
+          std::error_code ec;
+          fs::remove(it->second.err, ec);
+          fs::remove(it->second.out_tmp, ec);
+          running_.erase(it);
+        }
+        throw Interrupted("interrupted: the running steps were stopped");
+      }
       if (pid >= 0 && running_.count(pid)) break;
       if (pid < 0 && errno != EINTR) throw Error(std::string("study runner: waitpid: ") + std::strerror(errno));
     }
@@ -259,6 +272,7 @@ class Runner {
 
   const StudyPlan& plan_;
   RunnerOptions o_;
+  const std::atomic<bool>* stop_ = nullptr;
   std::string self_;
   int child_threads_ = 1;
   std::map<pid_t, Running> running_;

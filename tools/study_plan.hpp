@@ -51,8 +51,10 @@ struct RunnerOptions {
 
 /// Runs the plan: ready steps start in plan order while a slot is free. Prints one line per step
 /// to stderr ("done in", "unchanged, skipped"). When a step fails, the running ones are stopped
-/// (SIGTERM) and waited for, and a StepError (exit code of the child, or 1) is thrown; its
-/// manifest and those of the stopped steps are absent, so a rerun redoes exactly them.
+/// (SIGTERM) and waited for, and the failure is rethrown: a StepError with the child's exit code
+/// (1 when it was killed by a signal), or the in-process step's own error; a SIGINT or SIGTERM to
+/// this process does the same with Interrupted. The failed and stopped steps leave no manifest,
+/// so a rerun redoes exactly them.
 void run_plan(const StudyPlan& plan, const RunnerOptions& options);
 
 }  // namespace qsphere::cli

@@ -63,8 +63,8 @@ Columns columns(const fs::path& dir) {
   Columns c;
   for (std::size_t i = 0; i < table.rows(); ++i) {
     const bool done = table.cell(i, cc) == "1";
-    c.f.push_back(done ? std::stod(table.cell(i, fc)) : NAN);
-    c.t.push_back(done ? 1e6 * std::stod(table.cell(i, tc)) : NAN);
+    c.f.push_back(done ? table.number(i, fc) : NAN);
+    c.t.push_back(done ? 1e6 * table.number(i, tc) : NAN);
   }
   return c;
 }
@@ -94,7 +94,7 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
     const CsvTable csv(read_text(data / "paper" / file), (data / "paper" / file).string());
     for (std::size_t i = 0; i < csv.rows(); ++i) {
       std::vector<double> v;
-      for (auto n : names) v.push_back(csv.cell(i, n).empty() ? NAN : std::stod(csv.cell(i, n)));
+      for (auto n : names) v.push_back(csv.cell(i, n).empty() ? NAN : csv.number(i, n));
       rows[csv.cell(i, "sample")] = v;
     }
     return rows;
