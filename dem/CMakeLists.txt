@@ -7,6 +7,7 @@ add_library(qsphere_dem
   ensemble.cpp
   scene.cpp
   impact_table.cpp
+  single_contact.cpp
 )
 add_library(qsphere::dem ALIAS qsphere_dem)
 target_include_directories(qsphere_dem PUBLIC ${PROJECT_SOURCE_DIR})

@@ -14,6 +14,7 @@
 #include "dem/coulomb_friction.hpp"
 #include "dem/hertz.hpp"
 #include "dem/hertz_endpoint.hpp"
+#include "dem/single_contact.hpp"
 #include "dem/viscoelastic.hpp"
 #include "geometry/error.hpp"
 
@@ -30,6 +31,7 @@ struct ImpactEngine::Setup {
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   double dt = 0, max_time = 0, skin = 0, reach = 0;  // reach: largest |centre| of a subsphere
   bool brute_force = false, endpoint = true;
+  ContactBody contact;  // for the single-contact prediction
   ImpactResult (*loop)(const Setup&, const Eigen::Quaterniond&, Workspace&) = nullptr;
 };
 
@@ -300,6 +302,23 @@ inline void second_kick(const ImpactEngine::Setup& s, Motion& m, const Eigen::Ma
   if constexpr (kDissipative) W_diss += f.F_diss.dot(hs.v + m.v) * (0.5 * h);
 }
 
+// The single-contact prediction of this orientation: the first subsphere, its elastic impact, and
+// whether a listed subsphere (all within the skin, which covers every reach the criterion can
+// give for the turn coefficients of compact bodies) reaches the wall during it.
+inline void predict_single_contact(const ImpactEngine::Setup& s, const Eigen::Matrix3d& R, std::uint32_t first,
+                                   const ImpactEngine::Workspace& w, ImpactResult& res) {
+  const Vector3d d = -R.row(2).transpose();  // the body direction facing the wall
+  const SingleContact c = single_contact(s.contact, s.r[first], s.body[first], d);
+  res.first_subsphere = first;
+  res.f_max_single = c.f_max;
+  res.t_contact_single = c.t_contact;
+  for (const std::uint32_t j : w.candidates)
+    if (j != first && reaches(w.gap[j], c, turn_coefficient(s.contact, c, s.body[first], s.body[j], d))) {
+      res.multi_contact_predicted = true;
+      break;
+    }
+}
+
 // The end test, once in free flight after a contact and rising: whether any subsphere can come
 // back to the wall (for gravity: before the centre's apex, where the rise v_z t − g t²/2 is at
 // least v_z t / 2). `moved` bounds how far the unlisted came since the candidates were built.
@@ -355,16 +374,23 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
     w.ft.assign(s.n, Eigen::Vector2d::Zero());
     w.kt.assign(s.n, 0.0);
   }
-  // Analytic first contact: the lowest point on the wall at t = 0.
+  // Analytic first contact: the lowest point on the wall at t = 0 (the first index of a tie).
   double low = std::numeric_limits<double>::infinity();
+  std::uint32_t first = 0;
   for (std::size_t k = 0; k < s.n; ++k) {
     w.offset[k] = p.R * s.body[k];
-    low = std::min(low, w.offset[k].z() - s.r[k]);
+    const double z = w.offset[k].z() - s.r[k];
+    if (z < low) {
+      low = z;
+      first = std::uint32_t(k);
+    }
   }
   Motion m;
   m.x = Vector3d(0, 0, -low);
   m.v = Vector3d(s.vt.x(), s.vt.y(), -s.v0);
   refresh_candidates<kSpin>(s, m.x, p.R, w, true);
+  ImpactResult res;
+  predict_single_contact(s, p.R, first, w, res);
   double moved = 0;  // motion bound since the candidates were built
   const double E0 = 0.5 * s.m * m.v.squaredNorm() - (kGrav ? s.m * s.g.dot(m.x) : 0.0);
   // Work of damping and tangential forces, booked per half-kick as the integrator applies them,
@@ -374,7 +400,6 @@ template <bool kDamp, bool kFric, bool kGrav, Rotation kRot>
   Loads f;
   if constexpr (kGrav) f.F = s.m * s.g;
 
-  ImpactResult res;
   double t = 0, phase_start = 0, last_separation = 0;
   int in_contact = 0;
   const auto max_steps = std::uint64_t(std::ceil(s.max_time / dt));
@@ -595,6 +620,7 @@ ImpactEngine::ImpactEngine(const ImpactOptions& o) {
   s->skin = std::max(2 * std::pow(5 * s->m * v2 / (4 * K_min), 0.4), 4 * (v_max + w_max * s->reach) * s->dt);
   s->brute_force = in.brute_force;
   s->endpoint = in.endpoint_correction;
+  s->contact = contact_body(o);
   s->loop = pick_loop(e);
   s_ = std::move(s);
 }

@@ -107,6 +107,13 @@ struct ImpactResult {
   double energy_error = 0;
   std::uint64_t steps = 0;
   bool complete = true;  ///< false if max_time was reached before the particle left for good
+  /// The single-contact prediction for this orientation, made before the simulation
+  /// (single_contact.hpp): the subsphere that touches first (its index in the particle), the
+  /// elastic frictionless impact through it (N, s), and whether the first-order criterion
+  /// expects a second subsphere to touch while it does.
+  std::uint32_t first_subsphere = 0;
+  double f_max_single = 0, t_contact_single = 0;
+  bool multi_contact_predicted = false;
 };
 
 class ImpactEngine {

@@ -30,6 +30,10 @@ double impact_value(std::size_t column, std::size_t i, const Eigen::Quaterniond&
     case 19: return x.energy_error;
     case 20: return double(x.steps);
     case 21: return x.complete ? 1.0 : 0.0;
+    case 22: return x.first_subsphere;
+    case 23: return x.f_max_single;
+    case 24: return x.t_contact_single;
+    case 25: return x.multi_contact_predicted ? 1.0 : 0.0;
   }
   throw std::logic_error("impact_value: no column " + std::to_string(column));
 }

@@ -15,15 +15,15 @@
 namespace qsphere::dem {
 
 /// The columns of impacts.csv, in order.
-inline constexpr std::array<std::string_view, 22> kImpactColumns = {
+inline constexpr std::array<std::string_view, 26> kImpactColumns = {
     "index", "qw", "qx", "qy", "qz", "contacts_max", "contacts_distinct", "f_max", "t_contact", "t_in_contact",
     "contact_phases", "vx", "vy", "vz", "wx", "wy", "wz", "restitution", "rotational_energy_fraction", "energy_error",
-    "steps", "complete"};
+    "steps", "complete", "first_subsphere", "f_max_single", "t_contact_single", "multi_contact_predicted"};
 
-/// Whether each column holds a count (printed as an integer): index, contacts, phases, steps, complete.
+/// Whether each column holds a count or an index (printed as an integer).
 inline constexpr std::array<bool, kImpactColumns.size()> kImpactIntegerColumns = {
-    true, false, false, false, false, true, true, false, false, false, true, false,
-    false, false, false, false, false, false, false, false, true, true};
+    true,  false, false, false, false, true,  true,  false, false, false, true, false, false,
+    false, false, false, false, false, false, false, true,  true,  true,  false, false, true};
 
 /// The position of column `name` in kImpactColumns, or kImpactColumns.size() when there is none.
 constexpr std::size_t impact_column(std::string_view name) {

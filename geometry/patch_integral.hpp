@@ -128,8 +128,11 @@ struct PatchSums {
 ///   void cuts(const Data&, const Frame&, const PatchArc&, std::vector<double>& c) const;  (if kSplitsArcs)
 ///   void finish(const Data&, const Frame&, bool antipole, double* sum, double* err) const;
 ///       the patch's own terms: the whole-carrier integral when antipole, inner-rule error bounds.
+///
+/// `per_patch`, when given, receives each patch's own sums (empty for the patches not integrated).
 template <class Integrand>
-PatchSums integrate_patches(const PatchArrangement& s, const Integrand& in, double tol) {
+PatchSums integrate_patches(const PatchArrangement& s, const Integrand& in, double tol,
+                            std::vector<PatchSums>* per_patch = nullptr) {
   const std::size_t n = s.patches.size(), width = in.width();
   std::size_t uses = 0;
   for (std::uint32_t k = 0; k < n; ++k)
@@ -176,6 +179,7 @@ PatchSums integrate_patches(const PatchArrangement& s, const Integrand& in, doub
       total.sum[j] += r.sum[j];
       total.err[j] += r.err[j];
     }
+  if (per_patch) *per_patch = std::move(per);
   return total;
 }
 

@@ -57,6 +57,9 @@ SupportRegions support_regions(const Particle& p);
 /// Whether unit direction d lies in region k: k's support is at least every neighbour's.
 bool owns(const SupportRegions& s, std::uint32_t k, const Eigen::Vector3d& d);
 
+/// The least and largest a·d over region k (a unit): on its arcs, or at ±a inside it.
+std::pair<double, double> axis_range(const SupportRegions& s, std::uint32_t k, const Eigen::Vector3d& a);
+
 /// A quantity whose level sets on region k are circles about `axis` (zonal): its bins are
 /// intervals of c = axis·d, `levels` ascending in c, `bin[i]` the bin of (levels[i], levels[i+1])
 /// (−1: none). With a zero axis the quantity is constant on the region, in bin `constant_bin`.

@@ -17,6 +17,7 @@ add_executable(qsphere_tests
   test_cli.cpp
   test_library_api.cpp
   test_study_plan.cpp
+  test_support.cpp
 )
 target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb)

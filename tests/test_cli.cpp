@@ -400,7 +400,7 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
     int n = 0;
     for (std::size_t i = 1; i < rows.size(); ++i) {
       const auto& v = rows[i];
-      ASSERT_EQ(v.size(), 22u);
+      ASSERT_EQ(v.size(), 26u);  // the 26 columns of dem::kImpactColumns
       if (v[21] != "1") continue;  // the summary covers complete impacts only
       f += std::stod(v[7]);
       t += std::stod(v[8]);

@@ -76,6 +76,38 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
   hist["t_contact"] = hist_of([](const auto& x) { return x.t_contact; });
   const std::uint64_t incomplete = all.size() - r.size();
 
+  // The single-contact prediction against the simulation, over the complete impacts: relative
+  // errors where one subsphere touched at a time, and the multi-contact criterion's record.
+  nlohmann::json prediction;
+  {
+    std::size_t single = 0, predicted = 0, observed = 0, both = 0;
+    double ef = 0, et = 0, f_single = 0, t_single = 0;
+    for (const auto& x : r) {
+      const bool multi = x.contacts_max >= 2;
+      observed += multi;
+      predicted += x.multi_contact_predicted;
+      both += multi && x.multi_contact_predicted;
+      f_single += x.f_max_single / double(r.size());
+      t_single += x.t_contact_single / double(r.size());
+      if (x.contacts_max != 1) continue;
+      ++single;
+      ef = std::max(ef, std::abs(x.f_max_single / x.f_max - 1));
+      et = std::max(et, std::abs(x.t_contact_single / x.t_contact - 1));
+    }
+    const double n = double(std::max<std::size_t>(1, r.size()));
+    prediction = {{"model", "elastic frictionless Hertz impact through the first subsphere, effective mass of the rotation model"},
+                  {"single_contact_fraction", double(single) / n},
+                  {"f_max_rel_error_max", ef},
+                  {"t_contact_rel_error_max", et},
+                  {"predicted_multi_contact_fraction", double(predicted) / n},
+                  {"observed_multi_contact_fraction", double(observed) / n},
+                  {"multi_contact_predicted_and_observed", both},
+                  {"multi_contact_predicted_only", predicted - both},
+                  {"multi_contact_observed_only", observed - both},
+                  {"f_max_single_mean", f_single},
+                  {"t_contact_single_mean", t_single}};
+  }
+
   const auto& e = s.effects;
   nlohmann::json effects = {{"normal", "hertz"}, {"damping", dem::name(e.damping)}, {"tangential", dem::name(e.tangential)},
                             {"rotation", dem::name(e.rotation)}, {"gravity", e.gravity ? nlohmann::json(std::vector<double>{e.g.x(), e.g.y(), e.g.z()}) : nlohmann::json(nullptr)}};
@@ -104,7 +136,8 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
           {"incomplete", incomplete},
           {"scene", scene},
           {"statistics", stats},
-          {"histograms", hist}};
+          {"histograms", hist},
+          {"prediction", prediction}};
 }
 
 }  // namespace

@@ -130,7 +130,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       if (scene.mass_model == dem::MassModel::given)
         throw InputError(a->scene, "particle.mass", "reproduce runs five particles: \"given\" mass properties fit only one");
       const std::vector<StudyVariant> variants = study_variants(scene);
-      for (const char* d : {"particles", "profiles", "meshes", "clumps", "figures", "impacts"}) fs::create_directories(out / d);
+      for (const char* d : {"particles", "profiles", "supports", "meshes", "clumps", "figures", "impacts"}) fs::create_directories(out / d);
       StudyPlan plan;
       // A child step running `args`: a qsphere subcommand, or `program`.
       auto child = [&](std::string name, std::vector<std::string> args, std::vector<fs::path> inputs,
@@ -204,6 +204,8 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
           child("clump-" + s.name + "-" + f, {"export", p.string(), "--format", f, "--scale", format_double(scene.scale), "-o", c.string()},
                 {p}, {c});
         }
+        const fs::path sup = out / "supports" / (s.name + ".json");
+        child("support-" + s.name, {"support", p.string(), "--scene", a->scene, "--json", "-o", sup.string()}, {p, a->scene}, {sup});
         const fs::path img = out / "figures" / ("render_" + s.name + ".png");
         child("render-" + s.name, {"render", p.string(), "--colour", s.name == "reference" ? "depth" : "radius", "--size", "600", "-o", img.string()},
               {p}, {img});
@@ -243,8 +245,9 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
           if (s.name != "reference") in.push_back(out / "profiles" / (s.name + ".json"));
         for (const auto& s : impacted) in.push_back(out / "impacts" / s.name / "impacts.csv");
         for (const auto& s : particles) in.push_back(out / "figures" / ("render_" + s.name + ".png"));
+        for (const auto& s : particles) in.push_back(out / "supports" / (s.name + ".json"));
         std::vector<fs::path> figs;
-        for (const char* f : {"fig2b_reference_pz", "fig3_particles", "fig4_pz", "fig5_contacts", "fig6_fmax", "fig7_tc"})
+        for (const char* f : {"fig2b_reference_pz", "fig3_particles", "fig4_pz", "fig5_contacts", "fig6_fmax", "fig7_tc", "fig8_contact"})
           for (const char* e : {".png", ".svg"}) figs.push_back(out / "figures" / (std::string(f) + e));
         child("plots", {script.string(), out.string()}, in, figs, {}, "/usr/bin/python3");
       }
@@ -256,6 +259,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       for (const auto& d : impact_dirs)
         for (const char* f : {"summary.json", "impacts.csv"}) rep_in.push_back(out / "impacts" / d / f);
       for (const auto& s : particles) rep_in.push_back(out / "profiles" / (s.name + ".json"));
+      for (const auto& s : particles) rep_in.push_back(out / "supports" / (s.name + ".json"));
       rep_in.push_back(a->scene);
       const std::string budget_text = a->optimize_evals ? std::to_string(a->optimize_evals) + " evaluations"
                                                         : format_double(a->optimize_seconds) + " s";

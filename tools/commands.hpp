@@ -25,6 +25,7 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_table1(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_impact(CLI::App& app, const GlobalOptions& g, Action& action);
+void add_support(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_render(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action);
 

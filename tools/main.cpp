@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   cli::add_optimize(app, g, action);
   cli::add_table1(app, g, action);
   cli::add_impact(app, g, action);
+  cli::add_support(app, g, action);
   cli::add_render(app, g, action);
   cli::add_reproduce(app, g, action);
   try {

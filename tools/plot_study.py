@@ -130,3 +130,44 @@ def distribution(key, scale, xlabel, title, name_out):
 
 distribution("f_max", 1.0, "maximum contact force F_max (N)", "Fig. 6: maximum contact force", "fig6_fmax")
 distribution("t_contact", 1e6, "contact duration T_c (µs)", "Fig. 7: contact duration", "fig7_tc")
+
+
+# Fig 8: what the wall sees. (a) the contact-radius distributions (the owner radius of the support
+# function under the scene's measure, exact: RESULTS_DIR/supports/*.json); (b) simulated F_max
+# against the single-contact prediction for the same orientation, per impact.
+def support(name):
+    with open(os.path.join(OUT, "supports", f"{name}.json")) as f:
+        return json.load(f)
+
+
+fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.4))
+supports = {name: support(name) for name, _ in SAMPLES}
+radii = [w["radius"] for s in supports.values() for w in s["owners"]]
+r_lo, r_hi = min(radii), max(radii)
+r_edges = [r_lo + (r_hi - r_lo) * k / 50 for k in range(51)] if r_hi > r_lo else [r_lo - 0.01, r_lo + 0.01]
+for name, label in SAMPLES:  # the owners' exact probabilities on common bins
+    s = supports[name]
+    p = [0.0] * (len(r_edges) - 1)
+    for w in s["owners"]:
+        b = min(len(p) - 1, max(0, int((w["radius"] - r_edges[0]) / (r_edges[-1] - r_edges[0]) * len(p))))
+        p[b] += w["probability"]
+    ax1.stairs(p, r_edges, color=COLOURS[name], label=f"{label}: {s['hull_subspheres']} owners",
+               linewidth=2.0 if name == "reference" else 1.2)
+ax1.set_xlabel("contact radius R_k / R (owner of the support point)")
+ax1.set_ylabel("probability per bin (scene's orientation measure)")
+ax1.set_title("Fig. 8a: contact-radius distributions")
+ax1.legend(fontsize=8)
+lo, hi = float("inf"), 0.0
+for name, label in SAMPLES:
+    with open(os.path.join(OUT, "impacts", name, "impacts.csv")) as f:
+        rows = [r for r in csv.DictReader(f) if r["complete"] == "1"][:2000]
+    x = [float(r["f_max_single"]) for r in rows]
+    y = [float(r["f_max"]) for r in rows]
+    lo, hi = min(lo, min(x + y)), max(hi, max(x + y))
+    ax2.scatter(x, y, s=3, alpha=0.4, color=COLOURS[name], label=label)
+ax2.plot([lo, hi], [lo, hi], color="black", linewidth=0.8, label="simulated = predicted")
+ax2.set_xlabel("predicted single-contact F_max (N)")
+ax2.set_ylabel("simulated F_max (N)")
+ax2.set_title("Fig. 8b: simulated against predicted (off the line: several contacts)")
+ax2.legend(fontsize=8, markerscale=3)
+save(fig, "fig8_contact")

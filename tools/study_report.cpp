@@ -25,6 +25,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
+std::string sci(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1e", v);
+  return b;
+}
+
 std::string decimals(double v, int digits = 3) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", digits, v);
@@ -79,6 +85,101 @@ std::pair<double, double> paired(const std::vector<double>& x, const std::vector
   const dem::Statistic st = dem::describe(d);
   if (d.size() < 2) return {st.mean, INFINITY};
   return {st.mean, gsl_cdf_tdist_Pinv(1 - alpha / 2, double(d.size() - 1)) * st.sd / std::sqrt(double(d.size()))};
+}
+
+// Simulated means of f_max (N) over the complete impacts with one subsphere in contact at a time
+// and over those with several, read by column name.
+static_assert(dem::impact_column("contacts_max") < dem::kImpactColumns.size() &&
+              dem::impact_column("f_max_single") < dem::kImpactColumns.size());
+std::pair<double, double> single_and_multi(const fs::path& dir) {
+  const CsvTable t(read_text(dir / "impacts.csv"), (dir / "impacts.csv").string());
+  const std::size_t cc = t.column("complete"), cm = t.column("contacts_max"), fc = t.column("f_max");
+  double s1 = 0, s2 = 0;
+  std::size_t n1 = 0, n2 = 0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (t.cell(i, cc) != "1") continue;
+    const double f = t.number(i, fc);
+    if (t.cell(i, cm) == "1") s1 += f, ++n1;
+    else s2 += f, ++n2;
+  }
+  return {n1 ? s1 / double(n1) : NAN, n2 ? s2 / double(n2) : NAN};
+}
+
+// Section 5: the support function explains what the depth statistics cannot.
+std::string contact_section(const fs::path& out, bool plots) {
+  std::ostringstream r;
+  const char* names[] = {"reference", "a", "b", "c", "d"};
+  struct Row {
+    std::string name;
+    std::size_t n, owners;
+    double radius, f_pred, t_pred, multi_pred, f_sim, f_single, f_multi, multi_sim, ef, et, single_frac, multi_pred_impacts;
+    std::uint64_t disagree, count;
+  };
+  std::vector<Row> rows;
+  for (const char* n : names) {
+    const auto sup = nlohmann::json::parse(read_text(out / "supports" / (std::string(n) + ".json")));
+    const auto sum = nlohmann::json::parse(read_text(out / "impacts" / n / "summary.json"));
+    const auto part = nlohmann::json::parse(read_text(out / "particles" / (std::string(n) + ".json")));
+    const auto [f1, f2] = single_and_multi(out / "impacts" / n);
+    const auto& pr = sum["prediction"];
+    rows.push_back({n, part["spheres"].size(), sup["hull_subspheres"], sup["contact_radius"]["mean"], sup["predicted"]["f_max_mean"],
+                    1e6 * double(sup["predicted"]["t_contact_mean"]), sup["predicted"]["multi_contact_probability"],
+                    sum["statistics"]["f_max"]["mean"], f1, f2, pr["observed_multi_contact_fraction"], pr["f_max_rel_error_max"],
+                    pr["t_contact_rel_error_max"], pr["single_contact_fraction"], pr["predicted_multi_contact_fraction"],
+                    std::uint64_t(pr["multi_contact_predicted_only"]) + std::uint64_t(pr["multi_contact_observed_only"]),
+                    std::uint64_t(sum["count"]) - std::uint64_t(sum["incomplete"])});
+  }
+  const double f_sphere = nlohmann::json::parse(read_text(out / "impacts/sphere/summary.json"))["statistics"]["f_max"]["mean"];
+  r << "## 5. Why depth-similar particles impact differently\n\n"
+    << "A wall does not meet a particle along ρ, the radial profile the depth statistics describe, but at its\n"
+    << "support point: for the body direction d facing the wall, h(d) = max_k (X_k·d + R_k), on the owner subsphere k.\n"
+    << "A single-contact impact is then a Hertz impact with that subsphere's stiffness K_k = 4/3 E* √R_k and the\n"
+    << "body's effective mass at the contact, 1/m_eff = 1/m + (r×d)ᵀ I⁻¹ (r×d) (`qsphere support`, `supports/*.json`,\n"
+    << "exact over the owner regions under the scene's orientation measure). Only the subspheres on the convex\n"
+    << "hull own part of the support; what the wall sees is their radii, not the depth histogram.\n\n"
+    << "| sample | N | owners of the support | contact radius, mean (R) | predicted F_max, single contact (N) | simulated F_max, single-contact impacts (N) | simulated F_max, all (N) | worst \\|F_pred/F_sim − 1\\|, \\|T_pred/T_sim − 1\\| (single contacts) | multi-contact probability: predicted over the measure / predicted on these impacts / simulated | impacts where prediction and simulation disagree |\n"
+    << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& x : rows)
+    r << "| " << x.name << " | " << x.n << " | " << x.owners << " | " << decimals(x.radius, 4) << " | " << decimals(x.f_pred) << " | "
+      << decimals(x.f_single) << " | " << decimals(x.f_sim) << " | " << sci(x.ef) << ", " << sci(x.et) << " | " << decimals(x.multi_pred, 4)
+      << " / " << decimals(x.multi_pred_impacts, 4) << " / " << decimals(x.multi_sim, 4) << " | " << x.disagree << " of " << x.count << " |\n";
+  double sim_lo = INFINITY, sim_hi = 0, pred_lo = INFINITY, pred_hi = 0, ef = 0, et = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    sim_lo = std::min(sim_lo, rows[i].f_sim), sim_hi = std::max(sim_hi, rows[i].f_sim);
+    pred_lo = std::min(pred_lo, rows[i].f_pred), pred_hi = std::max(pred_hi, rows[i].f_pred);
+  }
+  for (const auto& x : rows) ef = std::max(ef, x.ef), et = std::max(et, x.et);
+  const Row& ref = rows.front();
+  r << "\nEvery impact in which one subsphere touched at a time is predicted from the shape alone to "
+    << sci(ef) << " in F_max and " << sci(et) << " in T_c (worst over the five particles; the DEM's own step error at dt =\n"
+    << "1e-7 s is ~1e-5). The spread of the mean F_max over a–d is " << decimals(sim_hi - sim_lo) << " N (" << decimals(100 * (sim_hi / sim_lo - 1), 1)
+    << " %); the single-contact prediction alone spreads " << decimals(pred_hi - pred_lo) << " N (" << decimals(100 * (pred_hi / pred_lo - 1), 1)
+    << " %), i.e. " << decimals(100 * (pred_hi - pred_lo) / (sim_hi - sim_lo), 0)
+    << " % of it: the particles differ because their hulls are made of different subspheres (fewer, larger ones at small N:\n"
+    << "F ∝ K^(2/5) m_eff^(3/5) ∝ R_k^(1/5)), not because of their depth histograms, which agree to a few tenths of a per cent.\n"
+    << "The impacts where several subspheres touch have a higher F_max (reference: " << decimals(ref.f_multi) << " N against "
+    << decimals(ref.f_single) << " N) and are\nmore frequent at large N (" << decimals(rows[1].multi_sim, 3) << " for a, "
+    << decimals(rows.back().multi_sim, 3) << " for d), so they "
+    << (sim_hi - sim_lo < pred_hi - pred_lo ? "narrow" : "widen") << " the spread the contact radius sets.\n\n"
+    << "The reference lies " << decimals(f_sphere - ref.f_sim) << " N below the sphere (" << decimals(f_sphere, 3) << " N): a single subsphere of\n"
+    << "radius " << decimals(ref.radius, 2) << "R predicts " << decimals(ref.f_pred) << " N, "
+    << decimals(100 * (f_sphere - ref.f_pred) / (f_sphere - ref.f_sim), 0)
+    << " % of the gap, and the multiple contacts (" << decimals(100 * ref.multi_sim, 1) << " % of its impacts) take back the difference.\n"
+    << "The first-order criterion for a second contact (its support gap within the first contact's overlap plus the turn\n"
+    << "the impulse gives the body), evaluated for each impact's orientation before it is simulated, disagrees with the\n"
+    << "simulation in the table's last column; over the measure its probability differs from the simulated fraction\n"
+    << "(binomial standard error √(q(1 − q)/n) over the n impacts) by";
+  for (const auto& x : rows) {
+    const double n = double(nlohmann::json::parse(read_text(out / "impacts" / x.name / "summary.json"))["count"]);
+    const double se = std::sqrt(std::max(1e-300, x.multi_sim * (1 - x.multi_sim) / n));
+    r << " " << decimals(std::abs(x.multi_pred - x.multi_sim) / se, 1) << "σ (" << x.name << ")" << (&x == &rows.back() ? ".\n" : ",");
+  }
+  r << "(The criterion is first order in the body's turn and ignores the second contact's effect on the first.)\n";
+  if (plots)
+    r << "\n![contact radius and F_max predicted against simulated](figures/fig8_contact.png)\n\n"
+      << "*Fig. 8: (a) the distribution of the contact radius — the owner of the support point — under the scene's\n"
+      << "measure; (b) each impact's simulated F_max against its single-contact prediction: single contacts lie on the line.*\n";
+  return r.str();
 }
 
 }  // namespace
@@ -230,6 +331,8 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
     << (resolved > 0 ? "At this ensemble size the particles, statistically similar in depth, are distinguishable in impact statistics."
                      : "At this ensemble size the particles are indistinguishable in impact statistics.")
     << "\n";
+
+  r << "\n" << contact_section(out, plots);
   return r.str();
 }
 
