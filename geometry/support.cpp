@@ -583,11 +583,11 @@ SupportStatistics support_statistics(const SupportRegions& r, const SupportOptio
 }
 
 SupportStatistics sampled_support_statistics(const Particle& p_in, const SupportOptions& o, std::uint64_t count,
-                                             const OwnerQuantities& extra) {
+                                             const OwnerQuantities& extra, std::optional<std::uint64_t> seed) {
   check(o);
   require(count >= 1, "sampled_support_statistics", "count", "must be >= 1");
   const Particle p = normalised(p_in);
-  const DirectionSampler sampler{count, o.measure, false, 0};
+  const DirectionSampler sampler{count, o.measure, seed.has_value(), seed.value_or(0)};
   std::vector<std::uint32_t> owner(count);
   std::vector<double> h(count);
   support_owners(p, sampler, 0, owner, h);

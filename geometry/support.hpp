@@ -111,8 +111,10 @@ SupportStatistics support_statistics(const SupportRegions& s, const SupportOptio
                                      const OwnerQuantities& extra = {});
 
 /// The same estimated from `count` directions of the measure's deterministic set (the sampler of
-/// the sampled profile): owner frequencies, depth statistics and the extras as sample means.
+/// the sampled profile), or Monte Carlo directions from `seed`: owner frequencies, depth
+/// statistics and the extras as sample means.
 SupportStatistics sampled_support_statistics(const Particle& p, const SupportOptions& options, std::uint64_t count,
-                                             const OwnerQuantities& extra = {});
+                                             const OwnerQuantities& extra = {},
+                                             std::optional<std::uint64_t> seed = std::nullopt);
 
 }  // namespace qsphere

@@ -96,8 +96,8 @@ void radius_histogram(const SupportStatistics& s, int bins, ContactStatistics& o
 // The multi-contact fraction and (when `f_edges` is given) the F_max histogram on `count`
 // directions of the measure's lattice.
 void sample(const Particle& p, const Model& m, Measure measure, std::uint64_t count, ContactStatistics& out,
-            const std::vector<double>* f_edges) {
-  const DirectionSampler sampler{count, measure, false, 0};
+            const std::vector<double>* f_edges, std::optional<std::uint64_t> seed = std::nullopt) {
+  const DirectionSampler sampler{count, measure, seed.has_value(), seed.value_or(0)};
   struct Acc {
     std::uint64_t multi = 0;
     std::vector<double> f;
@@ -203,7 +203,8 @@ ContactStatistics contact_statistics(const SupportRegions& regions, const dem::I
 }
 
 ContactStatistics sampled_contact_statistics(const Particle& p, const dem::ImpactOptions& engine,
-                                             const ContactStatisticsOptions& o, std::uint64_t count) {
+                                             const ContactStatisticsOptions& o, std::uint64_t count,
+                                             std::optional<std::uint64_t> seed) {
   const Model m(p, engine);
   ContactStatistics out;
   OwnerQuantities q;
@@ -218,7 +219,7 @@ ContactStatistics sampled_contact_statistics(const Particle& p, const dem::Impac
   SupportOptions so;
   so.measure = o.measure;
   so.bins = o.bins;
-  out.support = sampled_support_statistics(p, so, count, q);
+  out.support = sampled_support_statistics(p, so, count, q, seed);
   const auto& sm = out.support.smooth;
   out.f_max_mean = sm[0];
   out.f_max_std = std::sqrt(std::max(0.0, sm[1] - sm[0] * sm[0]));
@@ -226,7 +227,7 @@ ContactStatistics sampled_contact_statistics(const Particle& p, const dem::Impac
   out.t_contact_std = std::sqrt(std::max(0.0, sm[3] - sm[2] * sm[2]));
   // F_max's sampled range, then its histogram on the same directions.
   double f_lo = std::numeric_limits<double>::infinity(), f_hi = -f_lo;
-  const DirectionSampler sampler{count, o.measure, false, 0};
+  const DirectionSampler sampler{count, o.measure, seed.has_value(), seed.value_or(0)};
   for (std::uint64_t i = 0; i < count; ++i) {
     const Eigen::Vector3d d = sampler(i);
     const double f = m.at(support_point(p, d).owner, d).f_max;
@@ -236,7 +237,7 @@ ContactStatistics sampled_contact_statistics(const Particle& p, const dem::Impac
   out.f_max_edges = equal_edges(f_lo, f_hi, o.bins);
   out.f_max_histogram_exact = false;
   radius_histogram(out.support, o.bins, out);
-  sample(p, m, o.measure, count, out, &out.f_max_edges);
+  sample(p, m, o.measure, count, out, &out.f_max_edges, seed);
   return out;
 }
 

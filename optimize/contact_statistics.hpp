@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "dem/impact.hpp"
@@ -38,9 +39,11 @@ struct ContactStatistics {
 ContactStatistics contact_statistics(const SupportRegions& regions, const dem::ImpactOptions& engine,
                                      const ContactStatisticsOptions& options);
 
-/// The same estimated from `count` directions of the measure's lattice (every value a sample mean).
+/// The same estimated from `count` directions of the measure's lattice, or Monte Carlo directions
+/// from `seed` (every value a sample mean).
 ContactStatistics sampled_contact_statistics(const Particle& normalised_particle, const dem::ImpactOptions& engine,
-                                             const ContactStatisticsOptions& options, std::uint64_t count);
+                                             const ContactStatisticsOptions& options, std::uint64_t count,
+                                             std::optional<std::uint64_t> seed = std::nullopt);
 
 /// The first-order multi-contact criterion for direction d of the normalised particle `p`: the
 /// owner's single contact, and whether another subsphere's support gap is within its reach.

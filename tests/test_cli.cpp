@@ -486,3 +486,40 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
   EXPECT_EQ(meta["evaluations"], 400) << "the budget is evaluations, not seconds";
   EXPECT_NE(slurp(one / "report.md").find("400 evaluations of optimisation per particle"), std::string::npos);
 }
+
+TEST_F(Cli, SupportJsonHasTheOwnersDepthsAndPredictions) {
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  ASSERT_EQ(run("generate regular --n 120 --radius 0.3 --depth 0.05 --seed 2 -o p.json").code, 0);
+  const Outcome r = run("support p.json --scene '" + scene + "' --json -o s.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(dir_ / "s.json"));
+  EXPECT_EQ(j["format"], "qsphere-support/1");
+  EXPECT_EQ(j["measure"], "paper-angles") << "the scene's orientation sampling by default";
+  double omega = 0, prob = 0;
+  for (const auto& w : j["owners"]) {
+    omega += double(w["solid_angle"]);
+    prob += double(w["probability"]);
+    EXPECT_LT(int(w["index"]), 120);
+  }
+  EXPECT_EQ(j["hull_subspheres"], j["owners"].size());
+  EXPECT_NEAR(omega, 4 * M_PI, 1e-12);
+  EXPECT_NEAR(prob, 1.0, 1e-12);
+  for (const char* k : {"mean", "median", "max", "histogram"}) EXPECT_TRUE(j["support_depth"].contains(k)) << k;
+  for (const char* k : {"f_max_mean", "f_max_std", "t_contact_mean", "t_contact_std", "f_max_histogram", "multi_contact_probability"})
+    EXPECT_TRUE(j["predicted"].contains(k)) << k;
+  EXPECT_GT(double(j["predicted"]["f_max_mean"]), 0);
+  EXPECT_EQ(j["scene"]["mass_model"], "enveloping-sphere");
+  // Sampled on the lattice: the same owners, probabilities to the lattice's accuracy.
+  const Outcome s = run("support p.json --scene '" + scene + "' --normals 200000 --json -o n.json");
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto n = nlohmann::json::parse(slurp(dir_ / "n.json"));
+  EXPECT_EQ(n["method"], "sampled");
+  EXPECT_NEAR(double(n["predicted"]["f_max_mean"]), double(j["predicted"]["f_max_mean"]), 1e-3);
+  // A human table, and bad input named with exit 2.
+  const Outcome h = run("support p.json --scene '" + scene + "' --measure uniform");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("owners"), std::string::npos);
+  const Outcome bad = run("support p.json --scene missing.toml");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("missing.toml"), std::string::npos) << bad.err;
+}

@@ -10,6 +10,7 @@
 
 #include "dem/scene.hpp"
 #include "dem/single_contact.hpp"
+#include "geometry/counter_rng.hpp"
 #include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/support.hpp"
@@ -46,7 +47,8 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       "samples M directions instead. Geometry /R, forces in N, times in s.");
   struct Args {
     std::string particle, scene, measure, output;
-    std::uint64_t normals = 0, multi = 200000;
+    std::uint64_t normals = 0, multi = 200000, seed = 0;
+    bool random = false;
     int bins = 40;
     double tol = 1e-10;
     bool json = false, exact = false;
@@ -59,6 +61,8 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
   auto* ex = cmd->add_flag("--exact", a->exact, "exact integrals over the owner regions (the default)");
   cmd->add_option("--normals", a->normals, "sample this many directions of the measure's lattice instead")
       ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(ex);
+  cmd->add_flag("--random", a->random, "--normals: Monte Carlo directions from --seed instead of the lattice");
+  cmd->add_option("--seed", a->seed, "seed for --random")->capture_default_str();
   cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--tol", a->tol, "error budget of the exact integrals")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--multi-contact-directions", a->multi, "lattice directions for the multi-contact probability (exact mode)")
@@ -81,7 +85,8 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       SupportRegions regions;
       optimize::ContactStatistics c;
       if (sampled) {
-        c = optimize::sampled_contact_statistics(p, engine, o, a->normals);
+        if (a->random) c = optimize::sampled_contact_statistics(p, engine, o, a->normals, a->seed);
+        else c = optimize::sampled_contact_statistics(p, engine, o, a->normals);
       } else {
         regions = support_regions(p);
         c = optimize::contact_statistics(regions, engine, o);
@@ -129,7 +134,14 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
               {"v0", engine.v0}}},
             {"units", "geometry /R; forces N; times s; solid angles sr"},
             {"wall_time_s", secs}};
-        if (sampled) j["normals"] = a->normals;
+        if (sampled) {
+          j["normals"] = a->normals;
+          j["directions"] = a->random ? "random" : "lattice";
+          if (a->random) {
+            j["seed"] = a->seed;
+            j["rng"] = kCounterRngName;
+          }
+        }
         else {
           j["tol"] = a->tol;
           j["error"] = s.error;
