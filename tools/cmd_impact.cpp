@@ -150,7 +150,10 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       "its \"run\" block holds the wall time and thread count). World frame: wall z = 0, normal +z;\n"
       "quaternions (qw,qx,qy,qz) map body to world; the particle touches the wall at t = 0 moving\n"
       "at (0, 0, -v0) without spin. SI units. The same seed gives byte-identical impacts.csv at any\n"
-      "--threads. Scene format: data/scenes/paper.toml and the README.");
+      "--threads. Each row also holds the single-contact prediction made from the shape before the\n"
+      "impact is simulated (first_subsphere, f_max_single, t_contact_single, multi_contact_predicted;\n"
+      "elastic, frictionless), and summary.json's \"prediction\" block compares it with the\n"
+      "simulation. Scene format: data/scenes/paper.toml and the README.");
   struct Args {
     std::string scene, particle, out;
     std::uint64_t count = 0, seed = 0;

@@ -86,7 +86,8 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->footer(
       "Steps (each prints what it did and how long it took): the reference particle (N = 300,\n"
       "R_k = 0.2R, depth 0.05R); particles a-d (N = 160, 100, 80, 40) optimised against it; their\n"
-      "exact depth statistics, meshes (PLY, STL), clump files (xyzr, LIGGGHTS) and renders; impact\n"
+      "exact depth statistics, support statistics with the scene's single-contact predictions,\n"
+      "meshes (PLY, STL), clump files (xyzr, LIGGGHTS) and renders; impact\n"
       "ensembles for the reference, a-d and the perfect sphere, plus the reference with each of\n"
       "three of the scene's choices reversed (orientations uniform <-> paper-angles, mass\n"
       "enveloping-sphere <-> solid, rotation on <-> off); Tables 1-2; figures (matplotlib);\n"

@@ -168,6 +168,6 @@ for name, label in SAMPLES:
 ax2.plot([lo, hi], [lo, hi], color="black", linewidth=0.8, label="simulated = predicted")
 ax2.set_xlabel("predicted single-contact F_max (N)")
 ax2.set_ylabel("simulated F_max (N)")
-ax2.set_title("Fig. 8b: simulated against predicted (off the line: several contacts)")
+ax2.set_title("Fig. 8b: simulated against predicted F_max (above the line: several contacts)", fontsize=9)
 ax2.legend(fontsize=8, markerscale=3)
 save(fig, "fig8_contact")
