@@ -303,8 +303,9 @@ inline void second_kick(const ImpactEngine::Setup& s, Motion& m, const Eigen::Ma
 }
 
 // The single-contact prediction of this orientation: the first subsphere, its elastic impact, and
-// whether a listed subsphere (all within the skin, which covers every reach the criterion can
-// give for the turn coefficients of compact bodies) reaches the wall during it.
+// whether another subsphere reaches the wall during it. Every subsphere's gap is known from the
+// placement; one bound on the turn coefficient (|β| ≤ m_eff |I⁻¹(r_k×d)| · 2·reach) clears the
+// far ones with a comparison each.
 inline void predict_single_contact(const ImpactEngine::Setup& s, const Eigen::Matrix3d& R, std::uint32_t first,
                                    const ImpactEngine::Workspace& w, ImpactResult& res) {
   const Vector3d d = -R.row(2).transpose();  // the body direction facing the wall
@@ -312,8 +313,11 @@ inline void predict_single_contact(const ImpactEngine::Setup& s, const Eigen::Ma
   res.first_subsphere = first;
   res.f_max_single = c.f_max;
   res.t_contact_single = c.t_contact;
-  for (const std::uint32_t j : w.candidates)
-    if (j != first && reaches(w.gap[j], c, turn_coefficient(s.contact, c, s.body[first], s.body[j], d))) {
+  const double beta_max = c.m_eff * (s.contact.inv_I * s.body[first].cross(d)).norm() * 2 * s.reach;
+  static const double duration = hertz_duration_factor();
+  const double clear = c.delta_max * (1 + beta_max * (1 + duration));
+  for (std::uint32_t j = 0; j < s.n; ++j)
+    if (j != first && w.gap[j] < clear && reaches(w.gap[j], c, turn_coefficient(s.contact, c, s.body[first], s.body[j], d))) {
       res.multi_contact_predicted = true;
       break;
     }

@@ -14,9 +14,10 @@ namespace qsphere::dem {
 
 namespace {
 
-// I(s) = ∫₀^s (1 − x^(5/2))^(−1/2) dx, the time to overlap s·δ_max in units of δ_max/v0. With
-// x = 1 − u² the integrand 2u/√(1 − (1 − u²)^(5/2)) is analytic on [0, 1] (it tends to 2/√(5/2)
-// at u = 0), so 24-point Gauss–Legendre over [√(1 − s), 1] is exact to rounding.
+// I(s) = ∫₀^s (1 − x^(5/2))^(−1/2) dx, the time to overlap s·δ_max in units of δ_max/v0, in two
+// pieces on which 24-point Gauss–Legendre is exact to rounding: below x = 1/2 with x = v² (the
+// integrand (1 − v⁵)^(−1/2) is analytic), above it with x = 1 − u² (2u/√(1 − (1 − u²)^(5/2)) is
+// analytic for u² ≤ 1/2 and tends to 2/√(5/2) at u = 0, the endpoint singularity of the original).
 double hertz_time(double s) {
   static const auto rule = [] {
     constexpr int n = 24;
@@ -26,14 +27,20 @@ double hertz_time(double s) {
     gsl_integration_glfixed_table_free(t);
     return std::pair(x, w);
   }();
-  const double u0 = std::sqrt(std::max(0.0, 1 - s)), h = 1 - u0;
-  double sum = 0;
-  for (std::size_t i = 0; i < rule.first.size(); ++i) {
-    const double u = u0 + h * rule.first[i], x = 1 - u * u;
-    const double q = 1 - x * x * std::sqrt(x);
-    sum += rule.second[i] * (q > 0 ? 2 * u / std::sqrt(q) : 2 / std::sqrt(2.5));
+  auto gl = [&](double a, double b, auto f) {
+    double sum = 0;
+    for (std::size_t i = 0; i < rule.first.size(); ++i) sum += rule.second[i] * f(a + (b - a) * rule.first[i]);
+    return (b - a) * sum;
+  };
+  const double lo = std::min(s, 0.5);
+  double I = gl(0.0, std::sqrt(lo), [](double v) { return 2 * v / std::sqrt(1 - v * v * v * v * v); });
+  if (s > 0.5) {
+    I += gl(std::sqrt(std::max(0.0, 1 - s)), std::sqrt(0.5), [](double u) {
+      const double x = 1 - u * u, q = 1 - x * x * std::sqrt(x);
+      return q > 0 ? 2 * u / std::sqrt(q) : 2 / std::sqrt(2.5);
+    });
   }
-  return h * sum;
+  return I;
 }
 
 }  // namespace
@@ -93,7 +100,8 @@ double reach_factor(double beta) {
 
 bool reaches(double gap, const SingleContact& c, double beta) {
   // F(β) ≤ 1 + |β| (1 + 2I₁): most gaps are cleared without evaluating F.
-  const double bound = 1 + std::abs(beta) * (1 + hertz_duration_factor());
+  static const double duration = hertz_duration_factor();
+  const double bound = 1 + std::abs(beta) * (1 + duration);
   if (gap >= c.delta_max * bound) return false;
   return gap < c.delta_max * reach_factor(beta);
 }

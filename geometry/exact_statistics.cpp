@@ -91,7 +91,8 @@ struct SmoothIntegrand {
     std::copy(v.begin(), v.end(), g);
   }
   void cuts(const Data&, const Frame&, const PatchArc&, std::vector<double>&) const {}
-  void finish(const Data&, const Frame& F, bool antipole, double* sum, double* err) const {
+  void finish(const Data&, const Frame& F, const Patch& patch, double* sum, double* err) const {
+    const bool antipole = patch.antipole;
     // Inner (meridian) rule error: the full meridian θ ∈ [0, π] with every piece halved, times
     // 2π, bounds what the fixed rule can lose on any meridian of this patch.
     const Smooth g = smooth_meridian(F, kPi, 1.0, 0.0), gf = smooth_meridian(F, kPi, 1.0, 0.0, true);
@@ -205,8 +206,8 @@ struct BandIntegrand {
     for (std::size_t i = 1; i + 1 < M.b.size(); ++i) patch::latitude_crossings(F, arc, M.b[i], c);
   }
 
-  void finish(const Data& M, const Frame&, bool antipole, double* sum, double*) const {
-    if (!antipole) return;
+  void finish(const Data& M, const Frame&, const Patch& patch, double* sum, double*) const {
+    if (!patch.antipole) return;
     const std::vector<double>& g = M.cum.back();
     for (std::size_t j = 0; j < g.size(); ++j) sum[j] += 2 * kPi * g[j];
   }

@@ -49,7 +49,9 @@ enum class PatchState : std::uint8_t {
 
 /// One patch on its carrier sphere. The boundary integrals use a frame with `pole` as the polar
 /// axis of the carrier's unit normals; `antipole` says whether the normal −pole lies in the patch
-/// (then Green's theorem adds the integral over the whole carrier).
+/// (then Green's theorem adds the integral over the whole carrier). When −pole lies on the
+/// patch's boundary, [wedge_from, wedge_to] (radians, the frame's azimuth; wedge_to > wedge_from)
+/// are the directions from −pole into the patch, and the term covers only that wedge.
 struct Patch {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< the carrier sphere's centre
   double radius = 0.0;                               ///< and radius
@@ -57,6 +59,7 @@ struct Patch {
   PatchState state = PatchState::Covered;
   std::vector<std::uint32_t> arcs;  ///< indices into PatchArrangement::arcs
   bool antipole = false;
+  double wedge_from = 0, wedge_to = 0;
 };
 
 struct PatchArrangement {

@@ -126,8 +126,9 @@ struct PatchSums {
 ///   Data prepare(const Frame&, std::uint32_t k) const; per-patch precomputation (any type)
 ///   void meridian(const Data&, const Frame&, const ArcPoint&, double* g) const;  G at (θ, φ)
 ///   void cuts(const Data&, const Frame&, const PatchArc&, std::vector<double>& c) const;  (if kSplitsArcs)
-///   void finish(const Data&, const Frame&, bool antipole, double* sum, double* err) const;
-///       the patch's own terms: the whole-carrier integral when antipole, inner-rule error bounds.
+///   void finish(const Data&, const Frame&, const Patch&, double* sum, double* err) const;
+///       the patch's own terms: the whole-carrier integral when Patch::antipole (or over its
+///       wedge), inner-rule error bounds.
 ///
 /// `per_patch`, when given, receives each patch's own sums (empty for the patches not integrated).
 template <class Integrand>
@@ -169,7 +170,7 @@ PatchSums integrate_patches(const PatchArrangement& s, const Integrand& in, doub
         adaptive_gk(f, arc.t0, arc.t1, budget, 0, width, sum.data(), err.data(), work.data());
       }
     }
-    in.finish(data, F, s.patches[k].antipole, sum.data(), err.data());
+    in.finish(data, F, s.patches[k], sum.data(), err.data());
     per[k].sum = std::move(sum);
     per[k].err = std::move(err);
   });

@@ -1,8 +1,10 @@
 // The support function's owner regions and their exact statistics. Region k is built from the
 // ties with its candidate neighbours (kept arcs of the tie circles, as the outer surface keeps its
 // creases), certified against every other subsphere by a bounding cap, then integrated in the
-// frame with pole +z, where both measures have closed-form meridian integrals: W(θ) = 1 − cos θ
-// (solid angle) and θ/2π² (the paper's angles), and a zonal band is a set of θ-intervals.
+// frame with pole +z, where both measures have closed-form meridian integrals: W(θ) = (1 − cos θ)/4π
+// (solid angle) and θ/2π² (the paper's angles); a zonal band is bounded by pieces of the region's
+// arcs and arcs of its level circles, on which W holds too. A boundary through −z is handled by
+// the wedge it leaves there.
 // Normalised units (R = 1). Thread-safety: pure functions.
 #include "geometry/support.hpp"
 
@@ -63,26 +65,6 @@ SupportPoint support_of(const Particle& p, const Eigen::Vector3d& d) {
   return s;
 }
 
-// Ball k's ball lies inside ball j's (R_j − R_k ≥ |X_j − X_k|): j's support is never below k's.
-// Near-duplicates (as for the outer surface) keep the lower index.
-std::vector<bool> dominated_balls(const std::vector<Sphere>& s) {
-  const std::size_t n = s.size();
-  std::vector<bool> dom(n, false);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) {
-    for (std::size_t j = 0; j < n && !dom[k]; ++j) {
-      if (j == k) continue;
-      const double d = (s[j].centre - s[k].centre).norm();
-      const double tol = kNearDuplicate * std::max(s[j].radius, s[k].radius);
-      if (d <= tol && std::abs(s[j].radius - s[k].radius) <= tol) {
-        if (j < k) dom[k] = true;
-        continue;
-      }
-      if (s[j].radius - s[k].radius >= d) dom[k] = true;
-    }
-  });
-  return dom;
-}
-
 // The tie circle of k and j on the unit sphere, (X_k − X_j)·d = R_j − R_k, axis from j towards k
 // so region k lies on the left in +t; nullopt when one of them always wins.
 std::optional<Circle3> tie_circle(const Sphere& k, const Sphere& j) {
@@ -99,6 +81,9 @@ TrigConstraint beats(const Circle3& c, const Sphere& k, const Sphere& l, int id)
   return {c.radius * w.dot(c.e1), c.radius * w.dot(c.e2), (l.radius - k.radius) - w.dot(c.centre), id};
 }
 
+// A constraint that vanishes on the whole circle: l ties with k exactly where j does.
+bool vanishes(const TrigConstraint& g) { return std::abs(g.A) <= 1e-12 && std::abs(g.B) <= 1e-12 && std::abs(g.C) <= 1e-12; }
+
 bool wins_all(const std::vector<Sphere>& s, std::uint32_t k, const std::vector<std::uint32_t>& against,
               const Eigen::Vector3d& d) {
   const double hk = s[k].centre.dot(d) + s[k].radius;
@@ -107,21 +92,39 @@ bool wins_all(const std::vector<Sphere>& s, std::uint32_t k, const std::vector<s
   return true;
 }
 
-// The boundary of region k against `cand`: the kept arcs of each tie circle.
+// The boundary of region k against `cand`: the kept arcs of each tie circle. When another
+// subsphere ties with k on the same circle, the circle is kept once (for the lower index) if both
+// keep k on the same side, and the region is empty (it lies on the circle) if they face apart:
+// `flat` is then set.
 struct BoundaryArc {
   std::uint32_t j;
   Circle3 circle;
   KeptArc arc;
 };
-std::vector<BoundaryArc> boundary_of(const std::vector<Sphere>& s, std::uint32_t k, const std::vector<std::uint32_t>& cand) {
+std::vector<BoundaryArc> boundary_of(const std::vector<Sphere>& s, std::uint32_t k, const std::vector<std::uint32_t>& cand,
+                                     bool& flat) {
   std::vector<BoundaryArc> out;
   std::vector<TrigConstraint> cons;
+  flat = false;
   for (std::uint32_t j : cand) {
     const auto c = tie_circle(s[k], s[j]);
     if (!c) continue;
     cons.clear();
-    for (std::uint32_t l : cand)
-      if (l != j) cons.push_back(beats(*c, s[k], s[l], int(l)));
+    bool drop = false;
+    for (std::uint32_t l : cand) {
+      if (l == j) continue;
+      const TrigConstraint g = beats(*c, s[k], s[l], int(l));
+      if (!vanishes(g)) {
+        cons.push_back(g);
+        continue;
+      }
+      if ((s[k].centre - s[l].centre).dot(s[k].centre - s[j].centre) < 0) {
+        flat = true;  // k wins only on the circle itself: measure zero
+        return {};
+      }
+      drop = drop || l < j;  // the same tie twice: the lower index keeps it
+    }
+    if (drop) continue;
     for (const KeptArc& a : kept_arcs(cons)) out.push_back({j, *c, a});
   }
   return out;
@@ -161,10 +164,15 @@ Region region_of(const std::vector<Sphere>& s, const std::vector<bool>& dom, std
   std::sort(r.cand.begin(), r.cand.end());
   const Eigen::Vector3d probe = s[k].centre.norm() > 0 ? Eigen::Vector3d(s[k].centre.normalized()) : Eigen::Vector3d::UnitZ();
   for (;;) {
-    r.boundary = boundary_of(s, k, r.cand);
+    bool flat = false;
+    r.boundary = boundary_of(s, k, r.cand, flat);
     Eigen::Vector3d centre = probe;
     double radius = kPi;
     r.whole = r.empty = false;
+    if (flat) {
+      r.empty = true;
+      return r;  // more constraints only shrink it
+    }
     if (r.boundary.empty()) {
       // No boundary: the region (so far) is the whole sphere or nothing.
       if (!wins_all(s, k, r.cand, probe)) {
@@ -199,6 +207,64 @@ Region region_of(const std::vector<Sphere>& s, const std::vector<bool>& dom, std
     r.cand.insert(r.cand.end(), add.begin(), add.end());
     std::sort(r.cand.begin(), r.cand.end());
   }
+}
+
+// The directions from the point p into {d : w_i·d ≥ c_i for all i}: an interval of the frame's
+// azimuth φ (directions cos φ b1 + sin φ b2 at p), the whole circle, or none. A constraint not
+// tight at p either holds near p or empties the wedge; a tight one keeps the half-plane its
+// gradient points into (or, with a gradient along p, nothing or everything, by its sign).
+struct Wedge {
+  bool full = false, empty = false;
+  double from = 0, to = 0;
+};
+Wedge wedge_at(const Eigen::Vector3d& p, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2,
+               const std::vector<std::pair<Eigen::Vector3d, double>>& cons) {
+  Wedge wd;
+  std::vector<double> ang;
+  for (const auto& [w, c] : cons) {
+    const double g = w.dot(p) - c, tol = 1e-12 * (1 + w.norm());
+    if (g < -tol) {
+      wd.empty = true;
+      return wd;
+    }
+    if (g > tol) continue;
+    const Eigen::Vector3d t = w - w.dot(p) * p;  // the gradient in the tangent plane
+    if (!(t.norm() > 1e-12 * w.norm())) {
+      if (w.dot(p) > 0) {  // w ∥ p: g = |w|(cos ε − 1) < 0 around p
+        wd.empty = true;
+        return wd;
+      }
+      continue;  // g = |w|(1 − cos ε) > 0 around p
+    }
+    ang.push_back(std::atan2(t.dot(b2), t.dot(b1)));
+  }
+  if (ang.empty()) {
+    wd.full = true;
+    return wd;
+  }
+  // Half-planes of half-width π/2 about each angle meet iff the angles lie within an arc < π.
+  std::sort(ang.begin(), ang.end());
+  double gap = ang.front() + 2 * kPi - ang.back();
+  std::size_t after = 0;  // the angle that follows the largest gap
+  for (std::size_t i = 1; i < ang.size(); ++i)
+    if (ang[i] - ang[i - 1] > gap) gap = ang[i] - ang[i - 1], after = i;
+  const double span = 2 * kPi - gap;
+  if (!(span < kPi)) {
+    wd.empty = true;
+    return wd;
+  }
+  const double first = ang[after], last = first + span;
+  wd.from = last - 0.5 * kPi;
+  wd.to = first + 0.5 * kPi;
+  return wd;
+}
+
+// The constraints of region k (k beats each candidate) in the form w·d ≥ c.
+std::vector<std::pair<Eigen::Vector3d, double>> region_constraints(const std::vector<Sphere>& s, std::uint32_t k,
+                                                                   const std::vector<std::uint32_t>& cand) {
+  std::vector<std::pair<Eigen::Vector3d, double>> c;
+  for (std::uint32_t l : cand) c.push_back({s[k].centre - s[l].centre, s[l].radius - s[k].radius});
+  return c;
 }
 
 // The probability measure's weight along a meridian of the +z frame, dμ = w(θ) dθ dφ, and its
@@ -252,12 +318,19 @@ struct OwnerIntegrand {
       }
   }
   void cuts(const Data&, const Frame&, const PatchArc&, std::vector<double>&) const {}
-  void finish(const Data& D, const Frame& F, bool antipole, double* sum, double* err) const {
-    if (!antipole) return;
+  // Green's whole-sphere term over the directions at −pole that enter the region: the full
+  // meridians integrated over that azimuth range (adaptive: the extras are not zonal).
+  void finish(const Data& D, const Frame& F, const Patch& P, double* sum, double* err) const {
+    double from = 0, to = 2 * kPi;
+    if (!P.antipole) {
+      if (!(P.wedge_to > P.wedge_from)) return;
+      from = P.wedge_from;
+      to = P.wedge_to;
+    }
     const std::size_t w = width();
     std::vector<double> work(3 * w);
     auto f = [&](double phi, double* v) { meridian_at(D, F, kPi, std::cos(phi), std::sin(phi), v); };
-    patch::adaptive_gk(f, 0.0, 2 * kPi, budget, 0, w, sum, err, work.data());
+    patch::adaptive_gk(f, from, to, budget, 0, w, sum, err, work.data());
   }
 };
 
@@ -305,7 +378,7 @@ std::vector<double> zonal_probabilities(const SupportRegions& r, const MeasureW&
     }
     const Frame F(r.patches[k]);
     const Eigen::Vector3d& a = zb.axis;
-    double err = 0, work[3];
+    double err = 0, work[3];  // err: the quadrature's own estimate, a sink (the budget bounds it)
     // ∫ W(θ(t)) φ'(t) dt along an arc of `q` in the patch frame, walked with sign.
     auto line = [&](const PatchArc& arc, double t0, double t1, double sign, double piece_tol) {
       double sum = 0;
@@ -348,10 +421,22 @@ std::vector<double> zonal_probabilities(const SupportRegions& r, const MeasureW&
         if (below >= 0) p[below] -= I;
       }
     }
-    // Green's whole-sphere term, for the band that holds −pole.
-    if (r.patches[k].antipole) {
-      const int b = bin_of(zb, -a.dot(F.pole));
-      if (b >= 0) p[b] += 1.0;
+    // Green's whole-sphere term (∫ W(π) dφ = width/2π) for each band at −pole: the region's wedge
+    // there, cut by the band's level circles when they pass through −pole.
+    const Patch& P = r.patches[k];
+    if (P.antipole || P.wedge_to > P.wedge_from) {
+      const Eigen::Vector3d south = -F.pole;
+      const double c0 = a.dot(south), tol = 1e-12;
+      const auto region = region_constraints(s, k, r.neighbours[k]);
+      for (std::size_t i = 0; i + 1 < zb.levels.size(); ++i) {
+        if (zb.bin[i] < 0 || c0 < zb.levels[i] - tol || c0 > zb.levels[i + 1] + tol) continue;
+        auto cons = region;
+        cons.push_back({a, zb.levels[i]});
+        cons.push_back({-a, -zb.levels[i + 1]});
+        const Wedge wd = wedge_at(south, F.b1, F.b2, cons);
+        if (wd.full) p[zb.bin[i]] += 1.0;
+        else if (!wd.empty) p[zb.bin[i]] += (wd.to - wd.from) / (2 * kPi);
+      }
     }
   });
   std::vector<double> total(nbins, 0.0);
@@ -397,7 +482,9 @@ SupportRegions support_regions(const Particle& p_in) {
   out.particle = normalised(p_in);
   const auto& s = out.particle.spheres;
   const std::size_t n = s.size();
-  const std::vector<bool> dom = dominated_balls(s);
+  // A ball inside another's (R_j − R_k ≥ |X_j − X_k|) never owns: the same rule, near-duplicates
+  // included, as the outer surface's buried subspheres.
+  const std::vector<bool> dom = buried_spheres(s);
   std::vector<Region> regions(n);
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) { regions[k] = region_of(s, dom, std::uint32_t(k)); });
   out.neighbours.resize(n);
@@ -411,7 +498,9 @@ SupportRegions support_regions(const Particle& p_in) {
     P.pole = Eigen::Vector3d::UnitZ();
     P.state = dom[k] ? PatchState::Buried : PatchState::Covered;
   }
-  // Each tie arc once: from the lower index's side, or from the side that knows the other.
+  // Each region keeps its own copy of its boundary arcs (left = k, right = the subsphere tying
+  // across): a tie seen twice (coincident circles) is then still the region's own, and the two
+  // sides of an arc are integrated each from its own region, as they would be from a shared one.
   std::map<std::array<std::uint32_t, 4>, int> vertex_ids;
   auto vertex = [&](std::uint32_t k, std::uint32_t j, int id, const Eigen::Vector3d& approx) {
     if (id == kNoBreak || id < 0) return -1;
@@ -436,8 +525,6 @@ SupportRegions support_regions(const Particle& p_in) {
   };
   for (std::uint32_t k = 0; k < n; ++k)
     for (const BoundaryArc& b : regions[k].boundary) {
-      const auto& nj = regions[b.j].cand;
-      if (b.j < k && std::binary_search(nj.begin(), nj.end(), k)) continue;
       PatchArc a;
       a.circle = b.circle;
       a.t0 = b.arc.t0;
@@ -449,16 +536,25 @@ SupportRegions support_regions(const Particle& p_in) {
       a.v1 = vertex(k, b.j, b.arc.id1, b.circle.at(b.arc.t1));
       out.arcs.push_back(a);
     }
-  for (std::uint32_t a = 0; a < out.arcs.size(); ++a) {
-    out.patches[out.arcs[a].left].arcs.push_back(a);
-    out.patches[out.arcs[a].right].arcs.push_back(a);
-  }
+  for (std::uint32_t a = 0; a < out.arcs.size(); ++a) out.patches[out.arcs[a].left].arcs.push_back(a);
   for (std::uint32_t k = 0; k < n; ++k) {
     if (dom[k]) continue;
     if (!out.patches[k].arcs.empty()) out.patches[k].state = PatchState::Bounded;
     else if (regions[k].whole) out.patches[k].state = PatchState::Whole;
   }
-  decide_antipoles(out, [&](std::uint32_t k, const Eigen::Vector3d& d) { return owns(out, k, d); });
+  // Green's whole-sphere term needs the directions at −z inside each region: all, none, or the
+  // wedge a boundary through −z leaves (a tie circle through −z, a vertex at −z).
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!out.integrable(k)) continue;
+    Patch& P = out.patches[k];
+    const patch::Frame F(P);
+    const Wedge wd = wedge_at(-P.pole, F.b1, F.b2, region_constraints(s, k, out.neighbours[k]));
+    P.antipole = wd.full;
+    if (!wd.full && !wd.empty) {
+      P.wedge_from = wd.from;
+      P.wedge_to = wd.to;
+    }
+  }
   return out;
 }
 
@@ -571,6 +667,11 @@ SupportStatistics support_statistics(const SupportRegions& r, const SupportOptio
   st.depth_mean = total[2] / total[0];
   st.depth_p = zonal_probabilities(r, mw, std::size_t(o.bins), [&](std::uint32_t k) { return depth_bins(s[k], st.depth_edges); },
                                    prob, o.tol);
+  // The bins cover every depth, so the deepest is the complement: its top edge is the deepest
+  // support, which a tie circle can realise exactly (a centred subsphere's region).
+  double rest = total[0];
+  for (std::size_t b = 0; b + 1 < st.depth_p.size(); ++b) rest -= st.depth_p[b];
+  st.depth_p.back() = rest;
   for (double& p : st.depth_p) p /= total[0];
   for (const auto& w : st.owners) st.radius_mean += w.radius * w.probability / total[0];
   if (extra.width) st.smooth.assign(total.begin() + 3, total.begin() + 3 + extra.width);

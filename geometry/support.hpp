@@ -41,9 +41,11 @@ void support_owners(const Particle& p, const DirectionSampler& sampler, std::uin
                     std::span<double> h);
 
 /// The owner regions as a sphere-patch arrangement: patch k is subsphere k's region (Buried when
-/// its ball lies inside another's, or it is a later near-duplicate: it never owns), arcs of the
-/// circles where two subspheres tie (left: the region on the side of the axis X_k − X_j), vertices
-/// where three tie. `neighbours[k]`: the subspheres whose ties bound region k, found and then
+/// its ball lies inside another's, or it is a later near-duplicate: it never owns), bounded by
+/// arcs of the circles where two subspheres tie; each region lists its own copy of each of its
+/// arcs (left = k, on the side of the axis X_k − X_j; right = j, which holds its own copy), and
+/// the vertices are one per tie triple (where four or more tie at one point, it is listed once
+/// per triple). `neighbours[k]`: the subspheres whose ties bound region k, found and then
 /// certified exactly (every other subsphere loses to k on a cap that contains the region).
 struct SupportRegions : PatchArrangement {
   Particle particle;  ///< normalised (R = 1)
@@ -71,6 +73,8 @@ struct ZonalBins {
 };
 
 /// What a caller integrates with the support statistics, as functions of (owner k, unit d).
+/// `smooth` is called from TBB tasks, concurrently: it must be thread-safe and start no TBB work
+/// of its own (the caller's quadrature buffers are per thread).
 struct OwnerQuantities {
   std::size_t width = 0;  ///< smooth values per call, integrated under the measure
   std::function<void(std::uint32_t k, const Eigen::Vector3d& d, double* out)> smooth;

@@ -89,7 +89,7 @@ void radius_histogram(const SupportStatistics& s, int bins, ContactStatistics& o
   out.radius_p.assign(bins, 0.0);
   for (const auto& w : s.owners) {
     const int b = bin_in(out.radius_edges, w.radius);
-    if (b >= 0) out.radius_p[b] += w.probability;
+    if (b >= 0) out.radius_p[b] += w.probability / s.probability_total;
   }
 }
 
@@ -108,7 +108,7 @@ void sample(const Particle& p, const Model& m, Measure measure, std::uint64_t co
       [&](const tbb::blocked_range<std::uint64_t>& r, Acc a) {
         for (std::uint64_t i = r.begin(); i < r.end(); ++i) {
           const Eigen::Vector3d d = sampler(i);
-          a.multi += multi_contact_at(p, m.o, m.body, d);
+          a.multi += multi_contact_at(p, m.o, m.body, d, m.scale);
           if (f_edges) {
             const int b = bin_in(*f_edges, m.at(support_point(p, d).owner, d).f_max);
             if (b >= 0) a.f[b] += 1.0 / double(count);
@@ -129,9 +129,8 @@ void sample(const Particle& p, const Model& m, Measure measure, std::uint64_t co
 }  // namespace
 
 bool multi_contact_at(const Particle& p, const dem::ImpactOptions& engine, const dem::ContactBody& body,
-                      const Eigen::Vector3d& d) {
+                      const Eigen::Vector3d& d, double scale) {
   const SupportPoint s = support_point(p, d);
-  const double scale = engine.spheres.front().radius / p.spheres.front().radius;
   const std::uint32_t k = s.owner;
   const dem::SingleContact c = dem::single_contact(body, engine.spheres[k].radius, engine.spheres[k].centre, d);
   for (std::uint32_t j = 0; j < p.spheres.size(); ++j) {
@@ -148,10 +147,9 @@ ContactStatistics contact_statistics(const SupportRegions& regions, const dem::I
   ContactStatistics out;
   // F_max's range: over each region, r̂_k·d spans an interval, and F is monotone in its square.
   double f_lo = std::numeric_limits<double>::infinity(), f_hi = -f_lo;
-  for (std::uint32_t k = 0; k < regions.patches.size(); ++k) {
+  for (std::uint32_t k = 0; k < regions.patches.size() && m.zonal(); ++k) {
     if (!regions.integrable(k)) continue;
     const Eigen::Vector3d r = engine.spheres[k].centre;
-    if (!m.zonal()) break;
     double c2_lo = 1, c2_hi = 1;
     if (r.norm() > 0) {
       const auto [lo, hi] = axis_range(regions, k, r.normalized());

@@ -47,7 +47,8 @@ ContactStatistics sampled_contact_statistics(const Particle& normalised_particle
 
 /// The first-order multi-contact criterion for direction d of the normalised particle `p`: the
 /// owner's single contact, and whether another subsphere's support gap is within its reach.
+/// `scale`: metres per unit of p (the scene's R). O(N).
 bool multi_contact_at(const Particle& p, const dem::ImpactOptions& engine, const dem::ContactBody& body,
-                      const Eigen::Vector3d& d);
+                      const Eigen::Vector3d& d, double scale);
 
 }  // namespace qsphere::optimize

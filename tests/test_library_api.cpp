@@ -53,8 +53,8 @@ struct NormalZSquared {
     return s;
   }
   void cuts(const Data&, const patch::Frame&, const PatchArc&, std::vector<double>&) const {}
-  void finish(const Data&, const patch::Frame& F, bool antipole, double* sum, double*) const {
-    if (!antipole) return;
+  void finish(const Data&, const patch::Frame& F, const Patch& patch, double* sum, double*) const {
+    if (!patch.antipole) return;
     constexpr int m = 48;
     for (int i = 0; i < m; ++i)
       sum[0] += meridian_value(F, kPi, std::cos(2 * kPi * i / m), std::sin(2 * kPi * i / m)) * 2 * kPi / m;

@@ -80,7 +80,7 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
   // errors where one subsphere touched at a time, and the multi-contact criterion's record.
   nlohmann::json prediction;
   {
-    std::size_t single = 0, predicted = 0, observed = 0, both = 0;
+    std::size_t single = 0, sequential = 0, predicted = 0, observed = 0, both = 0;
     double ef = 0, et = 0, f_single = 0, t_single = 0;
     for (const auto& x : r) {
       const bool multi = x.contacts_max >= 2;
@@ -91,12 +91,14 @@ nlohmann::json impact_summary(const dem::Scene& s, const dem::ImpactOptions& o, 
       t_single += x.t_contact_single / double(r.size());
       if (x.contacts_max != 1) continue;
       ++single;
+      sequential += x.contacts_distinct > 1;  // one at a time, but more than one in turn
       ef = std::max(ef, std::abs(x.f_max_single / x.f_max - 1));
       et = std::max(et, std::abs(x.t_contact_single / x.t_contact - 1));
     }
     const double n = double(std::max<std::size_t>(1, r.size()));
     prediction = {{"model", "elastic frictionless Hertz impact through the first subsphere, effective mass of the rotation model"},
                   {"single_contact_fraction", double(single) / n},
+                  {"single_contact_sequential", sequential},
                   {"f_max_rel_error_max", ef},
                   {"t_contact_rel_error_max", et},
                   {"predicted_multi_contact_fraction", double(predicted) / n},

@@ -261,6 +261,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         for (const char* f : {"summary.json", "impacts.csv"}) rep_in.push_back(out / "impacts" / d / f);
       for (const auto& s : particles) rep_in.push_back(out / "profiles" / (s.name + ".json"));
       for (const auto& s : particles) rep_in.push_back(out / "supports" / (s.name + ".json"));
+      for (const auto& s : particles) rep_in.push_back(out / "particles" / (s.name + ".json"));
       rep_in.push_back(a->scene);
       const std::string budget_text = a->optimize_evals ? std::to_string(a->optimize_evals) + " evaluations"
                                                         : format_double(a->optimize_seconds) + " s";

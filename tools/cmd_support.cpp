@@ -59,22 +59,24 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("--measure", a->measure, "uniform | paper-angles (default: the scene's orientation sampling)")
       ->check(CLI::IsMember({"uniform", "paper-angles"}));
   auto* ex = cmd->add_flag("--exact", a->exact, "exact integrals over the owner regions (the default)");
-  cmd->add_option("--normals", a->normals, "sample this many directions of the measure's lattice instead")
-      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(ex);
-  cmd->add_flag("--random", a->random, "--normals: Monte Carlo directions from --seed instead of the lattice");
-  cmd->add_option("--seed", a->seed, "seed for --random")->capture_default_str();
+  auto* normals = cmd->add_option("--normals", a->normals, "sample this many directions of the measure's lattice instead")
+                      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(ex);
+  auto* random = cmd->add_flag("--random", a->random, "--normals: Monte Carlo directions from --seed instead of the lattice")
+                     ->needs(normals);
+  cmd->add_option("--seed", a->seed, "seed for --random")->capture_default_str()->needs(random);
   cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(CLI::Range(1, 100000));
-  cmd->add_option("--tol", a->tol, "error budget of the exact integrals")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--tol", a->tol, "error budget of the exact integrals")->capture_default_str()->check(CLI::PositiveNumber)
+      ->excludes(normals);
   cmd->add_option("--multi-contact-directions", a->multi, "lattice directions for the multi-contact probability (exact mode)")
-      ->capture_default_str()->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)));
+      ->capture_default_str()->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(normals);
   cmd->add_flag("--json", a->json, "JSON output (format qsphere-support/1)");
   cmd->add_option("-o,--output", a->output, "write to this file (atomically) instead of stdout");
   cmd->callback([a, &action] {
     action = [a] {
       const auto t0 = std::chrono::steady_clock::now();
       const dem::Scene scene = dem::load_scene(a->scene);
-      const dem::ImpactOptions engine = scene_impact_options(scene, a->particle);
       const Particle p = normalised(read_particle(a->particle).particle);
+      const dem::ImpactOptions engine = scene_impact_options(scene, p, a->particle);
       const bool paper = a->measure.empty() ? scene.orientation == dem::OrientationSampling::paper_angles : a->measure == "paper-angles";
       optimize::ContactStatisticsOptions o;
       o.measure = paper ? Measure::PaperAngles : Measure::SolidAngle;

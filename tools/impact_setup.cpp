@@ -12,7 +12,10 @@ namespace qsphere::cli {
 dem::ImpactOptions scene_impact_options(const dem::Scene& s, const std::string& particle_path) {
   const std::string path = particle_path.empty() ? s.particle_file : particle_path;
   if (path.empty()) throw InputError(s.source, "particle.file", "no particle: give particle.file or --particle");
-  const Particle p = normalised(read_particle(path).particle);
+  return scene_impact_options(s, normalised(read_particle(path).particle), path);
+}
+
+dem::ImpactOptions scene_impact_options(const dem::Scene& s, const Particle& p, const std::string& path) {
   std::vector<dem::Subsphere> spheres;
   for (const auto& sp : p.spheres) spheres.push_back({sp.centre, sp.radius});
   if (s.mass_model != dem::MassModel::solid) return dem::impact_options(s, spheres);

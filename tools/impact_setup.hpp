@@ -7,6 +7,7 @@
 
 #include "dem/impact.hpp"
 #include "dem/scene.hpp"
+#include "geometry/particle.hpp"
 
 namespace qsphere::cli {
 
@@ -15,5 +16,8 @@ namespace qsphere::cli {
 /// GeometryError naming the file for mass = "solid" of a particle whose outer surface is not a
 /// closed radial graph.
 dem::ImpactOptions scene_impact_options(const dem::Scene& scene, const std::string& particle_path);
+
+/// The same for a particle already read (normalised, R = 1); `source` names it in errors.
+dem::ImpactOptions scene_impact_options(const dem::Scene& scene, const Particle& normalised_particle, const std::string& source);
 
 }  // namespace qsphere::cli

@@ -149,6 +149,12 @@ std::string contact_section(const fs::path& out, bool plots) {
     pred_lo = std::min(pred_lo, rows[i].f_pred), pred_hi = std::max(pred_hi, rows[i].f_pred);
   }
   for (const auto& x : rows) ef = std::max(ef, x.ef), et = std::max(et, x.et);
+  double err_lo = INFINITY, err_hi = 0;  // the held-out depth-histogram errors of a–d, %
+  for (const char* n : {"a", "b", "c", "d"}) {
+    const auto meta = nlohmann::json::parse(read_text(out / "particles" / (std::string(n) + ".json")))["meta"];
+    const double e = meta.value("histogram_error_heldout_percent", NAN);
+    err_lo = std::min(err_lo, e), err_hi = std::max(err_hi, e);
+  }
   const Row& ref = rows.front();
   r << "\nEvery impact in which one subsphere touched at a time is predicted from the shape alone to "
     << sci(ef) << " in F_max and " << sci(et) << " in T_c (worst over the five particles; the DEM's own step error at dt =\n"
@@ -156,7 +162,8 @@ std::string contact_section(const fs::path& out, bool plots) {
     << " %); the single-contact prediction alone spreads " << decimals(pred_hi - pred_lo) << " N (" << decimals(100 * (pred_hi / pred_lo - 1), 1)
     << " %), i.e. " << decimals(100 * (pred_hi - pred_lo) / (sim_hi - sim_lo), 0)
     << " % of it: the particles differ because their hulls are made of different subspheres (fewer, larger ones at small N:\n"
-    << "F ∝ K^(2/5) m_eff^(3/5) ∝ R_k^(1/5)), not because of their depth histograms, which agree to a few tenths of a per cent.\n"
+    << "F ∝ K^(2/5) m_eff^(3/5) ∝ R_k^(1/5)), not because of their depth histograms, which agree to "
+    << decimals(err_lo, 2) << "–" << decimals(err_hi, 2) << " % (Table 1).\n"
     << "The impacts where several subspheres touch have a higher F_max (reference: " << decimals(ref.f_multi) << " N against "
     << decimals(ref.f_single) << " N) and are\nmore frequent at large N (" << decimals(rows[1].multi_sim, 3) << " for a, "
     << decimals(rows.back().multi_sim, 3) << " for d), so they "
@@ -164,13 +171,14 @@ std::string contact_section(const fs::path& out, bool plots) {
     << "The reference lies " << decimals(f_sphere - ref.f_sim) << " N below the sphere (" << decimals(f_sphere, 3) << " N): a single subsphere of\n"
     << "radius " << decimals(ref.radius, 2) << "R predicts " << decimals(ref.f_pred) << " N, "
     << decimals(100 * (f_sphere - ref.f_pred) / (f_sphere - ref.f_sim), 0)
-    << " % of the gap, and the multiple contacts (" << decimals(100 * ref.multi_sim, 1) << " % of its impacts) take back the difference.\n"
+    << " % of the gap, and the multiple contacts (" << decimals(100 * ref.multi_sim, 1) << " % of its impacts) lift its mean from there to\n"
+    << decimals(ref.f_sim) << " N.\n"
     << "The first-order criterion for a second contact (its support gap within the first contact's overlap plus the turn\n"
     << "the impulse gives the body), evaluated for each impact's orientation before it is simulated, disagrees with the\n"
     << "simulation in the table's last column; over the measure its probability differs from the simulated fraction\n"
     << "(binomial standard error √(q(1 − q)/n) over the n impacts) by";
   for (const auto& x : rows) {
-    const double n = double(nlohmann::json::parse(read_text(out / "impacts" / x.name / "summary.json"))["count"]);
+    const double n = double(x.count);  // the complete impacts, over which the fraction is taken
     const double se = std::sqrt(std::max(1e-300, x.multi_sim * (1 - x.multi_sim) / n));
     r << " " << decimals(std::abs(x.multi_pred - x.multi_sim) / se, 1) << "σ (" << x.name << ")" << (&x == &rows.back() ? ".\n" : ",");
   }
