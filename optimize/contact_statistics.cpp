@@ -82,6 +82,28 @@ std::vector<double> equal_edges(double lo, double hi, int bins) {
   return e;
 }
 
+// F_max and t_contact with their squares, integrated over each owner's region.
+OwnerQuantities moment_quantities(const Model& m) {
+  OwnerQuantities q;
+  q.width = 4;  // F, F², T, T²
+  q.smooth = [&m](std::uint32_t k, const Eigen::Vector3d& d, double* v) {
+    const dem::SingleContact c = m.at(k, d);
+    v[0] = c.f_max;
+    v[1] = c.f_max * c.f_max;
+    v[2] = c.t_contact;
+    v[3] = c.t_contact * c.t_contact;
+  };
+  return q;
+}
+
+// Means and standard deviations from moment_quantities' integrals over a total measure `tot`.
+void set_moments(const std::vector<double>& sm, double tot, ContactStatistics& out) {
+  out.f_max_mean = sm[0] / tot;
+  out.f_max_std = std::sqrt(std::max(0.0, sm[1] / tot - out.f_max_mean * out.f_max_mean));
+  out.t_contact_mean = sm[2] / tot;
+  out.t_contact_std = std::sqrt(std::max(0.0, sm[3] / tot - out.t_contact_mean * out.t_contact_mean));
+}
+
 void radius_histogram(const SupportStatistics& s, int bins, ContactStatistics& out) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto& w : s.owners) lo = std::min(lo, w.radius), hi = std::max(hi, w.radius);
@@ -169,15 +191,7 @@ ContactStatistics contact_statistics(const SupportRegions& regions, const dem::I
     }
   }
   out.f_max_edges = equal_edges(f_lo, f_hi, o.bins);
-  OwnerQuantities q;
-  q.width = 4;  // F, F², T, T²
-  q.smooth = [&](std::uint32_t k, const Eigen::Vector3d& d, double* v) {
-    const dem::SingleContact c = m.at(k, d);
-    v[0] = c.f_max;
-    v[1] = c.f_max * c.f_max;
-    v[2] = c.t_contact;
-    v[3] = c.t_contact * c.t_contact;
-  };
+  OwnerQuantities q = moment_quantities(m);
   if (m.zonal()) {
     q.bins = std::size_t(o.bins);
     q.zonal = [&](std::uint32_t k) { return f_bins(m, k, out.f_max_edges); };
@@ -187,12 +201,7 @@ ContactStatistics contact_statistics(const SupportRegions& regions, const dem::I
   so.bins = o.bins;
   so.tol = o.tol;
   out.support = support_statistics(regions, so, q);
-  const auto& sm = out.support.smooth;
-  const double tot = out.support.probability_total;
-  out.f_max_mean = sm[0] / tot;
-  out.f_max_std = std::sqrt(std::max(0.0, sm[1] / tot - out.f_max_mean * out.f_max_mean));
-  out.t_contact_mean = sm[2] / tot;
-  out.t_contact_std = std::sqrt(std::max(0.0, sm[3] / tot - out.t_contact_mean * out.t_contact_mean));
+  set_moments(out.support.smooth, out.support.probability_total, out);
   out.f_max_histogram_exact = m.zonal();
   if (m.zonal()) out.f_max_p = out.support.zonal_p;
   radius_histogram(out.support, o.bins, out);
@@ -205,24 +214,12 @@ ContactStatistics sampled_contact_statistics(const Particle& p, const dem::Impac
                                              std::optional<std::uint64_t> seed) {
   const Model m(p, engine);
   ContactStatistics out;
-  OwnerQuantities q;
-  q.width = 4;
-  q.smooth = [&](std::uint32_t k, const Eigen::Vector3d& d, double* v) {
-    const dem::SingleContact c = m.at(k, d);
-    v[0] = c.f_max;
-    v[1] = c.f_max * c.f_max;
-    v[2] = c.t_contact;
-    v[3] = c.t_contact * c.t_contact;
-  };
+  OwnerQuantities q = moment_quantities(m);
   SupportOptions so;
   so.measure = o.measure;
   so.bins = o.bins;
   out.support = sampled_support_statistics(p, so, count, q, seed);
-  const auto& sm = out.support.smooth;
-  out.f_max_mean = sm[0];
-  out.f_max_std = std::sqrt(std::max(0.0, sm[1] - sm[0] * sm[0]));
-  out.t_contact_mean = sm[2];
-  out.t_contact_std = std::sqrt(std::max(0.0, sm[3] - sm[2] * sm[2]));
+  set_moments(out.support.smooth, 1.0, out);  // sampled sums are already means
   // F_max's sampled range, then its histogram on the same directions.
   double f_lo = std::numeric_limits<double>::infinity(), f_hi = -f_lo;
   const DirectionSampler sampler{count, o.measure, seed.has_value(), seed.value_or(0)};
