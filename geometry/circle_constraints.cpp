@@ -34,9 +34,11 @@ std::vector<KeptArc> kept_arcs(const std::vector<TrigConstraint>& cons) {
     br.push_back({wrap(phi + delta), g.id});
     br.push_back({wrap(phi - delta), g.id});
   }
+  // cos t and sin t once per test point, not once per constraint (the same values as eval).
   auto holds = [&](double t) {
+    const double c = std::cos(t), s = std::sin(t);
     for (const auto& g : cons)
-      if (g.eval(t) < 0.0) return false;
+      if (g.A * c + g.B * s - g.C < 0.0) return false;
     return true;
   };
   std::vector<KeptArc> out;
@@ -82,5 +84,39 @@ std::vector<KeptArc> kept_arcs(const std::vector<TrigConstraint>& cons) {
   return out;
 }
 
+namespace {
+bool any_kept_of(const TrigConstraint* cons, std::size_t n) {
+  thread_local std::vector<double> br;  // reused: this runs for every trial of the optimiser
+  br.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const TrigConstraint& g = cons[i];
+    const double R = std::hypot(g.A, g.B);
+    if (!(R > 0.0) || std::abs(g.C) >= R) continue;
+    const double phi = std::atan2(g.B, g.A), delta = std::acos(g.C / R);
+    br.push_back(wrap(phi + delta));
+    br.push_back(wrap(phi - delta));
+  }
+  auto holds = [&](double t) {
+    const double c = std::cos(t), s = std::sin(t);
+    for (std::size_t i = 0; i < n; ++i)
+      if (cons[i].A * c + cons[i].B * s - cons[i].C < 0.0) return false;
+    return true;
+  };
+  if (br.empty()) return holds(0.0);
+  std::sort(br.begin(), br.end());
+  for (std::size_t i = 0; i < br.size(); ++i) {
+    const double b = i + 1 < br.size() ? br[i + 1] : br[0] + kTwoPi;
+    if (holds(0.5 * (br[i] + b))) return true;
+  }
+  return false;
+}
+}  // namespace
+
+bool any_kept(const std::vector<TrigConstraint>& cons, std::size_t lead) {
+  // The lead constraints alone hold on a superset of where all hold: nowhere there, nowhere at all
+  // (up to pieces of measure zero, which kept_arcs does not report either).
+  if (lead > 0 && lead < cons.size() && !any_kept_of(cons.data(), lead)) return false;
+  return any_kept_of(cons.data(), cons.size());
+}
 
 }  // namespace qsphere::arcs

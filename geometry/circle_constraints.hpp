@@ -31,4 +31,9 @@ double wrap(double t);
 /// A breakpoint between two kept pieces is no vertex (a constraint that touches without cutting).
 std::vector<KeptArc> kept_arcs(const std::vector<TrigConstraint>& cons);
 
+/// Whether kept_arcs(cons) is non-empty, decided with an early exit (one sin/cos per piece tested).
+/// The first `lead` constraints are decided alone first: when they hold nowhere, nothing else is
+/// computed. Constraints that reject most of the circle are best placed first.
+bool any_kept(const std::vector<TrigConstraint>& cons, std::size_t lead = 0);
+
 }  // namespace qsphere::arcs

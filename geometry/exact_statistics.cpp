@@ -309,7 +309,8 @@ ExactProfile exact_profile(const ParticleGeometry& g, const ExactOptions& o) {
   const std::vector<double> v = band_sums(s, S, tol);
   MeasureStatistics* ms[2] = {&r.solid_angle, &r.surface};
   const double totals[2] = {r.solid_angle.total, r.surface.total};
-  const auto medians = exact_medians(s, totals, std::min(0.0, r.z_min) - 1e-12, r.z_max + 1e-12, tol);
+  const auto medians = o.medians ? exact_medians(s, totals, std::min(0.0, r.z_min) - 1e-12, r.z_max + 1e-12, tol)
+                                 : std::array<double, 2>{std::nan(""), std::nan("")};
   for (int m = 0; m < 2; ++m) {
     MeasureStatistics& st = *ms[m];
     const int off = m * (4 + o.bins);

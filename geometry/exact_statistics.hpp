@@ -21,6 +21,7 @@ struct ExactOptions {
   double tol = 1e-10;  ///< target absolute error of z_mean /R (and of the normalised integrals)
   int bins = 30;
   std::optional<std::pair<double, double>> range;  ///< histogram range /R; default [min(0, z_min), z_max]
+  bool medians = true;  ///< false: z_median is NaN, at a quarter of the cost (the rest is unchanged)
 };
 
 /// Statistics under one measure: `solid_angle` weights by dΩ (the paper's A = 4πR²), `surface`

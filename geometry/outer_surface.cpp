@@ -35,12 +35,26 @@ TrigConstraint outside_ball(const Circle3& c, const Sphere& s, int id) {
           -(w.squaredNorm() + c.radius * c.radius - s.radius * s.radius), id};
 }
 
+// Inside ball s along the circle (the complement of outside_ball; boundary points count for both).
+TrigConstraint inside_ball(const Circle3& c, const Sphere& s) {
+  const TrigConstraint g = outside_ball(c, s, 0);
+  return {-g.A, -g.B, -g.C, 0};
+}
+
 // Facing away from O on sphere X: (q − X)·q ≥ 0.
 TrigConstraint front_facing(const Circle3& c, const Eigen::Vector3d& X, int id) {
   const Eigen::Vector3d m = c.centre;
   const Eigen::Vector3d g = 2 * m - X;
   return {c.radius * g.dot(c.e1), c.radius * g.dot(c.e2),
           -(m.squaredNorm() + c.radius * c.radius - X.dot(m)), id};
+}
+
+// +1: the facing constraint g holds all round the circle, −1: nowhere, 0: it changes sign. A
+// sphere containing O (outside_o false) faces away from O everywhere.
+int facing_everywhere(bool outside_o, const TrigConstraint& g) {
+  if (!outside_o) return 1;
+  const double R = std::hypot(g.A, g.B);
+  return -g.C >= R ? 1 : (-g.C <= -R ? -1 : 0);
 }
 
 // Pieces of the crease circle c of spheres a and b that lie outside every other ball (`outside`,
@@ -53,12 +67,8 @@ std::size_t folded_pieces(const Circle3& c, const Sphere& a, const Sphere& b,
   auto flip = [](TrigConstraint g) { return TrigConstraint{-g.A, -g.B, -g.C, g.id}; };
   // A fold needs the circle to face away from O on one sphere and towards O on the other; when
   // either sphere faces the same way all round the circle and the other does too, there is none.
-  auto sign_everywhere = [](const TrigConstraint& g) {  // +1: g ≥ 0 all round, −1: g ≤ 0, 0: both
-    const double R = std::hypot(g.A, g.B);
-    return -g.C >= R ? 1 : (-g.C <= -R ? -1 : 0);
-  };
-  const int fa = sa ? sign_everywhere(front_facing(c, a.centre, -1)) : 1;
-  const int fb = sb ? sign_everywhere(front_facing(c, b.centre, -2)) : 1;
+  const int fa = facing_everywhere(sa, front_facing(c, a.centre, -1));
+  const int fb = facing_everywhere(sb, front_facing(c, b.centre, -2));
   if (fa != 0 && fa == fb) return 0;
   // a faces away from O and b faces O; then the converse.
   if (sb) {
@@ -236,46 +246,48 @@ class Builder {
 
 OuterSurface outer_surface(const Particle& p) { return Builder(p).build(); }
 
-bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphere*>& others) {
+bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphere*>& others, const MovedBall* moved) {
   const auto c = crease_circle(a, b);
   if (!c) return false;
-  std::vector<TrigConstraint> cons;
-  cons.reserve(others.size());
-  for (const Sphere* s : others) cons.push_back(outside_ball(*c, *s, 0));
-  return folded_pieces(*c, a, b, cons) > 0;
+  const bool sa = a.centre.norm() > a.radius, sb = b.centre.norm() > b.radius;
+  auto flip = [](TrigConstraint g) { return TrigConstraint{-g.A, -g.B, -g.C, g.id}; };
+  const TrigConstraint fa = front_facing(*c, a.centre, -1), fb = front_facing(*c, b.centre, -2);
+  if (facing_everywhere(sa, fa) != 0 && facing_everywhere(sa, fa) == facing_everywhere(sb, fb)) return false;
+  // The same pieces as folded_pieces, decided with an early exit: the facing constraints first,
+  // since they reject most of the circle before the balls are tested.
+  thread_local std::vector<TrigConstraint> f;
+  auto folds = [&](bool a_away) {
+    f.clear();
+    if (moved) {
+      f.push_back(inside_ball(*c, moved->from));
+      f.push_back(outside_ball(*c, moved->to, 0));
+    }
+    if (a_away) {
+      if (sa) f.push_back(fa);
+      f.push_back(flip(fb));
+    } else {
+      f.push_back(flip(fa));
+      if (sb) f.push_back(fb);
+    }
+    const std::size_t lead = f.size();
+    for (const Sphere* s : others) f.push_back(outside_ball(*c, *s, 0));
+    return arcs::any_kept(f, lead);
+  };
+  return (sb && folds(true)) || (sa && folds(false));
 }
 
-bool silhouette_exposed(const Sphere& k, const std::vector<const Sphere*>& others) {
+bool silhouette_exposed(const Sphere& k, const std::vector<const Sphere*>& others, const MovedBall* moved) {
   const auto circle = silhouette_circle(k);
   if (!circle) return false;
-  const Circle3& c = *circle;
-  // The same decision as kept_arcs (some piece between breakpoints outside every ball), with one
-  // sin/cos per piece and an early exit: this runs for every trial of the optimiser.
-  std::vector<TrigConstraint> cons;
-  std::vector<double> br;
-  cons.reserve(others.size());
-  for (const Sphere* s : others) {
-    cons.push_back(outside_ball(c, *s, 0));
-    const TrigConstraint& g = cons.back();
-    const double R = std::hypot(g.A, g.B);
-    if (!(R > 0.0) || std::abs(g.C) >= R) continue;
-    const double phi = std::atan2(g.B, g.A), delta = std::acos(g.C / R);
-    br.push_back(wrap(phi + delta));
-    br.push_back(wrap(phi - delta));
+  thread_local std::vector<TrigConstraint> cons;  // reused: this runs for every trial of the optimiser
+  cons.clear();
+  if (moved) {  // first: they leave little or nothing of the circle to examine
+    cons.push_back(inside_ball(*circle, moved->from));
+    cons.push_back(outside_ball(*circle, moved->to, 0));
   }
-  auto holds = [&](double t) {
-    const double ct = std::cos(t), st = std::sin(t);
-    for (const auto& g : cons)
-      if (g.A * ct + g.B * st - g.C < 0.0) return false;
-    return true;
-  };
-  if (br.empty()) return holds(0.0);
-  std::sort(br.begin(), br.end());
-  for (std::size_t i = 0; i < br.size(); ++i) {
-    const double b = i + 1 < br.size() ? br[i + 1] : br[0] + kTwoPi;
-    if (holds(0.5 * (br[i] + b))) return true;
-  }
-  return false;
+  const std::size_t lead = cons.size();
+  for (const Sphere* s : others) cons.push_back(outside_ball(*circle, *s, 0));
+  return arcs::any_kept(cons, lead);
 }
 
 bool on_patch(const OuterSurface& s, std::uint32_t k, const Eigen::Vector3d& p) {

@@ -40,14 +40,25 @@ struct OuterSurface : PatchArrangement {
 /// gives a valid but possibly slightly perturbed arrangement.
 OuterSurface outer_surface(const Particle& p);
 
+/// One subsphere's move, `from` → `to`: in a particle that was free of exposed silhouettes and
+/// folds before it, only the region `from` covered and `to` does not can have gained any.
+struct MovedBall {
+  Sphere from, to;
+};
+
 /// Whether any part of the silhouette of sphere k (its rim seen from O) lies outside every ball in
 /// `others`, i.e. is exposed as a cliff or the edge of a hole. False for a sphere containing O
 /// (it has no silhouette). Exact up to rounding; cost O(|others|²). Used for local checks.
-bool silhouette_exposed(const Sphere& k, const std::vector<const Sphere*>& others);
+/// With `moved`, only the part of the silhouette that the moved ball covered before and does not
+/// cover now is examined: the rest was decided before the move.
+bool silhouette_exposed(const Sphere& k, const std::vector<const Sphere*>& others,
+                        const MovedBall* moved = nullptr);
 
 /// Whether the crease of a and b, where outside every ball in `others`, faces O on exactly one of
 /// them somewhere (an overhang). Exact up to rounding; O(|others|²). Used for local checks.
-bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphere*>& others);
+/// With `moved`, only the part of the crease the moved ball uncovered (as for silhouette_exposed).
+bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphere*>& others,
+                  const MovedBall* moved = nullptr);
 
 /// The side test of a point p_body on the surface of `sphere`: outside every other unburied
 /// subsphere and on the half of its sphere facing away from O.
