@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -123,17 +124,32 @@ HroResult heuristic_random_optimize(BlockProblem& p, const HroOptions& o, const 
   const double base_seconds = s.seconds;
   std::vector<double> trial;
   auto elapsed = [&] { return base_seconds + std::chrono::duration<double>(clock::now() - t0).count(); };
+  // The schedule's progress: the larger budget fraction used (a clock read every 64 evaluations).
+  const bool eval_budget = o.max_evals != std::numeric_limits<std::uint64_t>::max() && o.max_evals > 0;
+  double seconds_now = s.seconds;
+  auto progress = [&] {
+    double f = eval_budget ? double(s.evals) / double(o.max_evals) : 0.0;
+    if (o.max_seconds > 0) f = std::max(f, seconds_now / o.max_seconds);
+    return std::min(f, 1.0);
+  };
+  double slack = -1;
   res.stop_reason = "evaluations";
   while (s.evals < o.max_evals) {
     if (s.goal <= o.target) { res.stop_reason = "target"; break; }
     if (o.stall_evals && s.evals - s.last_improvement >= o.stall_evals) { res.stop_reason = "stall"; break; }
     if (o.stop && o.stop->load(std::memory_order_relaxed)) { res.stop_reason = "interrupted"; break; }
-    if ((s.evals & 255) == 0 && o.max_seconds > 0 && elapsed() >= o.max_seconds) { res.stop_reason = "time"; break; }
+    if ((s.evals & 63) == 0 && o.max_seconds > 0) {
+      seconds_now = elapsed();
+      if (seconds_now >= o.max_seconds) { res.stop_reason = "time"; break; }
+    }
     if (o.refresh_evals && s.evals > 0 && s.evals % o.refresh_evals == 0) {
-      p.refresh(s.evals / o.refresh_evals);
+      s.refresh_progress = progress();
+      p.refresh(s.evals / o.refresh_evals, s.refresh_progress);
       s.goal = p.value();
       s.last_improvement = s.evals;  // a new sample set: measure stalls afresh
     }
+    const double threshold = o.threshold > 0 ? o.threshold * (1.0 - progress()) : 0.0;
+    if (threshold != slack) p.accept_worse_by(slack = threshold);
     const std::size_t b = gsl_rng_uniform_int(rng.get(), static_cast<unsigned long>(p.blocks()));
     const auto vars = p.block(b);
     trial.resize(vars.size());
@@ -143,11 +159,11 @@ HroResult heuristic_random_optimize(BlockProblem& p, const HroOptions& o, const 
     }
     const std::optional<double> f = p.propose(b, trial);
     ++s.evals;
-    const bool ok = f && *f <= s.goal;
+    const bool better = f && *f <= s.goal, ok = f && *f <= s.goal + threshold;
     for (std::size_t j = 0; j < vars.size(); ++j) {
       const std::size_t i = vars[j];
       const double range = p.upper(i) - p.lower(i);
-      step(i) = std::clamp(step(i) * (ok ? o.grow : o.shrink), o.min_step * range, o.max_step * range);
+      step(i) = std::clamp(step(i) * (better ? o.grow : o.shrink), o.min_step * range, o.max_step * range);
     }
     if (ok) {
       p.accept();

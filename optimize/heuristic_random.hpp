@@ -35,10 +35,15 @@ class BlockProblem {
   virtual void accept() = 0;
   /// Replaces the whole current point (for resuming); returns false when it is infeasible.
   virtual bool set_point(std::span<const double> x) = 0;
-  /// Called every HroOptions::refresh_evals evaluations with a running epoch number: a
-  /// sampled goal may draw new samples here (so the search cannot overfit one sample set) and
-  /// re-evaluate the current point. Default: nothing.
-  virtual void refresh(std::uint64_t /*epoch*/) {}
+  /// Called every HroOptions::refresh_evals evaluations with a running epoch number and the
+  /// schedule's progress in [0, 1] (HroOptions): a sampled goal may draw new samples here (so the
+  /// search cannot overfit one sample set), more of them as progress rises, and re-evaluate the
+  /// current point. Default: nothing.
+  virtual void refresh(std::uint64_t /*epoch*/, double /*progress*/) {}
+  /// The optimiser will accept trials up to `slack` worse than the current point (threshold
+  /// accepting): their constraints must be checked. A problem may skip expensive constraint
+  /// checks for trials beyond it (they are rejected anyway). Default: nothing to skip.
+  virtual void accept_worse_by(double /*slack*/) {}
 };
 
 /// f(x) with bounds as a BlockProblem: one block of all variables (the classical algorithm) or
@@ -80,6 +85,11 @@ struct HroOptions {
   /// e.g. p = variables per block, so every trial adapts the step of its kind of variable.
   std::size_t shared_step_period = 0;
   std::uint64_t refresh_evals = 0;  ///< call problem.refresh every this many evaluations (0: never)
+  /// Threshold accepting (Dueck & Scheuer 1990): a trial up to T worse than the current point is
+  /// accepted, T = threshold·(1 − progress), so the search can leave the shallow basins a count-
+  /// based goal is full of and ends greedy. Progress is the larger of evals/max_evals and
+  /// seconds/max_seconds (0 without either budget). 0: accept only trials that are not worse.
+  double threshold = 0;
   const std::atomic<bool>* stop = nullptr;  ///< set asynchronously (signal) to stop cleanly
   std::function<void(std::uint64_t evals, double goal)> progress;  ///< every 1024 evaluations
 };
@@ -90,6 +100,7 @@ struct HroState {
   double goal = 0;
   std::uint64_t evals = 0, accepted = 0, last_improvement = 0;
   double seconds = 0;
+  double refresh_progress = 0;  ///< the progress passed to the last problem.refresh
   std::string rng_state;  ///< GSL generator state, hex
 };
 
@@ -103,10 +114,12 @@ inline constexpr const char* kHroGenerator = "gsl_rng_mt19937";
 /// Minimises from the problem's current point (or from `resume`). Each step picks a block
 /// uniformly at random, draws a Gaussian trial x_i + σ_i·N(0, 1) for its variables, reflects it
 /// into the bounds (repair), evaluates, and accepts it if the goal is not worse (ties are accepted
-/// so the search crosses the plateaus of count-based goals) — otherwise, or when a constraint is
-/// violated, rejects it. Step sizes adapt per variable: ×grow after an acceptance, ×shrink after
-/// a rejection (Li & Rhinehart's heuristic of expanding after success and contracting after
-/// failure, with Rechenberg's 1/5-success factors). The current point is always the best seen.
+/// so the search crosses the plateaus of count-based goals), or not worse by more than the
+/// threshold T (HroOptions::threshold) — otherwise, or when a constraint is violated, rejects it.
+/// Step sizes adapt per variable: ×grow after a trial that is not worse, ×shrink otherwise (Li &
+/// Rhinehart's heuristic of expanding after success and contracting after failure, with
+/// Rechenberg's 1/5-success factors). Without a threshold the current point is always the best
+/// seen; with one, T has fallen to 0 by the end of the budget, so the search ends greedy.
 HroResult heuristic_random_optimize(BlockProblem& problem, const HroOptions& options,
                                     const HroState* resume = nullptr);
 

@@ -1,8 +1,8 @@
-// The multi-start optimisation of a statistically similar particle (the paper's section 3) as a
-// library call: the reference's exact histogram, independent starts under a time budget, the
-// chains that continue, resuming from a checkpoint, and the exact held-out check of the result.
-// Normalised units (R = 1). Thread-safety: optimize_shape is reentrant; it runs its starts on the
-// calling thread's TBB arena; `stop` may be set from any thread (or a signal handler).
+// The optimisation of a statistically similar particle (the paper's section 3) as a library
+// call: the reference's exact histogram, threshold-accepting heuristic random search on a ray
+// schedule, optional independent chains, resuming from a checkpoint, and the exact held-out check
+// of the result. Normalised units (R = 1). Thread-safety: optimize_shape is reentrant; it runs its
+// chains on the calling thread's TBB arena; `stop` may be set from any thread (or a signal handler).
 #pragma once
 
 #include <atomic>
@@ -23,26 +23,35 @@ namespace qsphere::optimize {
 /// ref.source()) unless its outer boundary is a closed radial graph.
 ReferenceHistogram reference_histogram(const ParticleGeometry& ref, int bins);
 
-/// The default number of training directions for N subspheres: 10000·N within [2e5, 8e5]. With
-/// 2e5 the held-out error ran 0.1–0.2 % above the training error (the search fits the sample's
-/// noise); 8e5 closed the gap at N ≥ 80, and small N, whose subspheres own large cones, keeps its
-/// evaluation rate with fewer.
+/// The default training directions at the end of the ray schedule (4e5) and at its start (5e4),
+/// for N subspheres. Measured on the study's reference, one thread, 5 s: a fixed 1e5 left the
+/// exact error 0.1–0.3 % above the training error (the search fits the sample's noise), a fixed
+/// 4e5 made early trials 4× dearer; the schedule 5e4 → 4e5 gives both the early speed and the
+/// final precision (README, "The optimiser's budget").
 std::uint64_t default_training_rays(std::size_t n);
+std::uint64_t default_start_rays(std::size_t n);
 
 struct ShapeOptimizeOptions {
-  ShapeOptions shape;             ///< N, bounds, free directions; rays = 0 takes default_training_rays(N)
+  /// N, bounds, free directions; rays = 0 takes default_training_rays(N), rays_start = 0
+  /// default_start_rays(N) (capped at rays)
+  ShapeOptions shape;
   std::uint64_t seed = 1;         ///< every random choice derives from it
   std::uint64_t max_evals = 0;    ///< evaluation budget (0: none)
-  double max_seconds = 55;        ///< time budget, s (0: none; with one, results depend on the machine)
+  double max_seconds = 10;        ///< time budget, s (0: none; with one, results depend on the machine)
   double target = 0;              ///< stop once the training goal is ≤ this (0: off)
   std::uint64_t stall = 0;        ///< stop after this many evaluations without improvement (0: off)
-  std::uint64_t refresh = 4000;   ///< redraw the training rays every this many evaluations (0: never)
-  /// Independent starts (seeds seed·1000003 + i) run concurrently for the first 40 % of a time
-  /// budget; the best two continue, one per thread, and the better is kept. One start without a
-  /// time budget or when resuming.
-  std::uint64_t starts = 4;
+  std::uint64_t refresh = 1000;   ///< redraw the training rays every this many evaluations (0: never)
+  /// Threshold accepting's initial slack in goal units (HroOptions::threshold), falling to 0 over
+  /// the budget. 5e-4 (0.05 % of histogram error) measured best of 0, 5e-4, 1e-3, 2e-3 (README).
+  /// Without a budget (stall or target only) the search is greedy on the final rays.
+  double threshold = 5e-4;
+  /// Independent chains (seeds seed·1000003 + i) from different starts, each running the whole
+  /// schedule; they share the threads (each gets the budget × min(threads, starts)/starts) and
+  /// the one with the smallest exact error is kept. One chain without a time budget or when
+  /// resuming (the result is then the same on any machine and thread count).
+  std::uint64_t starts = 1;
   const std::atomic<bool>* stop = nullptr;  ///< set to stop cleanly (the result is then interrupted)
-  /// Called from the continuing chain with the fraction of the budget done, in [0, 1].
+  /// Called from the first chain with the fraction of the budget done, in [0, 1].
   std::function<void(double)> progress;
 };
 
@@ -58,7 +67,7 @@ struct ShapeOptimizeResult {
   Particle particle;         ///< the best point found (R = 1)
   HroState state;            ///< of the chain that was kept
   std::string stop_reason;   ///< "evaluations", "time", "target", "stall", "interrupted"
-  std::uint64_t starts = 1, chosen_start = 0, run_seed = 0, rays = 0;
+  std::uint64_t starts = 1, chosen_start = 0, run_seed = 0, rays = 0, rays_start = 0;
   std::uint64_t evaluations_all_starts = 0;
   double time_s = 0;         ///< wall time of the whole search, starts included
   double r_min = 0, r_max = 0, sink_max = 0;  ///< the bounds in use
@@ -68,7 +77,8 @@ struct ShapeOptimizeResult {
 
 /// Optimises an N-subsphere particle whose depth histogram matches `ref`. `resume` continues an
 /// interrupted run (its checkpoint); the caller checks that it belongs to the same options.
-/// Throws InputError ("ShapeOptimizeOptions") for a run with no stopping rule or under 1000 rays.
+/// Throws InputError ("ShapeOptimizeOptions") for a run with no stopping rule, under 1000 rays,
+/// a negative threshold or no start.
 ShapeOptimizeResult optimize_shape(const ReferenceHistogram& ref, ShapeOptimizeOptions o,
                                    const ShapeCheckpoint* resume, const EmbreeDevice& device);
 

@@ -60,6 +60,7 @@ ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o,
   const ShapeBounds bounds = shape_bounds(ref, o);
   if (ref.edges.size() < 2 || ref.p.size() + 1 != ref.edges.size()) throw std::logic_error("bad reference histogram");
   require(o.rays >= 1000, "ShapeOptions", "rays", "at least 1000 training directions");
+  require(o.rays_start == 0 || o.rays_start >= 1000, "ShapeOptions", "rays_start", "at least 1000 training directions");
   const double rc = bounds.r_c;
   const double rmin = bounds.r_min, rmax = bounds.r_max, smax = bounds.sink_max;
   per_ = o.free_directions ? 4 : 2;
@@ -80,6 +81,7 @@ ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o,
   for (std::size_t k = 0; k < n_; ++k)
     for (std::size_t j = 0; j < per_; ++j) blocks_[k].push_back(k * per_ + j);
   seed_ = seed;
+  rays_ = rays_at(0.0);
   set_directions(Eigen::Matrix3d::Identity());
 
   // Gaussian random start.
@@ -105,7 +107,7 @@ void ShapeProblem::set_directions(const Eigen::Matrix3d& rot) {
   // Directions are stored cell by cell, so a cone is a few contiguous index ranges: the per-
   // direction state a trial touches is then read nearly sequentially, and cone lists come out
   // sorted, which lets a trial visit the union of the old and new cone by a merge.
-  std::vector<Eigen::Vector3d> fib = fibonacci_nodes(o_.rays);
+  std::vector<Eigen::Vector3d> fib = fibonacci_nodes(rays_);
   std::vector<std::pair<int, std::uint32_t>> order(fib.size());
   for (std::uint32_t i = 0; i < fib.size(); ++i) {
     fib[i] = rot * fib[i];
@@ -132,7 +134,13 @@ void ShapeProblem::set_directions(const Eigen::Matrix3d& rot) {
   }
 }
 
-void ShapeProblem::refresh(std::uint64_t epoch) {
+std::uint64_t ShapeProblem::rays_at(double progress) const {
+  const double r0 = double(o_.rays_start ? std::min(o_.rays_start, o_.rays) : o_.rays), r1 = double(o_.rays);
+  return std::uint64_t(std::llround(r0 * std::pow(r1 / r0, std::clamp(progress, 0.0, 1.0))));
+}
+
+void ShapeProblem::refresh(std::uint64_t epoch, double progress) {
+  rays_ = rays_at(progress);
   // A uniformly random rotation from a random unit quaternion (counter RNG: seed, epoch).
   // (uniform in the unit 4-ball by rejection, then normalised: uniform on S³, i.e. Haar on SO(3))
   double q[4], n2 = 0;
@@ -215,21 +223,24 @@ bool ShapeProblem::silhouettes_ok(std::size_t k, const PackedSphere& trial) cons
   all.resize(n_);
   for (std::size_t j = 0; j < n_; ++j) all[j] = sphere(j);
   std::vector<const Sphere*>& others = scratch_others_;
+  // The current point is feasible, so only where the old k covered and the new one does not can
+  // the others' silhouettes and creases have become exposed: only there are they examined.
+  const MovedBall moved{old_k, new_k};
   for (std::size_t m : check) {
     others.clear();
     for (std::size_t j = 0; j < n_; ++j)
       if (j != m && overlaps(all[j], all[m])) others.push_back(&all[j]);
-    if (silhouette_exposed(all[m], others)) return false;
+    if (silhouette_exposed(all[m], others, m == k ? nullptr : &moved)) return false;
   }
   // Overhangs: the creases of the new k, and creases of other pairs that the old k crossed.
-  auto crease_ok = [&](std::size_t i, std::size_t j) {
+  auto crease_ok = [&](std::size_t i, std::size_t j, const MovedBall* within) {
     others.clear();
     for (std::size_t l = 0; l < n_; ++l)
       if (l != i && l != j && overlaps(all[l], all[i]) && overlaps(all[l], all[j])) others.push_back(&all[l]);
-    return !crease_folds(all[i], all[j], others);
+    return !crease_folds(all[i], all[j], others, within);
   };
   for (std::size_t j = 0; j < n_; ++j)
-    if (j != k && overlaps(all[j], new_k) && !crease_ok(k, j)) return false;
+    if (j != k && overlaps(all[j], new_k) && !crease_ok(k, j, nullptr)) return false;
   for (std::size_t a = 1; a < check.size(); ++a)
     for (std::size_t b = a + 1; b < check.size(); ++b) {
       const std::size_t i = check[a], j = check[b];
@@ -240,7 +251,7 @@ bool ShapeProblem::silhouettes_ok(std::size_t k, const PackedSphere& trial) cons
       const Eigen::Vector3d w = old_k.centre - c->centre;
       const double along = w.dot(c->axis), radial = (w - along * c->axis).norm();
       if (std::hypot(along, radial - c->radius) >= old_k.radius) continue;
-      if (!crease_ok(i, j)) return false;
+      if (!crease_ok(i, j, &moved)) return false;
     }
   return true;
 }
@@ -367,8 +378,8 @@ std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const doubl
   if (trial_counts_.back() != 0) return std::nullopt;  // a dent below r_min, or a hole
   trial_goal_ = goal_of(trial_counts_);
   // The exact hole, cliff and overhang checks cost far more than the goal: a trial the optimiser
-  // will reject anyway (worse than the current point) skips them.
-  if (trial_goal_ <= goal_ && !silhouettes_ok(k, trial_sphere_)) return std::nullopt;
+  // will reject anyway (worse than the current point by more than the slack) skips them.
+  if (trial_goal_ <= goal_ + slack_ && !silhouettes_ok(k, trial_sphere_)) return std::nullopt;
   return trial_goal_;
 }
 

@@ -25,7 +25,10 @@ struct ReferenceHistogram {
 
 struct ShapeOptions {
   std::size_t n = 160;
-  std::uint64_t rays = 200000;  ///< training directions (spherical Fibonacci)
+  std::uint64_t rays = 200000;  ///< training directions (spherical Fibonacci), at the end of the schedule
+  /// Directions at the start; each refresh takes rays_start·(rays/rays_start)^progress, so early
+  /// trials, far from the goal, are cheap and the last ones precise. 0: `rays` throughout.
+  std::uint64_t rays_start = 0;
   /// Radius bounds; 0 = defaults [0.5, 1.5]·r_c (upper capped at 0.9), r_c = r_ref·√(N_ref/N),
   /// the radius that keeps the reference's coverage.
   double r_min = 0, r_max = 0;
@@ -52,9 +55,11 @@ ShapeBounds shape_bounds(const ReferenceHistogram& ref, const ShapeOptions& o);
 /// and its neighbours); no dent deeper than the smallest allowed radius r_min (every sample
 /// direction reaches ρ ≥ R − r_min). Directions are evaluated only where a subsphere reaches
 /// beyond R − r_min, the only place it can be outermost in a feasible particle. Overhangs (crease
-/// arcs facing O on one sphere only) are checked exactly for the creases the move touches. The
-/// exact geometric checks run only for trials at least as good as the current point: a worse one
-/// is rejected by the optimiser anyway, so the result is the same and evaluation ~6× faster.
+/// arcs facing O on one sphere only) are checked exactly for the creases the move touches, and of
+/// the others' silhouettes and creases only what the moved subsphere uncovered (the current point
+/// is feasible, so nothing else can have changed). The exact geometric checks run only for trials
+/// the optimiser could accept (not worse than the current point by more than the slack,
+/// accept_worse_by): the result is the same and evaluation ~6× faster.
 class ShapeProblem final : public BlockProblem {
  public:
   /// Builds a feasible Gaussian random start from `seed` (radii N(r_c, 0.1 r_c), sinks
@@ -71,8 +76,12 @@ class ShapeProblem final : public BlockProblem {
   std::optional<double> propose(std::size_t b, std::span<const double> trial) override;
   void accept() override;
   bool set_point(std::span<const double> x) override;
-  /// New training directions: the Fibonacci set under a random rotation drawn from (seed, epoch).
-  void refresh(std::uint64_t epoch) override;
+  /// New training directions: rays_at(progress) of the Fibonacci set under a random rotation
+  /// drawn from (seed, epoch).
+  void refresh(std::uint64_t epoch, double progress) override;
+  void accept_worse_by(double slack) override { slack_ = slack; }
+  /// The ray schedule: rays_start·(rays/rays_start)^progress, rounded.
+  std::uint64_t rays_at(double progress) const;
 
   Particle particle() const;
   /// Bin counts kept incrementally: B bins, then "beyond z_max_ref", then "deep or hole".
@@ -84,7 +93,7 @@ class ShapeProblem final : public BlockProblem {
   double r_min() const { return lo_[0]; }
   double r_max() const { return hi_[0]; }
   double sink_max() const { return hi_[1]; }
-  std::uint64_t rays() const { return dir_.size(); }
+  std::uint64_t rays() const { return dir_.size(); }  ///< in use now
 
  private:
   PackedSphere sphere_of(std::size_t k, std::span<const double> v) const;
@@ -100,7 +109,7 @@ class ShapeProblem final : public BlockProblem {
   void set_directions(const Eigen::Matrix3d& rotation);
 
   ShapeOptions o_;
-  std::uint64_t seed_ = 0;
+  std::uint64_t seed_ = 0, rays_ = 0;
   ReferenceHistogram ref_;
   std::size_t n_ = 0, per_ = 2;
   double threshold_ = 0;  // R − r_min: ρ below it is "deep"
@@ -120,7 +129,7 @@ class ShapeProblem final : public BlockProblem {
   std::vector<Cell> cells_;
   double cell_radius_ = 0;  // largest angular radius of a cell
   std::vector<std::int64_t> counts_;
-  double goal_ = 0;
+  double goal_ = 0, slack_ = 0;
   std::size_t touching_ = 0;
   // The pending proposal.
   struct Change {

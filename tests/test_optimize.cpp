@@ -2,10 +2,13 @@
 // and resumption; the shape problem's incremental goal and constraints.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <atomic>
 #include <cmath>
 
 #include "geometry/counter_rng.hpp"
 #include "geometry/exact_statistics.hpp"
+#include "geometry/outer_surface.hpp"
 #include "geometry/regular_particle.hpp"
 #include "optimize/heuristic_random.hpp"
 #include "optimize/shape_problem.hpp"
@@ -135,6 +138,202 @@ TEST(HeuristicRandom, ResumedRunContinuesBitForBit) {
   EXPECT_EQ(rest.state.rng_state, whole.state.rng_state);
 }
 
+namespace {
+// f(x) = x on [0, 1], recording each trial, whether it was accepted, and the slack announced.
+class RecordingProblem final : public BlockProblem {
+ public:
+  struct Trial {
+    double current, trial, slack;
+    bool accepted = false;
+  };
+  std::vector<Trial> trials;
+  std::size_t dimension() const override { return 1; }
+  std::size_t blocks() const override { return 1; }
+  std::span<const std::size_t> block(std::size_t) const override { return index_; }
+  double lower(std::size_t) const override { return 0; }
+  double upper(std::size_t) const override { return 1; }
+  std::vector<double> point() const override { return {x_}; }
+  double value() const override { return x_; }
+  std::optional<double> propose(std::size_t, std::span<const double> t) override {
+    trials.push_back({x_, t[0], slack_});
+    return t[0];
+  }
+  void accept() override {
+    trials.back().accepted = true;
+    x_ = trials.back().trial;
+  }
+  bool set_point(std::span<const double> x) override { return (x_ = x[0]), true; }
+  void accept_worse_by(double s) override { slack_ = s; }
+
+ private:
+  double x_ = 0.5, slack_ = -1;
+  std::array<std::size_t, 1> index_{0};
+};
+}  // namespace
+
+TEST(HeuristicRandom, ThresholdAcceptsTrialsWithinTheFallingSlackOnly) {
+  RecordingProblem p;
+  HroOptions o;
+  o.max_evals = 2000;
+  o.threshold = 0.2;
+  heuristic_random_optimize(p, o);
+  ASSERT_EQ(p.trials.size(), 2000u);
+  std::size_t worse_accepted = 0;
+  for (std::size_t e = 0; e < p.trials.size(); ++e) {
+    const auto& t = p.trials[e];
+    // The slack at evaluation e of an evaluation budget: T0·(1 − e/max_evals), told to the
+    // problem before the trial (so it can check the constraints of every trial it may accept).
+    const double slack = 0.2 * (1.0 - double(e) / 2000.0);
+    EXPECT_DOUBLE_EQ(t.slack, slack) << e;
+    EXPECT_EQ(t.accepted, t.trial <= t.current + slack) << e;
+    worse_accepted += t.accepted && t.trial > t.current;
+  }
+  EXPECT_GT(worse_accepted, 50u) << "worse trials were accepted early on";
+  EXPECT_LT(p.trials.back().slack, 1e-3) << "and the search ends greedy";
+}
+
+TEST(HeuristicRandom, ThresholdRunResumesBitForBit) {
+  HroOptions o;
+  o.max_evals = 4000;
+  o.threshold = 0.05;
+  FunctionProblem a = make(rosenbrock, 2, -2, 2, 4);
+  const HroResult whole = heuristic_random_optimize(a, o);
+  // The schedule follows the budget, so a run is cut (the stop flag, at the first progress
+  // report) rather than given a smaller one; resumed under the same budget it continues exactly.
+  std::atomic<bool> stop{false};
+  HroOptions cut = o;
+  cut.stop = &stop;
+  cut.progress = [&](std::uint64_t, double) { stop = true; };
+  FunctionProblem b = make(rosenbrock, 2, -2, 2, 4);
+  const HroResult first = heuristic_random_optimize(b, cut);
+  ASSERT_EQ(first.stop_reason, "interrupted");
+  ASSERT_EQ(first.state.evals, 1024u);
+  FunctionProblem c = make(rosenbrock, 2, -2, 2, 99);
+  const HroResult rest = heuristic_random_optimize(c, o, &first.state);
+  EXPECT_EQ(rest.state.x, whole.state.x);
+  EXPECT_EQ(rest.state.goal, whole.state.goal);
+  EXPECT_EQ(rest.state.rng_state, whole.state.rng_state);
+}
+
+TEST(ShapeProblem, IncrementalFeasibilityAgreesWithTheFullArrangement) {
+  // Every trial is decided twice: incrementally (propose: the moved subsphere's own silhouette
+  // and creases, the others' only where it uncovered them) and from scratch (set_point: the
+  // whole exact arrangement of the trial particle). Wide sink bounds make holes, cliffs and
+  // overhangs common; every trial may be accepted (infinite slack), so every one is checked.
+  const ReferenceHistogram ref = reference_histogram(20);
+  ShapeOptions so;
+  so.n = 40;
+  so.rays = 5000;
+  so.r_min = 0.35;  // a loose dent rule (ρ ≥ 0.65): deep sinks fold creases and expose rims first
+  so.r_max = 0.45;
+  so.sink_max = 0.3;
+  so.free_directions = true;  // sideways moves open cliffs and fold creases
+  so.tangential_max = 0.4;
+  ShapeProblem p(ref, so, 3), full(ref, so, 3);
+  p.accept_worse_by(INFINITY);
+  std::vector<double> x = p.point();
+  std::size_t feasible = 0, infeasible = 0;
+  for (std::uint64_t t = 0; t < 300; ++t) {
+    const std::size_t k = std::size_t(counter_uniform(77, t, 0) * so.n);
+    // Moves of a few per cent of the ranges, or of half of them.
+    const double scale = counter_uniform(77, t, 5) < 0.5 ? 0.5 : 0.05;
+    std::vector<double> v(4), y = x;
+    for (std::size_t j = 0; j < 4; ++j) {
+      const std::size_t i = 4 * k + j;
+      const double lo = p.lower(i), hi = p.upper(i);
+      // Sinks drift deeper (j = 1), so accepted moves accumulate towards the constraints.
+      const double u = j == 1 ? counter_uniform(77, t, j + 1) : 2 * counter_uniform(77, t, j + 1) - 1;
+      v[j] = std::clamp(x[i] + scale * (hi - lo) * u, lo, hi);
+      y[i] = v[j];
+    }
+    const bool incremental = p.propose(k, v).has_value();
+    const bool from_scratch = full.set_point(y);
+    ASSERT_EQ(incremental, from_scratch) << "trial " << t << ", subsphere " << k;
+    if (incremental) {
+      p.accept();
+      x = y;
+      ++feasible;
+    } else {
+      ++infeasible;
+    }
+  }
+  // Both kinds are frequent, so a check that always (or never) refuses would fail here.
+  EXPECT_GT(feasible, 100u);
+  EXPECT_GT(infeasible, 20u);
+}
+
+TEST(OuterSurface, ChecksLimitedToWhatAMovedBallUncoveredAgreeWithFullOnes) {
+  // Random clusters of balls near the unit sphere, one ball moved: where a silhouette or crease
+  // was free of exposure (or folds) before the move, the check limited to what the moved ball
+  // uncovered (MovedBall) must agree with the full check after it. Radii and offsets are wide,
+  // so exposed rims and folded creases are common on both sides.
+  std::size_t cases = 0, exposed = 0, folded = 0;
+  for (std::uint64_t t = 0; t < 3000; ++t) {
+    auto u = [&](std::uint64_t i) { return counter_uniform(91, t, i); };
+    std::vector<Sphere> balls;
+    const Eigen::Vector3d axis = Eigen::Vector3d(u(0) - 0.5, u(1) - 0.5, u(2) - 0.5).normalized();
+    for (std::uint64_t b = 0; b < 8; ++b) {
+      const Eigen::Vector3d d = (axis + 0.5 * Eigen::Vector3d(u(3 + 5 * b) - 0.5, u(4 + 5 * b) - 0.5, u(5 + 5 * b) - 0.5)).normalized();
+      const double r = 0.1 + 0.25 * u(6 + 5 * b), depth = 0.3 * u(7 + 5 * b);
+      balls.push_back({(1 - r - depth) * d, r});
+    }
+    const std::size_t k = std::size_t(u(60) * 8) % 8;
+    const Sphere from = balls[k];
+    Sphere to = from;
+    to.centre += 0.15 * Eigen::Vector3d(u(61) - 0.5, u(62) - 0.5, u(63) - 0.5);
+    to.radius = std::max(0.05, from.radius * (0.7 + 0.6 * u(64)));
+    const MovedBall moved{from, to};
+    std::vector<Sphere> after = balls;
+    after[k] = to;
+    auto others_of = [](const std::vector<Sphere>& all, std::size_t m, std::size_t n = SIZE_MAX) {
+      std::vector<const Sphere*> o;
+      for (std::size_t j = 0; j < all.size(); ++j)
+        if (j != m && j != n) o.push_back(&all[j]);
+      return o;
+    };
+    for (std::size_t m = 0; m < balls.size(); ++m) {
+      if (m == k) continue;
+      if (silhouette_exposed(balls[m], others_of(balls, m))) continue;  // exposed before: not our case
+      const bool full = silhouette_exposed(after[m], others_of(after, m));
+      EXPECT_EQ(silhouette_exposed(after[m], others_of(after, m), &moved), full) << t << " silhouette " << m;
+      ++cases;
+      exposed += full;
+      for (std::size_t n = m + 1; n < balls.size(); ++n) {
+        if (n == k || crease_folds(balls[m], balls[n], others_of(balls, m, n))) continue;
+        const bool fold = crease_folds(after[m], after[n], others_of(after, m, n));
+        EXPECT_EQ(crease_folds(after[m], after[n], others_of(after, m, n), &moved), fold) << t << " crease " << m << "," << n;
+        ++cases;
+        folded += fold;
+      }
+    }
+  }
+  // Enough cases where the move did expose or fold something, so a check that always says no fails.
+  EXPECT_GT(exposed, 50u) << cases;
+  EXPECT_GT(folded, 50u) << cases;
+}
+
+TEST(ShapeProblem, RaysFollowTheScheduleAndCountsStayExact) {
+  const ReferenceHistogram ref = reference_histogram(20);
+  ShapeOptions so;
+  so.n = 80;
+  so.rays_start = 20000;
+  so.rays = 80000;
+  ShapeProblem p(ref, so, 5);
+  EXPECT_EQ(p.rays(), 20000u);
+  EXPECT_EQ(p.rays_at(1.0), 80000u);
+  EXPECT_EQ(p.rays_at(0.5), 40000u);  // geometric: 20000·4^½
+  HroOptions o;
+  o.max_evals = 3000;
+  o.refresh_evals = 1000;
+  o.threshold = 5e-4;
+  const HroResult r = heuristic_random_optimize(p, o);
+  // The last refresh, at 2000 of 3000 evaluations, drew rays_at(2/3) directions.
+  EXPECT_EQ(r.state.refresh_progress, 2.0 / 3.0);
+  EXPECT_EQ(p.rays(), p.rays_at(2.0 / 3.0));
+  EXPECT_EQ(p.rays(), std::uint64_t(std::llround(20000 * std::pow(4.0, 2.0 / 3.0))));
+  EXPECT_EQ(p.counts(), p.full_counts());
+}
+
 TEST(ShapeProblem, IncrementalCountsEqualFullRecountAfterThousandsOfMoves) {
   const ReferenceHistogram ref = reference_histogram(20);
   for (bool free : {false, true}) {
@@ -146,10 +345,12 @@ TEST(ShapeProblem, IncrementalCountsEqualFullRecountAfterThousandsOfMoves) {
     HroOptions o;
     o.max_evals = 4000;
     o.refresh_evals = 1500;  // crosses two redraws of the rays as well
+    o.threshold = 1e-3;      // and accepts worse trials, whose constraints must then be checked
     const HroResult r = heuristic_random_optimize(p, o);
     ASSERT_GT(r.state.accepted, 300u) << "enough moves were applied";
     EXPECT_EQ(p.counts(), p.full_counts()) << (free ? "free directions" : "grid directions");
     EXPECT_EQ(p.goal_of(p.full_counts()), p.value());
+    EXPECT_TRUE(ShapeProblem(p).set_point(p.point())) << "the point reached is feasible, checked from scratch";
   }
 }
 

@@ -28,15 +28,16 @@ namespace {
 struct OptimizeArgs {
   std::string reference, output, checkpoint;
   std::size_t n = 160;
-  std::uint64_t seed = 1, rays = 0, max_evals = 0, stall = 0, refresh = 4000, starts = 4;
+  std::uint64_t seed = 1, rays = 0, rays_start = 0, max_evals = 0, stall = 0, refresh = 1000, starts = 1;
   int bins = 20;
-  double max_seconds = 55, target = 0, r_min = 0, r_max = 0, sink_max = 0;
+  double max_seconds = 10, target = 0, r_min = 0, r_max = 0, sink_max = 0, threshold = 5e-4;
   bool free_directions = false;
 };
 
 nlohmann::json state_json(const optimize::HroState& s) {
   return {{"x", s.x}, {"sigma", s.sigma}, {"goal", s.goal}, {"evals", s.evals}, {"accepted", s.accepted},
-          {"last_improvement", s.last_improvement}, {"seconds", s.seconds}, {"rng_state", s.rng_state}};
+          {"last_improvement", s.last_improvement}, {"seconds", s.seconds},
+          {"refresh_progress", s.refresh_progress}, {"rng_state", s.rng_state}};
 }
 
 // The checkpoint at `path`, refused (InputError naming the file) when malformed or written by
@@ -63,6 +64,7 @@ optimize::ShapeCheckpoint read_checkpoint(const std::string& path, const nlohman
     c.state.accepted = j.at("accepted");
     c.state.last_improvement = j.at("last_improvement");
     c.state.seconds = j.at("seconds");
+    c.state.refresh_progress = j.at("refresh_progress");
     c.state.rng_state = j.at("rng_state");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, "state", std::string("malformed checkpoint state: ") + e.what());
@@ -75,25 +77,33 @@ optimize::ShapeCheckpoint read_checkpoint(const std::string& path, const nlohman
 void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto* cmd = app.add_subcommand("optimize", "irregular particle whose depth histogram matches a reference");
   cmd->footer(
-      "Heuristic random optimisation (Li & Rhinehart 1998) of N subspheres on the rays through a\n"
-      "Fibonacci grid: radius R_k and sink s_k = R - |X_k| - R_k per subsphere (and a tangential\n"
-      "offset with --free-directions), goal g = sum_j |p_ref,j - p_j| on the reference's --bins\n"
-      "equal bins over [0, z_max,ref] (solid-angle measure; p_ref exact, p from --rays directions,\n"
-      "a randomly rotated Fibonacci set redrawn every --refresh evaluations so the search cannot\n"
-      "overfit one set). Defaults: R_k in [0.5, 1.5] r_c, r_c = r_ref sqrt(N_ref/N); s_k in\n"
-      "[0, 2 depth_ref]. Constraints: inside and touching the envelope and no dent deeper than r_min\n"
-      "(each trial); no hole, cliff or overhang (exact, for each trial at least as good as the\n"
-      "current point: worse ones are rejected anyway); the final particle's radial graph is checked.\n"
-      "The histogram error is reported on the training rays and, held out, exactly (100 g %).\n"
-      "Ctrl-C/SIGTERM with --checkpoint saves the state; the same command resumes it.");
+      "Heuristic random optimisation (Li & Rhinehart 1998) with threshold accepting (Dueck &\n"
+      "Scheuer 1990) of N subspheres on the rays through a Fibonacci grid: radius R_k and sink\n"
+      "s_k = R - |X_k| - R_k per subsphere (and a tangential offset with --free-directions), goal\n"
+      "g = sum_j |p_ref,j - p_j| on the reference's --bins equal bins over [0, z_max,ref] (solid-\n"
+      "angle measure; p_ref exact, p from training directions: a randomly rotated Fibonacci set\n"
+      "redrawn every --refresh evaluations, so the search cannot overfit one set, growing from\n"
+      "--rays-start to --rays over the budget). A trial up to T worse is accepted, T falling from\n"
+      "--threshold to 0 over the budget. Defaults: R_k in [0.5, 1.5] r_c, r_c = r_ref sqrt(N_ref/N);\n"
+      "s_k in [0, 2 depth_ref]. Constraints: inside and touching the envelope and no dent deeper\n"
+      "than r_min (each trial); no hole, cliff or overhang (exact, for each trial that could be\n"
+      "accepted); the final particle's radial graph is checked. The histogram error is reported on\n"
+      "the training rays and, held out, exactly (100 g %). Ctrl-C/SIGTERM with --checkpoint saves\n"
+      "the state; the same command resumes it.");
   auto a = std::make_shared<OptimizeArgs>();
   cmd->add_option("--reference", a->reference, "reference particle file")->required();
   cmd->add_option("--n", a->n, "number of subspheres")->capture_default_str()->check(CLI::Range(4, 100000));
   cmd->add_option("--seed", a->seed, "random seed (written into the output)")->capture_default_str();
   cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(CLI::Range(2, 1000));
-  cmd->add_option("--rays", a->rays, "training directions (0: 10000 N within [200000, 800000])")
+  cmd->add_option("--rays", a->rays, "training directions at the end of the budget (0: 400000)")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t(0), std::uint64_t(100000000)));
+  cmd->add_option("--rays-start", a->rays_start, "training directions at the start (0: 50000, at most --rays)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t(0), std::uint64_t(100000000)));
+  cmd->add_option("--threshold", a->threshold, "initial acceptance threshold in goal units (0: greedy)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--max-evals", a->max_evals, "evaluation budget (0: none)")->capture_default_str();
   cmd->add_option("--max-seconds", a->max_seconds, "time budget (0: none)")->capture_default_str();
   cmd->add_option("--target", a->target, "stop when the training goal g is at most this")->capture_default_str();
@@ -104,7 +114,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--sink-max", a->sink_max, "upper bound of s_k /R (0: default)")->capture_default_str();
   cmd->add_flag("--free-directions", a->free_directions, "allow a tangential displacement of each centre");
   cmd->add_option("--starts", a->starts,
-                  "independent starts run concurrently for the first 40 % of a time budget; the best two continue, one per thread, and the better is kept")
+                  "independent chains under a time budget, sharing the threads; the exactly closest result is kept")
       ->capture_default_str()->check(CLI::Range(1, 64));
   cmd->add_option("--checkpoint", a->checkpoint, "state file for interrupt and resume");
   cmd->add_option("-o,--output", a->output, "output particle file")->required();
@@ -119,6 +129,9 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       o.shape.n = a->n;
       o.shape.rays = a->rays ? a->rays : optimize::default_training_rays(a->n);
       if (o.shape.rays < 1000) throw InputError("--rays", "", "at least 1000 training directions");
+      o.shape.rays_start = a->rays_start ? a->rays_start : std::min(o.shape.rays, optimize::default_start_rays(a->n));
+      if (o.shape.rays_start < 1000) throw InputError("--rays-start", "", "at least 1000 training directions");
+      if (o.shape.rays_start > o.shape.rays) throw InputError("--rays-start", "", "must not exceed --rays");
       o.shape.r_min = a->r_min;
       o.shape.r_max = a->r_max;
       o.shape.sink_max = a->sink_max;
@@ -130,10 +143,13 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       o.stall = a->stall;
       o.refresh = a->refresh;
       o.starts = a->starts;
+      o.threshold = a->threshold;
       const optimize::ReferenceHistogram h = optimize::reference_histogram(ref, a->bins);
       const optimize::ShapeBounds b = optimize::shape_bounds(h, o.shape);
       // The run's identity: a checkpoint resumes only the run that wrote it.
-      const nlohmann::json params = {{"n", a->n}, {"bins", a->bins}, {"rays", o.shape.rays}, {"refresh", a->refresh},
+      const nlohmann::json params = {{"n", a->n}, {"bins", a->bins}, {"rays", o.shape.rays},
+                                     {"rays_start", o.shape.rays_start}, {"refresh", a->refresh},
+                                     {"threshold", a->threshold},
                                      {"r_min", b.r_min}, {"r_max", b.r_max},
                                      {"sink_max", b.sink_max}, {"free_directions", a->free_directions},
                                      {"reference", particle_to_json(rf)}};
@@ -166,7 +182,8 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       double rmin = INFINITY;
       for (const auto& s : out.particle.spheres) rmin = std::min(rmin, s.radius);
       out.meta = {{"generator", "hro-shape"},
-                  {"parameters", {{"n", a->n}, {"bins", a->bins}, {"rays", r.rays}, {"refresh", a->refresh},
+                  {"parameters", {{"n", a->n}, {"bins", a->bins}, {"rays", r.rays}, {"rays_start", r.rays_start},
+                                  {"refresh", a->refresh}, {"threshold", a->threshold},
                                   {"r_min", r.r_min}, {"r_max", r.r_max}, {"sink_max", r.sink_max},
                                   {"free_directions", a->free_directions}, {"max_evals", a->max_evals},
                                   {"max_seconds", a->max_seconds}, {"target", a->target}, {"stall", a->stall},
