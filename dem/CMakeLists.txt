@@ -8,6 +8,7 @@ add_library(qsphere_dem
   scene.cpp
   impact_table.cpp
   single_contact.cpp
+  realisation_statistics.cpp
 )
 add_library(qsphere::dem ALIAS qsphere_dem)
 target_include_directories(qsphere_dem PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,168 @@
+// The realisation estimators on synthetic data with known variance components, each against an
+// independent computation (GSL's statistics, fits and distributions, or Monte Carlo).
+#include <gtest/gtest.h>
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_fit.h>
+#include <gsl/gsl_multifit.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <gsl/gsl_statistics_double.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "dem/realisation_statistics.hpp"
+#include "geometry/error.hpp"
+
+using namespace qsphere;
+using namespace qsphere::dem;
+
+namespace {
+using Rng = std::unique_ptr<gsl_rng, void (*)(gsl_rng*)>;
+Rng rng(unsigned long seed) {
+  Rng r(gsl_rng_alloc(gsl_rng_mt19937), gsl_rng_free);
+  gsl_rng_set(r.get(), seed);
+  return r;
+}
+// Three binomial standard deviations of a fraction p estimated from n trials: the tolerance of
+// every coverage and level check below (fails by chance with probability ~0.3 %, but the seeds
+// are fixed, so a pass is reproducible and a broken estimator is off by far more).
+double three_sigma(double p, double n) { return 3 * std::sqrt(p * (1 - p) / n); }
+}  // namespace
+
+TEST(RealisationSpread, MatchesGslAndItsIntervalCoversTheTrueSpread) {
+  // m_r = μ + b_r + e_r, σ_b = 0.5, orientation noise 0.1: the means' SD is √(0.25 + 0.01).
+  const double sigma_b = 0.5, se = 0.1, truth = std::sqrt(sigma_b * sigma_b + se * se);
+  const Rng r = rng(11);
+  const int datasets = 4000, R = 8;
+  int covered = 0;
+  for (int d = 0; d < datasets; ++d) {
+    std::vector<double> m(R), s(R, se);
+    for (auto& v : m) v = 30 + gsl_ran_gaussian(r.get(), sigma_b) + gsl_ran_gaussian(r.get(), se);
+    const RealisationSpread x = realisation_spread(m, s);
+    if (d == 0) {
+      EXPECT_NEAR(x.mean, gsl_stats_mean(m.data(), 1, R), 1e-13);
+      EXPECT_NEAR(x.between_sd, gsl_stats_sd(m.data(), 1, R), 1e-13);
+      EXPECT_DOUBLE_EQ(x.se, se);
+      EXPECT_LT(x.between_sd_ci_low, x.between_sd);
+      EXPECT_GT(x.between_sd_ci_high, x.between_sd);
+    }
+    covered += x.between_sd_ci_low <= truth && truth <= x.between_sd_ci_high;
+  }
+  EXPECT_NEAR(double(covered) / datasets, 0.95, three_sigma(0.95, datasets));
+  // One realisation has no spread to measure.
+  const RealisationSpread one = realisation_spread(std::vector<double>{1.0}, std::vector<double>{0.1});
+  EXPECT_EQ(one.between_sd, 0.0);
+  EXPECT_TRUE(std::isnan(one.between_sd_ci_low));
+  EXPECT_THROW(realisation_spread(std::vector<double>{1.0, 2.0}, std::vector<double>{0.1}), InputError);
+}
+
+TEST(NoncentralF, ReducesToTheCentralFAndAgreesWithMonteCarlo) {
+  for (double f : {0.3, 1.0, 2.5})
+    EXPECT_NEAR(noncentral_f_cdf(f, 3, 20, 0.0), gsl_cdf_fdist_P(f, 3, 20), 1e-14);
+  // F' = (χ'²_{d1}(λ)/d1)/(χ²_{d2}/d2), χ'² drawn as (Z + √λ)² + Σ Z².
+  const double d1 = 3, d2 = 20, lambda = 6;
+  const Rng r = rng(5);
+  const int n = 200000;
+  std::vector<double> draws(n);
+  for (auto& v : draws) {
+    double num = std::pow(gsl_ran_gaussian(r.get(), 1) + std::sqrt(lambda), 2);
+    for (int i = 1; i < d1; ++i) num += std::pow(gsl_ran_gaussian(r.get(), 1), 2);
+    v = (num / d1) / (gsl_ran_chisq(r.get(), d2) / d2);
+  }
+  for (double f : {0.8, 2.0, 4.0}) {
+    double below = 0;
+    for (double v : draws) below += v <= f;
+    const double p = noncentral_f_cdf(f, d1, d2, lambda);
+    EXPECT_NEAR(below / n, p, three_sigma(p, n) + 1e-4) << "f = " << f;
+  }
+  // A large noncentrality sums many Poisson terms and still reaches 1 far out.
+  EXPECT_NEAR(noncentral_f_cdf(1e6, 4, 30, 2000), 1.0, 1e-12);
+}
+
+TEST(OneWayAnova, AgreesWithADummyRegressionAndHoldsItsLevelAndCoverage) {
+  // Four groups (samples) of 8 realisation means.
+  const std::vector<double> mu = {30.0, 30.6, 31.0, 32.0};
+  const double sigma = 0.8;
+  const std::size_t k = 4, R = 8;
+  const Rng r = rng(3);
+  auto draw = [&](bool effect) {
+    std::vector<std::vector<double>> g(k, std::vector<double>(R));
+    for (std::size_t i = 0; i < k; ++i)
+      for (auto& v : g[i]) v = (effect ? mu[i] : 30.0) + gsl_ran_gaussian(r.get(), sigma);
+    return g;
+  };
+  // Independent: the residual sum of squares of y on group indicators (gsl_multifit_linear).
+  {
+    const auto g = draw(true);
+    const OneWayAnova a = one_way_anova(g);
+    const std::size_t n = k * R;
+    gsl_matrix* X = gsl_matrix_calloc(n, k);
+    gsl_vector* y = gsl_vector_alloc(n);
+    gsl_vector* c = gsl_vector_alloc(k);
+    gsl_matrix* cov = gsl_matrix_alloc(k, k);
+    for (std::size_t i = 0; i < k; ++i)
+      for (std::size_t j = 0; j < R; ++j) {
+        gsl_matrix_set(X, i * R + j, i, 1.0);
+        gsl_vector_set(y, i * R + j, g[i][j]);
+      }
+    double sse = 0;
+    gsl_multifit_linear_workspace* w = gsl_multifit_linear_alloc(n, k);
+    gsl_multifit_linear(X, y, c, cov, &sse, w);
+    double ybar = 0, sst = 0;
+    for (std::size_t i = 0; i < n; ++i) ybar += gsl_vector_get(y, i) / double(n);
+    for (std::size_t i = 0; i < n; ++i) sst += std::pow(gsl_vector_get(y, i) - ybar, 2);
+    EXPECT_NEAR(a.ss_within, sse, 1e-10 * sst);
+    EXPECT_NEAR(a.ss_between, sst - sse, 1e-10 * sst);
+    const double f = ((sst - sse) / 3) / (sse / double(n - k));
+    EXPECT_NEAR(a.f, f, 1e-9 * f);
+    EXPECT_NEAR(a.p_value, gsl_cdf_fdist_Q(f, 3, double(n - k)), 1e-12);
+    EXPECT_NEAR(a.eta_squared, (sst - sse) / sst, 1e-12);
+    gsl_multifit_linear_free(w);
+    gsl_matrix_free(X);
+    gsl_matrix_free(cov);
+    gsl_vector_free(y);
+    gsl_vector_free(c);
+  }
+  // Without an effect p < 0.05 in 5 % of datasets; with one, the η² interval covers the truth
+  // λ/(λ + n), λ = R·Σ(μ_g − μ̄)²/σ², in 95 %.
+  const int datasets = 600;
+  int rejected = 0, covered = 0;
+  double mbar = 0;
+  for (double m : mu) mbar += m / double(k);
+  double lambda = 0;
+  for (double m : mu) lambda += double(R) * (m - mbar) * (m - mbar) / (sigma * sigma);
+  const double eta_true = lambda / (lambda + double(k * R));
+  for (int d = 0; d < datasets; ++d) {
+    rejected += one_way_anova(draw(false)).p_value < 0.05;
+    const OneWayAnova a = one_way_anova(draw(true));
+    covered += a.eta_squared_ci_low <= eta_true && eta_true <= a.eta_squared_ci_high;
+  }
+  EXPECT_NEAR(double(rejected) / datasets, 0.05, three_sigma(0.05, datasets));
+  EXPECT_NEAR(double(covered) / datasets, 0.95, three_sigma(0.95, datasets));
+  EXPECT_THROW(one_way_anova({{1.0}, {2.0}}), InputError);
+}
+
+TEST(LinearTrend, AgreesWithGslFitLinear) {
+  const std::vector<double> x = {40, 40, 80, 80, 100, 100, 160, 160, 300};
+  const std::vector<double> y = {31.2, 30.8, 30.1, 30.5, 30.0, 29.7, 29.9, 29.4, 29.0};
+  const LinearTrend t = linear_trend(x, y);
+  double c0, c1, cov00, cov01, cov11, sumsq;
+  gsl_fit_linear(x.data(), 1, y.data(), 1, x.size(), &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
+  EXPECT_NEAR(t.intercept, c0, 1e-12);
+  EXPECT_NEAR(t.slope, c1, 1e-14);
+  // gsl_fit_linear's cov11 is σ²/Sxx with σ² = sumsq/(n − 2).
+  EXPECT_NEAR(t.slope_se, std::sqrt(cov11), 1e-15);
+  EXPECT_NEAR(t.p_value, 2 * gsl_cdf_tdist_Q(std::abs(c1) / std::sqrt(cov11), double(x.size() - 2)), 1e-12);
+}
+
+TEST(RealisationsForPower, MatchesCohensTableForAMediumEffect) {
+  // Cohen (1988), Table 8.4.4: k = 4 groups, f = 0.25, α = 0.05, power 0.80 → n = 45 per group.
+  // Means with Σ(μ − μ̄)²/k = f²σ² for σ = 1: ±√(4·0.0625/4) = ±0.25 in pairs.
+  const std::vector<double> m = {-0.25, -0.25, 0.25, 0.25};
+  EXPECT_EQ(realisations_for_power(m, 1.0), 45u);
+  // A larger effect needs fewer; none needs none.
+  EXPECT_LT(realisations_for_power(m, 0.5), 45u);
+  EXPECT_EQ(realisations_for_power(std::vector<double>{1.0, 1.0, 1.0}, 1.0), 0u);
+}
