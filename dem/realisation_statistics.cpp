@@ -59,6 +59,9 @@ RealisationSpread realisation_spread(std::span<const double> means, std::span<co
   // (R − 1)s²/σ² ~ χ²_{R−1}: σ² lies in [(R−1)s²/χ²_{0.975}, (R−1)s²/χ²_{0.025}] with 95 %.
   r.between_sd_ci_low = std::sqrt(ss / gsl_cdf_chisq_Pinv(0.975, df));
   r.between_sd_ci_high = std::sqrt(ss / gsl_cdf_chisq_Pinv(0.025, df));
+  const double s2 = ss / df, se2_mean = se2 / double(R);
+  r.realisation_sd = std::sqrt(std::max(0.0, s2 - se2_mean));
+  r.realisation_p_value = se2_mean > 0 ? gsl_cdf_chisq_Q(df * s2 / se2_mean, df) : (s2 > 0 ? 0.0 : 1.0);
   return r;
 }
 

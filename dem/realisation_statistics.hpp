@@ -23,6 +23,12 @@ struct RealisationSpread {
   /// NaN for R < 2.
   double between_sd_ci_low = 0, between_sd_ci_high = 0;
   double se = 0;          ///< orientation noise of one realisation's mean: √(mean of se_r²)
+  /// The realisation effect σ_b alone: √max(0, s² − se²) (moment estimate; 0 for R < 2).
+  double realisation_sd = 0;
+  /// P(χ²_{R−1} ≥ (R−1)s²/se²): the test of σ_b = 0 when the e_r are independent with the known
+  /// se (1 for R < 2 or se = 0 with s = 0, 0 for se = 0 < s). Realisations impacted on the same
+  /// orientations have positively correlated e_r, which only makes the test conservative.
+  double realisation_p_value = 1;
 };
 /// `means` and `ses` have one entry per realisation (the same length).
 RealisationSpread realisation_spread(std::span<const double> means, std::span<const double> ses);

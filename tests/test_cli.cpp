@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -445,7 +446,7 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
 
 TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) {
   // Two runs of the same small study in two directories: one thread and one step at a time,
-  // against two steps at once with two threads each (--threads 4 --jobs 2). Every file is compared byte for byte, JSON
+  // against two steps at once with two threads each (--threads 4 --jobs 2, and --realisations 1, the default). Every file is compared byte for byte, JSON
   // files without their wall-time fields (wall_time_s, time_s, run); the manifests are not outputs.
   fs::create_directories(dir_ / "one");
   fs::create_directories(dir_ / "many");
@@ -453,7 +454,7 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
   const Outcome a = run("--threads 1 " + study + " --jobs 1");
   ASSERT_EQ(a.code, 0) << a.err;
   fs::rename(dir_ / "study", dir_ / "one/study");
-  const Outcome b = run("--threads 4 " + study + " --jobs 2");
+  const Outcome b = run("--threads 4 " + study + " --jobs 2 --realisations 1");
   ASSERT_EQ(b.code, 0) << b.err;
   fs::rename(dir_ / "study", dir_ / "many/study");
   std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& j) {
@@ -482,9 +483,69 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
     ++compared;
   }
   EXPECT_GE(compared, 70u);  // particles, profiles, meshes, clumps, renders, impacts, tables, figures, report
+  // --realisations 1 (the second run) is the study without realisations: nothing more was written.
+  for (const auto& e : fs::recursive_directory_iterator(many)) {
+    if (e.is_regular_file() && e.path().string().find("/.steps/") == std::string::npos) {
+      EXPECT_TRUE(fs::exists(one / fs::relative(e.path(), many))) << e.path();
+    }
+  }
   const auto meta = qsphere::read_particle((one / "particles/a.json").string()).meta;
   EXPECT_EQ(meta["evaluations"], 400) << "the budget is evaluations, not seconds";
   EXPECT_NE(slurp(one / "report.md").find("400 evaluations of optimisation per particle"), std::string::npos);
+}
+
+TEST_F(Cli, ReproduceRealisationsWriteTheirLayoutTable3AndRerunNothing) {
+  const std::string study = "reproduce --impacts 40 --optimize-evals 200 --rays 20000 --realisations 3 -o study";
+  const Outcome r = run(study);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path s = dir_ / "study";
+  const std::vector<std::pair<std::string, int>> samples = {{"reference", 300}, {"a", 160}, {"b", 100}, {"c", 80}, {"d", 40}};
+  std::map<std::string, std::vector<double>> f_means;
+  for (const auto& [name, n] : samples) {
+    for (int k = 1; k <= 3; ++k) {
+      const std::string tag = name + "-" + std::to_string(k);
+      const auto p = qsphere::read_particle((s / "particles" / (tag + ".json")).string());
+      EXPECT_EQ(p.particle.spheres.size(), std::size_t(n)) << tag;
+      const auto sum = nlohmann::json::parse(slurp(s / "impacts" / tag / "summary.json"));
+      EXPECT_EQ(sum["count"], 40) << tag;
+      EXPECT_EQ(sum["seed"], 1) << tag << ": every realisation on the study's orientations";
+      f_means[name].push_back(sum["statistics"]["f_max"]["mean"]);
+    }
+    // Realisation 1 is the study's own particle; the others are new particles.
+    EXPECT_EQ(slurp(s / "particles" / (name + "-1.json")), slurp(s / "particles" / (name + ".json"))) << name;
+    EXPECT_NE(slurp(s / "particles" / (name + "-2.json")), slurp(s / "particles" / (name + "-1.json"))) << name;
+    EXPECT_NE(f_means[name][1], f_means[name][2]) << name;
+  }
+  // Table 3: one row per sample, its mean and SD recomputed from the realisations' summaries.
+  const auto t3 = csv_rows(slurp(s / "table3.csv"));
+  ASSERT_EQ(t3.size(), 6u);
+  EXPECT_EQ(t3[0].size(), 13u);
+  EXPECT_EQ(t3[0][3], "mean_f_max");
+  for (std::size_t i = 1; i < t3.size(); ++i) {
+    const auto& m = f_means[t3[i][0]];
+    ASSERT_EQ(m.size(), 3u) << t3[i][0];
+    const double mean = (m[0] + m[1] + m[2]) / 3;
+    double ss = 0;
+    for (double v : m) ss += (v - mean) * (v - mean);
+    // Printed with 17 digits, summed in another order: a few ulps.
+    EXPECT_NEAR(std::stod(t3[i][3]), mean, 1e-13 * mean) << t3[i][0];
+    EXPECT_NEAR(std::stod(t3[i][4]), std::sqrt(ss / 2), 1e-9 * mean) << t3[i][0];
+    EXPECT_LT(std::stod(t3[i][5]), std::stod(t3[i][4]));
+    EXPECT_GT(std::stod(t3[i][6]), std::stod(t3[i][4]));
+  }
+  const auto rj = nlohmann::json::parse(slurp(s / "realisations.json"));
+  EXPECT_EQ(rj["anova"]["f_max"]["optimised"]["groups"], 4);
+  EXPECT_EQ(rj["anova"]["f_max"]["optimised"]["observations"], 12);
+  EXPECT_EQ(rj["anova"]["f_max"]["all"]["groups"], 5);
+  EXPECT_EQ(slurp(s / "figures/fig9_realisations.png").substr(1, 3), "PNG");
+  const std::string report = slurp(s / "report.md");
+  EXPECT_NE(report.find("## 6. N or chance? 3 realisations per sample"), std::string::npos);
+  EXPECT_NE(report.find("η² = "), std::string::npos);
+  EXPECT_EQ(report.find("nan"), std::string::npos);
+  // A second run skips every step.
+  const Outcome again = run(study);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(again.err.find("done in"), std::string::npos) << again.err;
 }
 
 TEST_F(Cli, SupportJsonHasTheOwnersDepthsAndPredictions) {

@@ -58,6 +58,43 @@ TEST(RealisationSpread, MatchesGslAndItsIntervalCoversTheTrueSpread) {
   EXPECT_THROW(realisation_spread(std::vector<double>{1.0, 2.0}, std::vector<double>{0.1}), InputError);
 }
 
+TEST(RealisationSpread, SeparatesTheRealisationEffectFromTheOrientationNoise) {
+  // Without a realisation effect the test of σ_b = 0 rejects at its level; with σ_b = 0.3 and
+  // orientation noise 0.1, s² − se² estimates σ_b² without bias (its mean over datasets, within
+  // 4 standard errors of that mean), and the test rejects far more often.
+  const Rng r = rng(12);
+  const int datasets = 4000, R = 8;
+  const double se = 0.1;
+  int rejected = 0;
+  for (int d = 0; d < datasets; ++d) {
+    std::vector<double> m(R), s(R, se);
+    for (auto& v : m) v = 25 + gsl_ran_gaussian(r.get(), se);
+    rejected += realisation_spread(m, s).realisation_p_value < 0.05;
+  }
+  EXPECT_NEAR(double(rejected) / datasets, 0.05, three_sigma(0.05, datasets));
+  const double sigma_b = 0.3;
+  std::vector<double> excess;
+  int detected = 0;
+  for (int d = 0; d < datasets; ++d) {
+    std::vector<double> m(R), s(R, se);
+    for (auto& v : m) v = 25 + gsl_ran_gaussian(r.get(), sigma_b) + gsl_ran_gaussian(r.get(), se);
+    const RealisationSpread x = realisation_spread(m, s);
+    excess.push_back(x.between_sd * x.between_sd - se * se);
+    if (x.between_sd > se) {
+      // s² − se² cancels: agreement to rounding of s² (~1e-16 relative), not of the difference.
+      EXPECT_NEAR(x.realisation_sd * x.realisation_sd, excess.back(), 1e-14 * x.between_sd * x.between_sd);
+    } else {
+      EXPECT_EQ(x.realisation_sd, 0.0);
+    }
+    detected += x.realisation_p_value < 0.05;
+  }
+  const double mean_excess = gsl_stats_mean(excess.data(), 1, excess.size());
+  EXPECT_NEAR(mean_excess, sigma_b * sigma_b, 4 * gsl_stats_sd(excess.data(), 1, excess.size()) / std::sqrt(double(datasets)));
+  // Its power: s² = (σ_b² + se²)·χ²_7/7, so it rejects when 10·χ²_7 exceeds χ²_7's 95 % point.
+  const double power = gsl_cdf_chisq_Q(gsl_cdf_chisq_Qinv(0.05, R - 1) * se * se / (sigma_b * sigma_b + se * se), R - 1);
+  EXPECT_NEAR(double(detected) / datasets, power, three_sigma(power, datasets));
+}
+
 TEST(NoncentralF, ReducesToTheCentralFAndAgreesWithMonteCarlo) {
   for (double f : {0.3, 1.0, 2.5})
     EXPECT_NEAR(noncentral_f_cdf(f, 3, 20, 0.0), gsl_cdf_fdist_P(f, 3, 20), 1e-14);

@@ -10,12 +10,15 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "dem/scene.hpp"
+#include "geometry/counter_rng.hpp"
 #include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
 #include "tools/commands.hpp"
 #include "tools/study_plan.hpp"
+#include "tools/study_realisations.hpp"
 
 namespace qsphere::cli {
 
@@ -98,12 +101,18 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       "reruns only the impacts and what depends on them. Outputs are written atomically; an\n"
       "interrupted run leaves none half-written. With --optimize-evals the whole study is the same\n"
       "bytes on any machine, at any --threads and --jobs (wall-time fields aside); a time budget\n"
-      "(--optimize-seconds) makes the particles depend on the machine's speed.");
+      "(--optimize-seconds) makes the particles depend on the machine's speed.\n"
+      "With --realisations R > 1, R particles per sample: particles/<s>-<r>.json and impacts/<s>-<r>/\n"
+      "for s in reference, a-d and r = 1..R (r = 1 is the study above, also under its own names; the\n"
+      "optimisation reference stays particles/reference.json = reference-1), seeds of realisation\n"
+      "r >= 2 hashed from --seed and r (written in each particle file), every ensemble on --seed's\n"
+      "orientations; then Table 3 (table3.md, table3.csv), realisations.json (analysis of variance\n"
+      "across a-d, trend with N, realisations needed), Fig. 9 and the report's section 6.");
   struct Args {
     std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", out;
-    std::uint64_t impacts = 10000, seed = 1, rays = 0, optimize_evals = 0;
-    double optimize_seconds = 20;
-    int jobs = 1;
+    std::uint64_t impacts = 10000, seed = 1, rays = 0, optimize_evals = 0, realisations = 1;
+    double optimize_seconds = 10;
+    int jobs = 0;
     bool no_plots = false;
   };
   auto a = std::make_shared<Args>();
@@ -115,7 +124,10 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--optimize-evals", a->optimize_evals,
                   "evaluation budget per optimised particle instead of a time budget: the same bytes on any machine, at any --threads and --jobs")
       ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(secs);
-  cmd->add_option("--jobs", a->jobs, "steps run at once, each child with threads/jobs threads")->capture_default_str()->check(CLI::Range(1, 64));
+  cmd->add_option("--jobs", a->jobs, "steps run at once, each child with threads/jobs threads (0: one per thread)")
+      ->capture_default_str()->check(CLI::Range(0, 64));
+  cmd->add_option("--realisations", a->realisations, "independently made particles per sample (1: the study as it was)")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--rays", a->rays, "optimiser training directions (0: the optimiser's default for each N)")->capture_default_str()->check(CLI::Range(0, 100000000));
   cmd->add_flag("--no-plots", a->no_plots, "skip the matplotlib figures");
   cmd->add_option("-o,--output", a->out, "output directory")->required();
@@ -223,6 +235,42 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       };
       for (const auto& s : impacted) impact(s.name, out / "particles" / (s.name + ".json"), {});
       for (const auto& v : variants) impact(v.dir, ref, v.args);
+      // Realisations: r = 1 is the study's own particles (copied under the realisation names),
+      // r ≥ 2 new ones from hashed seeds; every ensemble on the study's orientations (--seed).
+      const std::size_t R = a->realisations;
+      std::vector<fs::path> realisation_summaries;
+      auto copy_step = [&](const std::string& name, const fs::path& from, const fs::path& to) {
+        local(name, {from}, "", {to}, [from, to] { return std::map<fs::path, std::string>{{to, read_text(from)}}; });
+      };
+      for (std::size_t r = 1; R > 1 && r <= R; ++r) {
+        const std::string tag = "-" + std::to_string(r);
+        const std::string seed_r = r == 1 ? seed : std::to_string(counter_bits(a->seed, 0x7265616c6973ULL, r) >> 32);
+        for (const auto& s : particles) {
+          const fs::path p = out / "particles" / (s.name + tag + ".json");
+          if (r == 1) {
+            copy_step("realisation-" + s.name + tag, out / "particles" / (s.name + ".json"), p);
+          } else if (s.name == "reference") {
+            child("reference" + tag, {"generate", "regular", "--n", "300", "--radius", "0.2", "--depth", "0.05", "--seed", seed_r, "-o", p.string()},
+                  {}, {p});
+          } else {
+            std::vector<std::string> args = {"optimize", "--reference", ref.string(), "--n", std::to_string(s.n), "--seed", seed_r,
+                                             "--rays", std::to_string(a->rays)};
+            args.insert(args.end(), budget.begin(), budget.end());
+            args.insert(args.end(), {"-o", p.string()});
+            child("optimize-" + s.name + tag, args, {ref}, {p});
+          }
+          impact(s.name + tag, p, {});
+          realisation_summaries.push_back(out / "impacts" / (s.name + tag) / "summary.json");
+        }
+      }
+      if (R > 1) {
+        std::vector<RealisationSample> rs;
+        for (const auto& s : particles) rs.push_back({s.name, s.n});
+        std::vector<fs::path> in = realisation_summaries;
+        in.push_back(out / "impacts/sphere/summary.json");
+        local("realisations", in, std::to_string(R), {out / "table3.md", out / "table3.csv", out / "realisations.json"},
+              [out, rs, R] { return realisation_tables(out, rs, R); });
+      }
       // Tables.
       std::vector<std::string> t1 = {"table1"};
       std::vector<fs::path> t1_in = {data / "paper/table1.csv"};
@@ -247,8 +295,13 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         for (const auto& s : impacted) in.push_back(out / "impacts" / s.name / "impacts.csv");
         for (const auto& s : particles) in.push_back(out / "figures" / ("render_" + s.name + ".png"));
         for (const auto& s : particles) in.push_back(out / "supports" / (s.name + ".json"));
+        std::vector<const char*> names = {"fig2b_reference_pz", "fig3_particles", "fig4_pz", "fig5_contacts", "fig6_fmax", "fig7_tc", "fig8_contact"};
+        if (R > 1) {  // the script draws Fig. 9 when realisations.json is there
+          in.push_back(out / "realisations.json");
+          names.push_back("fig9_realisations");
+        }
         std::vector<fs::path> figs;
-        for (const char* f : {"fig2b_reference_pz", "fig3_particles", "fig4_pz", "fig5_contacts", "fig6_fmax", "fig7_tc", "fig8_contact"})
+        for (const char* f : names)
           for (const char* e : {".png", ".svg"}) figs.push_back(out / "figures" / (std::string(f) + e));
         child("plots", {script.string(), out.string()}, in, figs, {}, "/usr/bin/python3");
       }
@@ -263,15 +316,17 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       for (const auto& s : particles) rep_in.push_back(out / "supports" / (s.name + ".json"));
       for (const auto& s : particles) rep_in.push_back(out / "particles" / (s.name + ".json"));
       rep_in.push_back(a->scene);
+      if (R > 1) rep_in.insert(rep_in.end(), {out / "realisations.json", out / "table3.md"});
       const std::string budget_text = a->optimize_evals ? std::to_string(a->optimize_evals) + " evaluations"
                                                         : format_double(a->optimize_seconds) + " s";
       const std::string rep_params = std::string(a->no_plots ? "no-plots" : "plots") + " " + a->scene + " " + seed + " " +
-                                     count + " " + budget_text;
+                                     count + " " + budget_text + (R > 1 ? " realisations " + std::to_string(R) : "");
       local("report", rep_in, rep_params, {out / "report.md"}, [&] {
         return std::map<fs::path, std::string>{
-            {out / "report.md", study_report(out, a->scene, a->seed, a->impacts, budget_text, !a->no_plots, variants)}};
+            {out / "report.md", study_report(out, a->scene, a->seed, a->impacts, budget_text, !a->no_plots, variants, R)}};
       });
-      run_plan(plan, {out, g.threads, a->jobs});
+      const int threads = g.threads > 0 ? g.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+      run_plan(plan, {out, g.threads, a->jobs > 0 ? a->jobs : threads});
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       std::fprintf(stderr, "reproduce: %s complete in %.1f s (report.md)\n", out.c_str(), total);
       return 0;

@@ -38,9 +38,10 @@ struct StudyVariant {
   bool paired;                    ///< same orientations as the scene's run: compared impact by impact
 };
 
-/// report.md of a reproduction in `out` (see tools/study_report.cpp); `variants` as run.
+/// report.md of a reproduction in `out` (see tools/study_report.cpp); `variants` as run; with
+/// `realisations` > 1 the section on them (tools/study_realisations.hpp) closes it.
 std::string study_report(const std::filesystem::path& out, const std::string& scene, std::uint64_t seed,
                          std::uint64_t impacts, const std::string& optimize_budget, bool plots,
-                         const std::vector<StudyVariant>& variants);
+                         const std::vector<StudyVariant>& variants, std::size_t realisations = 1);
 
 }  // namespace qsphere::cli

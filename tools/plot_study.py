@@ -1,8 +1,9 @@
 #!/usr/bin/python3
-"""Figures of `qsphere reproduce` (the paper's Figs 2b, 3, 4, 5, 6, 7) from its CSV/JSON outputs.
+"""Figures of `qsphere reproduce` (the paper's Figs 2b, 3, 4, 5, 6, 7; ours 8 and, with realisations, 9).
 
 Usage: /usr/bin/python3 tools/plot_study.py RESULTS_DIR
-Reads RESULTS_DIR/profiles/*.json, RESULTS_DIR/impacts/*/impacts.csv and the renders; writes
+Reads RESULTS_DIR/profiles/*.json, RESULTS_DIR/impacts/*/impacts.csv, the renders, the supports and
+RESULTS_DIR/realisations.json when there; writes
 RESULTS_DIR/figures/*.png and *.svg. Depths are /R, forces in N, durations in microseconds.
 Needs Debian's python3-matplotlib (installed by tools/setup).
 """
@@ -171,3 +172,37 @@ ax2.set_ylabel("simulated F_max (N)")
 ax2.set_title("Fig. 8b: simulated against predicted F_max (above the line: several contacts)", fontsize=9)
 ax2.legend(fontsize=8, markerscale=3)
 save(fig, "fig8_contact")
+
+
+# Fig 9 (reproduce --realisations R > 1): the mean F_max and T_c of every realisation against N, one
+# dot per realisation (jittered in N so that they do not hide each other), the mean of each N, the
+# reference's own realisations at N = 300 and the sphere as a line.
+REALISATIONS = os.path.join(OUT, "realisations.json")
+if os.path.exists(REALISATIONS):
+    with open(REALISATIONS) as f:
+        rj = json.load(f)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    for ax, q, scale, unit in ((axes[0], "f_max", 1.0, "N"), (axes[1], "t_contact", 1e6, "µs")):
+        for s in rj["samples"]:
+            m = [v * scale for v in s[q]["means"]]
+            xs = [s["n"] * (1 + 0.03 * ((i + 0.5) / len(m) - 0.5)) for i in range(len(m))]
+            ax.scatter(xs, m, s=14, color=COLOURS.get(s["name"], "tab:purple"), alpha=0.8,
+                       label=f"{s['name']} (N={s['n']}): {len(m)} realisations")
+            ax.errorbar([s["n"]], [s[q]["mean"] * scale], yerr=[1.96 * s[q]["between_sd"] * scale / len(m) ** 0.5],
+                        color="black", marker="_", markersize=14, capsize=3, linewidth=1)
+        if "sphere" in rj:
+            ax.axhline(rj["sphere"][q] * scale, color=COLOURS["sphere"], linestyle="--", label="sphere")
+        a = rj.get("anova", {}).get(q, {}).get("optimised")
+        title = "mean F_max" if q == "f_max" else "mean contact duration T_c"
+        if a:
+            title += f": η² = {a['eta_squared']:.2f} [{a['eta_squared_ci'][0]:.2f}, {a['eta_squared_ci'][1]:.2f}], p = {a['p_value']:.2g}"
+        ax.set_title(title, fontsize=9)
+        ax.set_xscale("log")
+        ns = sorted({s["n"] for s in rj["samples"]})
+        ax.set_xticks(ns, [str(n) for n in ns])
+        ax.minorticks_off()
+        ax.set_xlabel("N (subspheres, log scale)")
+        ax.set_ylabel(f"realisation mean ({unit})")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Fig. 9: realisations against N (bars: 95 % CI of the mean over realisations)")
+    save(fig, "fig9_realisations")

@@ -18,6 +18,7 @@
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
+#include "tools/study_realisations.hpp"
 
 namespace qsphere::cli {
 
@@ -193,7 +194,8 @@ std::string contact_section(const fs::path& out, bool plots) {
 }  // namespace
 
 std::string study_report(const fs::path& out, const std::string& scene, std::uint64_t seed, std::uint64_t impacts,
-                         const std::string& optimize_budget, bool plots, const std::vector<StudyVariant>& variants) {
+                         const std::string& optimize_budget, bool plots, const std::vector<StudyVariant>& variants,
+                         std::size_t realisations) {
   std::ostringstream r;
   // The paper's published values (data/paper/): Table 1 by sample row, Table 2 likewise.
   const fs::path data = QSPHERE_DATA_DIR;
@@ -341,6 +343,7 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
     << "\n";
 
   r << "\n" << contact_section(out, plots);
+  if (realisations > 1) r << "\n" << realisations_section(out, plots);
   return r.str();
 }
 
