@@ -92,7 +92,7 @@ void decide_antipoles(PatchArrangement& s, const PatchMembership& inside) {
       P.antipole = inside(k, F.X - F.r * F.pole);
       return;
     }
-    double sum = 0, err = 0, work[3];
+    double sum = 0, err = 0, work[4];
     for (std::uint32_t ai : P.arcs) {
       const PatchArc& arc = s.arcs[ai];
       const double sign = arc.left == k ? 1.0 : -1.0;

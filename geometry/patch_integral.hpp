@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -74,41 +75,54 @@ void latitude_crossings(const Frame& F, const PatchArc& arc, double b, std::vect
 
 /// Adaptive Gauss–Kronrod over [t0, t1] of a vector function f(t, out) of `width` components:
 /// adds the Kronrod value to `sum` and |Kronrod − Gauss| to `err`, bisecting until every
-/// component's |K − G| ≤ tol (the tolerance halves with each bisection; depth ≤ 30). `work`
-/// holds 3·width doubles of scratch (the evaluation and the two rules).
+/// component's |K − G| ≤ tol (the tolerance halves with each bisection) or is down to the
+/// rounding of that component on the interval (50 ε ∫|f|, QUADPACK's floor), at depth 30, or
+/// after kMaxGkLeaves intervals from one top-level call: a tolerance below what double can
+/// resolve ends at the rounding level, in bounded time, with the error reported. `work` holds
+/// 4·width doubles of scratch (the evaluation, the two rules, ∫|f|).
+inline constexpr std::size_t kMaxGkLeaves = std::size_t(1) << 14;
+
 template <class F>
 void adaptive_gk(F& f, double t0, double t1, double tol, int depth, std::size_t width, double* sum, double* err,
-                 double* work) {
+                 double* work, std::size_t* leaves = nullptr) {
+  std::size_t own = 0;
+  if (!leaves) leaves = &own;
   const double c = 0.5 * (t0 + t1), h = 0.5 * (t1 - t0);
   double* v = work;
   double* K = work + width;
   double* G = work + 2 * width;
-  std::fill(K, K + 2 * width, 0.0);
+  double* A = work + 3 * width;
+  std::fill(K, K + 3 * width, 0.0);
   for (int i = 0; i < 15; ++i) {
     const int k = i < 8 ? i : 14 - i;
     const double x = i < 8 ? -kXgk[i] : kXgk[14 - i];
     f(c + h * x, v);
     for (std::size_t j = 0; j < width; ++j) {
       K[j] += kWgk[k] * v[j];
+      A[j] += kWgk[k] * std::abs(v[j]);
       if (k % 2 == 1) G[j] += kWg[k / 2] * v[j];
     }
   }
-  double e = 0;
+  bool done = depth >= 30 || h < 1e-13 || *leaves + 1 >= kMaxGkLeaves;
+  bool converged = true;
   for (std::size_t j = 0; j < width; ++j) {
     K[j] *= h;
     G[j] *= h;
-    e = std::max(e, std::abs(K[j] - G[j]));
+    const double e = std::abs(K[j] - G[j]);
+    // Converged: within the tolerance, or at the rounding of ∫|f| (finer cannot help).
+    converged = converged && (e <= tol || e <= 50 * std::numeric_limits<double>::epsilon() * std::abs(h) * A[j]);
   }
-  if (e <= tol || depth >= 30 || h < 1e-13) {
+  if (done || converged) {
     for (std::size_t j = 0; j < width; ++j) {
       sum[j] += K[j];
       err[j] += std::abs(K[j] - G[j]);
     }
+    ++*leaves;
     return;
   }
   // The rules of this interval are no longer needed: the halves reuse the scratch.
-  adaptive_gk(f, t0, c, 0.5 * tol, depth + 1, width, sum, err, work);
-  adaptive_gk(f, c, t1, 0.5 * tol, depth + 1, width, sum, err, work);
+  adaptive_gk(f, t0, c, 0.5 * tol, depth + 1, width, sum, err, work, leaves);
+  adaptive_gk(f, c, t1, 0.5 * tol, depth + 1, width, sum, err, work, leaves);
 }
 
 /// Sums (and error estimates) of an integrand's components over all integrable patches.
@@ -144,7 +158,7 @@ PatchSums integrate_patches(const PatchArrangement& s, const Integrand& in, doub
     if (!s.integrable(std::uint32_t(k))) return;
     const Frame F(s.patches[k]);
     const auto data = in.prepare(F, std::uint32_t(k));
-    std::vector<double> sum(width, 0.0), err(width, 0.0), work(3 * width), g(width);
+    std::vector<double> sum(width, 0.0), err(width, 0.0), work(4 * width), g(width);
     std::vector<double> cuts;
     for (std::uint32_t ai : s.patches[k].arcs) {
       const PatchArc& arc = s.arcs[ai];

@@ -328,7 +328,7 @@ struct OwnerIntegrand {
       to = P.wedge_to;
     }
     const std::size_t w = width();
-    std::vector<double> work(3 * w);
+    std::vector<double> work(4 * w);
     auto f = [&](double phi, double* v) { meridian_at(D, F, kPi, std::cos(phi), std::sin(phi), v); };
     patch::adaptive_gk(f, from, to, budget, 0, w, sum, err, work.data());
   }
@@ -378,7 +378,7 @@ std::vector<double> zonal_probabilities(const SupportRegions& r, const MeasureW&
     }
     const Frame F(r.patches[k]);
     const Eigen::Vector3d& a = zb.axis;
-    double err = 0, work[3];  // err: the quadrature's own estimate, a sink (the budget bounds it)
+    double err = 0, work[4];  // err: the quadrature's own estimate, a sink (the budget bounds it)
     // ∫ W(θ(t)) φ'(t) dt along an arc of `q` in the patch frame, walked with sign.
     auto line = [&](const PatchArc& arc, double t0, double t1, double sign, double piece_tol) {
       double sum = 0;

@@ -548,6 +548,24 @@ TEST_F(Cli, ReproduceRealisationsWriteTheirLayoutTable3AndRerunNothing) {
   EXPECT_EQ(again.err.find("done in"), std::string::npos) << again.err;
 }
 
+TEST_F(Cli, SupportOfAParticleWhoseMomentsNeedMoreThanDoubleEnds) {
+  // data/hard/support_quadrature_below_rounding.json once looped: the per-arc error budget of
+  // the F_max² moment lay below its rounding. It ends, exact values agree with the lattice.
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string p = std::string(QSPHERE_DATA_DIR) + "/hard/support_quadrature_below_rounding.json";
+  const Outcome r = run("--threads 1 support '" + p + "' --scene '" + scene + "' --json -o s.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Outcome n = run("--threads 1 support '" + p + "' --scene '" + scene + "' --normals 200000 --json -o n.json");
+  ASSERT_EQ(n.code, 0) << n.err;
+  const auto j = nlohmann::json::parse(slurp(dir_ / "s.json")), k = nlohmann::json::parse(slurp(dir_ / "n.json"));
+  double prob = 0;
+  for (const auto& w : j["owners"]) prob += double(w["probability"]);
+  EXPECT_NEAR(prob, 1.0, 1e-10);  // the support's tolerance
+  // Sampled on 2·10⁵ lattice normals: the mean to the lattice's accuracy (as for the test below).
+  EXPECT_NEAR(double(j["predicted"]["f_max_mean"]), double(k["predicted"]["f_max_mean"]), 1e-3);
+  EXPECT_NEAR(double(j["predicted"]["f_max_std"]), double(k["predicted"]["f_max_std"]), 1e-2);
+}
+
 TEST_F(Cli, SupportJsonHasTheOwnersDepthsAndPredictions) {
   const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
   ASSERT_EQ(run("generate regular --n 120 --radius 0.3 --depth 0.05 --seed 2 -o p.json").code, 0);

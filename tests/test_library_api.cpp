@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <set>
 
@@ -143,6 +144,36 @@ TEST(PatchIntegral, AUserIntegrandMatchesClosedFormsOnOneAndTwoBalls) {
   const ParticleGeometry two(make_particle({{0, 0, d, r}, {0, 0, -d, r}}));
   const auto s2 = patch::integrate_patches(two.surface(), NormalZSquared{}, 1e-12);
   EXPECT_NEAR(s2.sum[0], 4 * kPi * r * r * (1 + std::pow(d / r, 3)) / 3, 1e-12);
+}
+
+TEST(PatchIntegral, AToleranceBelowRoundingEndsAtTheRoundingLevelInBoundedWork) {
+  // ∫₀^π 1000 sin t dt = 2000 with an absolute tolerance of 1e-30, far below the rounding of the
+  // value (~2000·ε ≈ 4e-13): the quadrature must stop at the rounding floor, not bisect to depth
+  // 30 (2³⁰ intervals). The floor is 50 ε ∫|f| per interval, so the result is good to a few
+  // hundred ε of the integral; the evaluations are counted, not timed.
+  std::size_t evaluations = 0;
+  auto f = [&](double t, double* v) {
+    ++evaluations;
+    v[0] = 1000 * std::sin(t);
+  };
+  double sum = 0, err = 0, work[4];
+  qsphere::patch::adaptive_gk(f, 0.0, std::numbers::pi, 1e-30, 0, 1, &sum, &err, work);
+  EXPECT_NEAR(sum, 2000.0, 1e-10);
+  EXPECT_LT(evaluations, 15u * 1024);  // no more than 2¹⁰ intervals
+  EXPECT_LT(err, 1e-10);
+  // An integrand that never settles (noise at every scale) still ends: at kMaxGkLeaves intervals.
+  std::uint64_t x = 88172645463325252ull;
+  evaluations = 0;
+  auto noise = [&](double, double* v) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;  // xorshift64
+    v[0] = double(x >> 11) * 0x1.0p-53;
+  };
+  sum = err = 0;
+  qsphere::patch::adaptive_gk(noise, 0.0, 1.0, 1e-30, 0, 1, &sum, &err, work);
+  EXPECT_LE(evaluations, 15 * qsphere::patch::kMaxGkLeaves);
+  // The intervals left when the cap is reached keep one rule each: the value is that rough, and
+  // the error estimate says so (it bounds the distance to the noise's mean, 1/2).
+  EXPECT_LE(std::abs(sum - 0.5), err) << sum << " ± " << err;
 }
 
 TEST(ShapeOptimizer, EvaluationBudgetsAreDeterministicAndInterruptionResumesBitForBit) {
