@@ -10,7 +10,7 @@ add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_include_directories(qsphere PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere PRIVATE qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)
-# Twelve of these files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
-# mode): two unity batches parse it twice instead of twelve times and keep both cores busy (a
+# Most of these 15 files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
+# mode): two unity batches of 8 parse it twice instead of twelve times and keep both cores busy (a
 # cold build of this target: 105 s → 38 s on the 2-core machine).
-set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
