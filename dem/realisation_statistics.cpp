@@ -73,21 +73,31 @@ double noncentral_f_cdf(double f, double d1, double d2, double lambda) {
   // Σ_j Pois(j; λ/2)·I_x(d1/2 + j, d2/2) (I_x as the beta CDF, which, unlike gsl_sf_beta_inc,
   // returns underflows as 0 instead of calling the error handler), from the Poisson mode outwards until the weight left
   // (1 − Σ weights) is negligible; I_x ≤ 1 bounds the error by that weight.
-  const double h = 0.5 * lambda;
+  const double h = 0.5 * lambda, a = 0.5 * d1, b = 0.5 * d2;
+  // The Poisson weights lie within 10√h + 50 of their mode (the rest weighs < 1e-20), and
+  // I_x(a + j, b) falls with j: when it is negligible at the window's low end, so is the sum
+  // (this also keeps huge λ, beyond the integers a double holds, in bounded work).
+  const double j_lo = std::max(0.0, std::floor(h - 10 * std::sqrt(h) - 50));
+  const double at_lo = gsl_cdf_beta_P(x, a + j_lo, b);
+  if (at_lo < 1e-17) return at_lo;
+  // Beyond 1e15 the window is 10⁻⁷ of h wide, and the integers no longer fit: its upper bound.
+  if (h > 1e15) return at_lo;
   const auto j0 = std::int64_t(std::floor(h));
   auto weight = [&](std::int64_t j) { return std::exp(-h + double(j) * std::log(h) - std::lgamma(double(j) + 1.0)); };
   double sum = 0, wsum = 0;
-  for (std::int64_t j = j0; j >= 0; --j) {
+  for (std::int64_t j = j0; j >= std::int64_t(j_lo); --j) {
     const double w = weight(j);
-    sum += w * gsl_cdf_beta_P(x, 0.5 * d1 + double(j), 0.5 * d2);
+    sum += w * gsl_cdf_beta_P(x, a + double(j), b);
     wsum += w;
     if (w < 1e-17 && j < j0) break;
   }
   for (std::int64_t j = j0 + 1;; ++j) {
     const double w = weight(j);
-    sum += w * gsl_cdf_beta_P(x, 0.5 * d1 + double(j), 0.5 * d2);
+    const double I = gsl_cdf_beta_P(x, a + double(j), b);
+    sum += w * I;
     wsum += w;
-    if ((w < 1e-17 && 1.0 - wsum < 1e-14) || j > j0 + 100000) break;
+    // Done when the weight left is negligible, or the terms left are (I falls with j).
+    if ((w < 1e-17 && 1.0 - wsum < 1e-14) || I < 1e-17 || double(j) > h + 10 * std::sqrt(h) + 50) break;
   }
   return std::clamp(sum, 0.0, 1.0);
 }

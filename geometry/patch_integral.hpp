@@ -77,7 +77,8 @@ void latitude_crossings(const Frame& F, const PatchArc& arc, double b, std::vect
 /// adds the Kronrod value to `sum` and |Kronrod − Gauss| to `err`, bisecting until every
 /// component's |K − G| ≤ tol (the tolerance halves with each bisection) or is down to the
 /// rounding of that component on the interval (50 ε ∫|f|, QUADPACK's floor), at depth 30, or
-/// after kMaxGkLeaves intervals from one top-level call: a tolerance below what double can
+/// once kMaxGkLeaves intervals of one top-level call are kept (each pending one then keeps its
+/// rule: at most ~30 more): a tolerance below what double can
 /// resolve ends at the rounding level, in bounded time, with the error reported. `work` holds
 /// 4·width doubles of scratch (the evaluation, the two rules, ∫|f|).
 inline constexpr std::size_t kMaxGkLeaves = std::size_t(1) << 14;

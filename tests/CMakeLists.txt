@@ -20,6 +20,7 @@ add_executable(qsphere_tests
   test_support.cpp
   test_single_contact.cpp
   test_realisation_statistics.cpp
+  test_study_realisations.cpp
 )
 target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb)

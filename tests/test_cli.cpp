@@ -483,7 +483,8 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
     ++compared;
   }
   EXPECT_GE(compared, 70u);  // particles, profiles, meshes, clumps, renders, impacts, tables, figures, report
-  // --realisations 1 (the second run) is the study without realisations: nothing more was written.
+  // --realisations 1 given (the second run) is the default: no realisation file was written. (That
+  // the default study is unchanged by the realisations code was checked against the binary before it.)
   for (const auto& e : fs::recursive_directory_iterator(many)) {
     if (e.is_regular_file() && e.path().string().find("/.steps/") == std::string::npos) {
       EXPECT_TRUE(fs::exists(one / fs::relative(e.path(), many))) << e.path();
@@ -532,6 +533,12 @@ TEST_F(Cli, ReproduceRealisationsWriteTheirLayoutTable3AndRerunNothing) {
     EXPECT_NEAR(std::stod(t3[i][4]), std::sqrt(ss / 2), 1e-9 * mean) << t3[i][0];
     EXPECT_LT(std::stod(t3[i][5]), std::stod(t3[i][4]));
     EXPECT_GT(std::stod(t3[i][6]), std::stod(t3[i][4]));
+  }
+  // Fig. 9's bars: the Student-t 95 % interval of the mean over 3 realisations (t_{0.975, 2}).
+  for (const auto& smp : nlohmann::json::parse(slurp(s / "realisations.json"))["samples"]) {
+    const auto& q = smp["f_max"];
+    EXPECT_NEAR(double(q["mean_ci"][1]) - double(q["mean"]), 4.302652729911275 * double(q["between_sd"]) / std::sqrt(3.0),
+                1e-9 * double(q["mean"]));
   }
   const auto rj = nlohmann::json::parse(slurp(s / "realisations.json"));
   EXPECT_EQ(rj["anova"]["f_max"]["optimised"]["groups"], 4);

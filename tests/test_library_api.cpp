@@ -165,12 +165,16 @@ TEST(PatchIntegral, AToleranceBelowRoundingEndsAtTheRoundingLevelInBoundedWork) 
   std::uint64_t x = 88172645463325252ull;
   evaluations = 0;
   auto noise = [&](double, double* v) {
+    ++evaluations;
     x ^= x << 13, x ^= x >> 7, x ^= x << 17;  // xorshift64
     v[0] = double(x >> 11) * 0x1.0p-53;
   };
   sum = err = 0;
   qsphere::patch::adaptive_gk(noise, 0.0, 1.0, 1e-30, 0, 1, &sum, &err, work);
-  EXPECT_LE(evaluations, 15 * qsphere::patch::kMaxGkLeaves);
+  // Every interval, kept or bisected, costs 15 evaluations: at most 2·kMaxGkLeaves of them, plus
+  // the ≤ 30 pending on the path the cap was reached on.
+  EXPECT_GT(evaluations, 15 * qsphere::patch::kMaxGkLeaves);  // the noise did reach the cap
+  EXPECT_LE(evaluations, 15 * (2 * qsphere::patch::kMaxGkLeaves + 64));
   // The intervals left when the cap is reached keep one rule each: the value is that rough, and
   // the error estimate says so (it bounds the distance to the noise's mean, 1/2).
   EXPECT_LE(std::abs(sum - 0.5), err) << sum << " ± " << err;

@@ -188,7 +188,8 @@ if os.path.exists(REALISATIONS):
             xs = [s["n"] * (1 + 0.03 * ((i + 0.5) / len(m) - 0.5)) for i in range(len(m))]
             ax.scatter(xs, m, s=14, color=COLOURS.get(s["name"], "tab:purple"), alpha=0.8,
                        label=f"{s['name']} (N={s['n']}): {len(m)} realisations")
-            ax.errorbar([s["n"]], [s[q]["mean"] * scale], yerr=[1.96 * s[q]["between_sd"] * scale / len(m) ** 0.5],
+            lo, hi = (v * scale for v in s[q]["mean_ci"])  # Student t over the realisations
+            ax.errorbar([s["n"]], [s[q]["mean"] * scale], yerr=[[s[q]["mean"] * scale - lo], [hi - s[q]["mean"] * scale]],
                         color="black", marker="_", markersize=14, capsize=3, linewidth=1)
         if "sphere" in rj:
             ax.axhline(rj["sphere"][q] * scale, color=COLOURS["sphere"], linestyle="--", label="sphere")

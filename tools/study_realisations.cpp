@@ -4,6 +4,7 @@
 
 #include <gsl/gsl_cdf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -12,7 +13,7 @@
 #include "dem/realisation_statistics.hpp"
 #include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
-#include "tools/commands.hpp"
+#include "tools/cli_support.hpp"
 
 namespace qsphere::cli {
 
@@ -30,7 +31,9 @@ const char* kQuantities[] = {"f_max", "t_contact"};
 
 nlohmann::json anova_json(const std::vector<std::vector<double>>& groups) {
   const dem::OneWayAnova a = dem::one_way_anova(groups);
-  return {{"groups", a.groups}, {"observations", a.observations}, {"f", a.f}, {"df_between", a.df_between},
+  // F is infinite when no group spreads (JSON has no infinity): null, printed as ∞.
+  return {{"groups", a.groups}, {"observations", a.observations}, {"f", std::isfinite(a.f) ? nlohmann::json(a.f) : nlohmann::json()},
+          {"df_between", a.df_between},
           {"df_within", a.df_within}, {"p_value", a.p_value}, {"eta_squared", a.eta_squared},
           {"eta_squared_ci", {a.eta_squared_ci_low, a.eta_squared_ci_high}}, {"omega_squared", a.omega_squared},
           {"ms_within", a.ss_within / a.df_within}};
@@ -73,7 +76,10 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
         ses.push_back(double(st["sd"]) / std::sqrt(double(st["n"])));
       }
       const dem::RealisationSpread sp = dem::realisation_spread(means, ses);
-      js[q] = {{"means", means}, {"ses", ses}, {"mean", sp.mean}, {"between_sd", sp.between_sd},
+      // The 95 % interval of the mean over realisations (Student t, R − 1 degrees of freedom): Fig. 9's bars.
+      const double half = R >= 2 ? gsl_cdf_tdist_Pinv(0.975, double(R - 1)) * sp.between_sd / std::sqrt(double(R)) : 0.0;
+      js[q] = {{"means", means}, {"ses", ses}, {"mean", sp.mean}, {"mean_ci", {sp.mean - half, sp.mean + half}},
+               {"between_sd", sp.between_sd},
                {"between_sd_ci", {sp.between_sd_ci_low, sp.between_sd_ci_high}}, {"se", sp.se},
                {"realisation_sd", sp.realisation_sd}, {"realisation_p_value", sp.realisation_p_value}};
       groups[q].push_back(means);
@@ -116,11 +122,16 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
       for (std::size_t i = 1; i + 1 < group_means.size(); ++i)
         if (std::abs(group_means[i + 1] - group_means[i]) < std::abs(group_means[close + 1] - group_means[close])) close = i;
       const std::vector<double> pair = {group_means[close], group_means[close + 1]};
-      j["power"][q] = {{"realisations_needed", sd > 0 ? dem::realisations_for_power(group_means, sd) : 0},
+      // Without spread within the groups any difference shows at the least R an ANOVA takes, 2.
+      auto needed = [&](const std::vector<double>& m) -> std::size_t {
+        if (sd > 0) return dem::realisations_for_power(m, sd);
+        return *std::max_element(m.begin(), m.end()) > *std::min_element(m.begin(), m.end()) ? 2 : 0;
+      };
+      j["power"][q] = {{"realisations_needed", needed(group_means)},
                        {"power_now", sd > 0 ? power_at(group_means, sd, R) : 1.0},
                        {"closest_pair", {samples[close + 1].name, samples[close + 2].name}},
                        {"closest_pair_difference", pair[1] - pair[0]},
-                       {"closest_pair_realisations_needed", sd > 0 ? dem::realisations_for_power(pair, sd) : 0},
+                       {"closest_pair_realisations_needed", needed(pair)},
                        {"alpha", 0.05}, {"target", 0.8}};
     }
   }
@@ -171,14 +182,20 @@ std::string realisations_section(const fs::path& out, bool plots) {
     const char* unit = force ? "N" : "s";
     const char* f = force ? "%.3f" : "%.3e";
     r << "**" << label << ".** Within one N (a–d) the realisation means scatter with SD " << num(f, sd_lo) << "–" << num(f, sd_hi) << " "
-      << unit << " against an orientation SE of at most " << num(f, se) << " " << unit << ": a realisation effect σ_b = "
-      << num(f, b_lo) << "–" << num(f, b_hi) << " " << unit << " (χ² test of σ_b = 0: p ≤ " << num("%.2g", p_b)
-      << " in every sample; conservative, the realisations share their orientations). The reference's own realisations scatter with SD "
+      << unit << " against an orientation SE of at most " << num(f, se) << " " << unit << ": ";
+    if (p_b < 0.05)
+      r << "a realisation effect σ_b = " << num(f, b_lo) << "–" << num(f, b_hi) << " " << unit << " (χ² test of σ_b = 0: p ≤ "
+        << num("%.2g", p_b) << " in every sample; conservative, the realisations share their orientations)";
+    else
+      r << "the realisation effect, σ_b = " << num(f, b_lo) << "–" << num(f, b_hi) << " " << unit
+        << ", is not resolved from the orientation noise in every sample (largest χ² p = " << num("%.2g", p_b)
+        << "; conservative, the realisations share their orientations)";
+    r << ". The reference's own realisations scatter with SD "
       << num(f, double(ref["between_sd"])) << " " << unit << " (σ_b = " << num(f, double(ref["realisation_sd"])) << ", p = "
       << num("%.2g", double(ref["realisation_p_value"])) << "). Across a–d, N explains η² = " << num("%.3f", eta) << " (95 % CI "
       << num("%.3f", double(a["eta_squared_ci"][0])) << "–" << num("%.3f", double(a["eta_squared_ci"][1])) << ", ω² = "
       << num("%.3f", double(a["omega_squared"])) << ") of the variance of the realisation means: F(" << int(double(a["df_between"])) << ", "
-      << int(double(a["df_within"])) << ") = " << num("%.1f", double(a["f"])) << ", p = " << num("%.2g", p)
+      << int(double(a["df_within"])) << ") = " << (a["f"].is_number() ? num("%.1f", double(a["f"])) : std::string("∞")) << ", p = " << num("%.2g", p)
       << "; with the reference as a fifth group, η² = " << num("%.3f", double(all["eta_squared"])) << " (p = "
       << num("%.2g", double(all["p_value"])) << "). The trend with N is " << num("%.3e", double(t["slope_per_subsphere"])) << " " << unit
       << " per subsphere (± " << num("%.1e", double(t["slope_se"])) << ", p = " << num("%.2g", double(t["p_value"])) << "). ";
