@@ -21,6 +21,9 @@ add_executable(qsphere_tests
   test_single_contact.cpp
   test_realisation_statistics.cpp
   test_study_realisations.cpp
+  # Tested on synthetic summaries; a source of the qsphere command, compiled here again so that
+  # the command's cold build (tools/quickstart) does not wait for a library of its own.
+  ${PROJECT_SOURCE_DIR}/tools/study_realisations.cpp
 )
 target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb)

@@ -1,18 +1,16 @@
 # The qsphere command: wires the modules into subcommands. The study plan's runner and the file
 # plumbing (atomic output, CSV tables, progress, signals) form a small library the tests link.
-# The realisations' tables and report section are here too, so the tests can feed them synthetic
-# summaries.
-add_library(qsphere_cli_support STATIC cli_support.cpp study_plan.cpp study_realisations.cpp)
+add_library(qsphere_cli_support STATIC cli_support.cpp study_plan.cpp)
 target_include_directories(qsphere_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(qsphere_cli_support PUBLIC nlohmann_json::nlohmann_json TBB::tbb qsphere::dem qsphere::geometry GSL::gsl)
+target_link_libraries(qsphere_cli_support PUBLIC nlohmann_json::nlohmann_json TBB::tbb)
 
 add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp
   cmd_impact.cpp impact_setup.cpp cmd_bench_dem.cpp cmd_support.cpp
-  cmd_render.cpp cmd_reproduce.cpp study_report.cpp)
+  cmd_render.cpp cmd_reproduce.cpp study_report.cpp study_realisations.cpp)
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_include_directories(qsphere PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere PRIVATE qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)
-# Most of these 14 files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
-# mode): two unity batches of 7 parse it twice instead of twelve times and keep both cores busy (a
+# Most of these 15 files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
+# mode): two unity batches of 8 parse it twice instead of twelve times and keep both cores busy (a
 # cold build of this target: 105 s → 38 s on the 2-core machine).
-set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
