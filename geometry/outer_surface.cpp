@@ -306,6 +306,13 @@ RadialGraphReport check_radial_graph(const OuterSurface& s, const RayCaster& cas
   r.overhang_crease_arcs = s.overhang_crease_arcs;
   const auto& sp = s.particle.spheres;
   const double R = s.particle.enveloping_radius;
+  bool o_covered = false;  // O strictly inside some subsphere: a surface through O is then buried there
+  for (const Sphere& b : sp) o_covered = o_covered || b.radius - b.centre.norm() > 1e-12 * R;
+  for (std::uint32_t k = 0; k < sp.size() && !o_covered; ++k)
+    if (std::abs(sp[k].centre.norm() - sp[k].radius) <= 1e-12 * R) {
+      r.surface_through_o = k;
+      break;
+    }
   std::vector<Eigen::Vector3d> pts;
   const std::size_t tries = std::size_t(16) * std::max(1, probes_per_patch);
   const auto nodes = fibonacci_nodes(tries);
@@ -331,7 +338,8 @@ RadialGraphReport check_radial_graph(const OuterSurface& s, const RayCaster& cas
     for (const auto& sph : sp) tol = std::max(tol, 4 * kNearDuplicate * sph.radius);
   for (std::size_t i = 0; i < pts.size(); ++i)
     if (rho[i] > pts[i].norm() + tol) ++r.pocket_probes;
-  r.radial_graph = r.exposed_silhouette_arcs == 0 && r.overhang_crease_arcs == 0 && r.pocket_probes == 0;
+  r.radial_graph = r.surface_through_o < 0 && r.exposed_silhouette_arcs == 0 && r.overhang_crease_arcs == 0 &&
+                   r.pocket_probes == 0;
   return r;
 }
 
@@ -340,6 +348,11 @@ std::string RadialGraphReport::summary() const {
   std::ostringstream o;
   o << "the outer boundary is not a closed radial graph from O:";
   const char* sep = "";
+  if (surface_through_o >= 0) {
+    o << " spheres[" << surface_through_o << "]'s surface passes through O, which no other subsphere contains (rays from O"
+      << " leave the particle at O)";
+    sep = ";";
+  }
   if (exposed_silhouette_arcs) {
     o << " " << exposed_silhouette_arcs << " exposed subsphere silhouette arc(s) (cliffs or holes)";
     sep = ";";

@@ -73,6 +73,10 @@ struct RadialGraphReport {
   std::size_t overhang_crease_arcs = 0;
   std::size_t pocket_probes = 0;  ///< probe points found below the outer surface
   std::size_t probes = 0;
+  /// A subsphere whose surface passes through O (within 1e-12 R) while no other contains O:
+  /// rays from O leave it at O itself, so ρ reaches 0 on a great circle and beyond it there may
+  /// be a hole its (degenerate) silhouette cannot show. Refused; −1 when there is none.
+  std::int64_t surface_through_o = -1;
   std::string summary() const;
 };
 RadialGraphReport check_radial_graph(const OuterSurface& s, const RayCaster& caster,

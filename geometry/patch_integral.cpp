@@ -31,8 +31,10 @@ void meridian_pieces(const Frame& F, double t0, double t1, std::vector<double>& 
   const double w = (F.a > 0 && F.r > 0) ? std::abs(F.a - F.r) / std::sqrt(F.a * F.r) : 1.0;
   thread_local std::vector<double> graded;  // reused: no allocation per call
   graded.clear();
+  // Graded down to w/2, but not below 1e-12 rad: a carrier through O (w = 0) would otherwise
+  // never end the doubling; finer pieces than that resolve nothing in double.
   if (w < kMaxPiece)
-    for (double h = 0.5 * w; h < kMaxPiece; h *= 2) graded.push_back(kPi - h);
+    for (double h = std::max(0.5 * w, 1e-12); h < kMaxPiece; h *= 2) graded.push_back(kPi - h);
   std::sort(graded.begin(), graded.end());
   double last = t0;
   auto add_until = [&](double target) {

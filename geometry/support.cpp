@@ -711,9 +711,9 @@ SupportStatistics sampled_support_statistics(const Particle& p_in, const Support
   for (int b = 0; b <= o.bins; ++b) st.depth_edges.push_back(lo + (hi - lo) * b / o.bins);
   st.depth_p.assign(o.bins, 0.0);
   for (double d : depth) st.depth_p[std::clamp(int((d - lo) / (hi - lo) * o.bins), 0, o.bins - 1)] += 1.0 / double(count);
-  std::vector<double> sorted = depth;
-  std::nth_element(sorted.begin(), sorted.begin() + count / 2, sorted.end());
-  st.depth_median = sorted[count / 2];
+  // depth is not needed in order after this: select the median in place (no copy).
+  std::nth_element(depth.begin(), depth.begin() + count / 2, depth.end());
+  st.depth_median = depth[count / 2];
   for (std::uint32_t k = 0; k < p.spheres.size(); ++k)
     if (hits[k]) {
       const double prob = double(hits[k]) / double(count);

@@ -573,6 +573,33 @@ TEST_F(Cli, SupportOfAParticleWhoseMomentsNeedMoreThanDoubleEnds) {
   EXPECT_NEAR(double(j["predicted"]["f_max_std"]), double(k["predicted"]["f_max_std"]), 1e-2);
 }
 
+TEST_F(Cli, ExactCommandsRefuseParticlesWithOOnASubspheresSurfaceAndAnswerWhenAnotherCoversO) {
+  // O on the only subsphere's surface, and two balls touching at O, with no ball containing O: rays
+  // from O leave the particle at O, so there is no closed radial graph. These once graded meridian pieces towards O forever
+  // (GBs within seconds); now each exact command refuses at once with the reason.
+  std::ofstream(dir_ / "surface.json") << R"({"format": "qsphere-particle/1", "enveloping_radius": 1, "spheres": [[0.5, 0, 0, 0.5]]})";
+  std::ofstream(dir_ / "touch.json")
+      << R"({"format": "qsphere-particle/1", "enveloping_radius": 1, "spheres": [[0.5, 0, 0, 0.5], [-0.5, 0, 0, 0.5]]})";
+  for (const char* p : {"surface.json", "touch.json"})
+    for (const std::string cmd : {"props ", "profile --exact ", "mesh -o m.ply ", "optimize --n 20 --max-evals 50 --max-seconds 0 -o o.json --reference "}) {
+      const Outcome r = run(cmd + p);
+      EXPECT_EQ(r.code, 2) << cmd << p << "\n" << r.err;
+      EXPECT_NE(r.err.find("spheres[0]'s surface passes through O"), std::string::npos) << cmd << p << "\n" << r.err;
+      EXPECT_FALSE(fs::exists(dir_ / "m.ply") || fs::exists(dir_ / "o.json"));
+    }
+  // Six balls on the axes, those on x through O, the others containing it: exact values, which
+  // agree with 10⁶ lattice rays (the lattice's error on the mean is ~1e-6 here).
+  std::ofstream(dir_ / "axes.json") << R"({"format": "qsphere-particle/1", "enveloping_radius": 1, "spheres": [[0.5, 0, 0, 0.5], [-0.5, 0, 0, 0.5],
+      [0, 0.45, 0, 0.55], [0, -0.45, 0, 0.55], [0, 0, 0.45, 0.55], [0, 0, -0.45, 0.55]]})";
+  const Outcome e = run("profile axes.json --exact --json -o e.json");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const Outcome m = run("profile axes.json --rays 1000000 --json -o s.json");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const auto je = nlohmann::json::parse(slurp(dir_ / "e.json")), js = nlohmann::json::parse(slurp(dir_ / "s.json"));
+  EXPECT_NEAR(double(je["solid_angle"]["z_mean"]), double(js["z_mean"]), 1e-5);
+  EXPECT_EQ(run("props axes.json").code, 0);
+}
+
 TEST_F(Cli, SupportJsonHasTheOwnersDepthsAndPredictions) {
   const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
   ASSERT_EQ(run("generate regular --n 120 --radius 0.3 --depth 0.05 --seed 2 -o p.json").code, 0);

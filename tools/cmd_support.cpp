@@ -59,8 +59,9 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("--measure", a->measure, "uniform | paper-angles (default: the scene's orientation sampling)")
       ->check(CLI::IsMember({"uniform", "paper-angles"}));
   auto* ex = cmd->add_flag("--exact", a->exact, "exact integrals over the owner regions (the default)");
-  auto* normals = cmd->add_option("--normals", a->normals, "sample this many directions of the measure's lattice instead")
-                      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(ex);
+  // The sampled statistics hold 20 bytes per direction (owner, support, depth): 10⁸ is 2 GB.
+  auto* normals = cmd->add_option("--normals", a->normals, "sample this many directions of the measure's lattice instead (at most 1e8)")
+                      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
   auto* random = cmd->add_flag("--random", a->random, "--normals: Monte Carlo directions from --seed instead of the lattice")
                      ->needs(normals);
   cmd->add_option("--seed", a->seed, "seed for --random")->capture_default_str()->needs(random);
