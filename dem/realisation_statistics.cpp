@@ -41,6 +41,9 @@ double lambda_for(double f, double d1, double d2, double target) {
 RealisationSpread realisation_spread(std::span<const double> means, std::span<const double> ses) {
   require(!means.empty() && means.size() == ses.size(), "realisation_spread", "means",
           "one mean and one standard error per realisation, at least one");
+  for (std::size_t i = 0; i < means.size(); ++i)
+    require(std::isfinite(means[i]) && std::isfinite(ses[i]) && ses[i] >= 0, "realisation_spread", "means",
+            "finite means and finite, non-negative standard errors");
   RealisationSpread r;
   const std::size_t R = means.size();
   r.realisations = R;
@@ -66,6 +69,8 @@ RealisationSpread realisation_spread(std::span<const double> means, std::span<co
 }
 
 double noncentral_f_cdf(double f, double d1, double d2, double lambda) {
+  require(d1 > 0 && d2 > 0 && lambda >= 0 && std::isfinite(d1) && std::isfinite(d2) && std::isfinite(lambda) && !std::isnan(f),
+          "noncentral_f_cdf", "lambda", "needs finite d1, d2 > 0, a finite lambda >= 0 and f not NaN");
   if (!(f > 0)) return 0.0;
   if (std::isinf(f)) return 1.0;
   const double x = d1 * f / (d1 * f + d2);
@@ -109,7 +114,10 @@ OneWayAnova one_way_anova(const std::vector<std::vector<double>>& groups) {
   for (const auto& g : groups) {
     require(!g.empty(), "one_way_anova", "groups", "every group needs at least one observation");
     a.observations += g.size();
-    for (double v : g) total += v;
+    for (double v : g) {
+      require(std::isfinite(v), "one_way_anova", "groups", "observations must be finite");
+      total += v;
+    }
   }
   require(a.groups >= 2 && a.observations > a.groups, "one_way_anova", "groups",
           "needs at least two groups and more observations than groups");
@@ -164,19 +172,24 @@ LinearTrend linear_trend(std::span<const double> x, std::span<const double> y) {
   return t;
 }
 
-std::size_t realisations_for_power(std::span<const double> means, double sd, double alpha, double power,
-                                   std::size_t max_r) {
-  require(means.size() >= 2 && sd > 0, "realisations_for_power", "means", "needs two group means and sd > 0");
+double anova_power(std::span<const double> means, double sd, std::size_t R, double alpha) {
+  require(means.size() >= 2 && sd > 0 && R >= 2, "anova_power", "means", "needs two group means, sd > 0 and R >= 2");
   const double k = double(means.size()), mu = mean_of(means);
   double delta = 0;
   for (double m : means) delta += (m - mu) * (m - mu);
   delta /= sd * sd;
-  if (!(delta > 0)) return 0;
-  auto power_at = [&](std::size_t R) {
-    const double d1 = k - 1, d2 = k * double(R - 1);
-    const double fcrit = gsl_cdf_fdist_Qinv(alpha, d1, d2);
-    return 1.0 - noncentral_f_cdf(fcrit, d1, d2, double(R) * delta);
-  };
+  const double d1 = k - 1, d2 = k * double(R - 1);
+  return 1.0 - noncentral_f_cdf(gsl_cdf_fdist_Qinv(alpha, d1, d2), d1, d2, double(R) * delta);
+}
+
+std::size_t realisations_for_power(std::span<const double> means, double sd, double alpha, double power,
+                                   std::size_t max_r) {
+  require(means.size() >= 2 && sd > 0, "realisations_for_power", "means", "needs two group means and sd > 0");
+  const double mu = mean_of(means);
+  double spread = 0;
+  for (double m : means) spread += (m - mu) * (m - mu);
+  if (!(spread > 0)) return 0;
+  auto power_at = [&](std::size_t R) { return anova_power(means, sd, R, alpha); };
   // Power rises with R: double until it suffices, then bisect.
   std::size_t lo = 1, hi = 2;
   while (power_at(hi) < power) {

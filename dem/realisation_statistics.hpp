@@ -45,7 +45,7 @@ struct OneWayAnova {
   double eta_squared = 0, eta_squared_ci_low = 0, eta_squared_ci_high = 0;
   double omega_squared = 0;  ///< the less biased (SS_b − df_b·MS_w)/(SS_t + MS_w), clipped at 0
 };
-/// Needs k ≥ 2 groups and n > k observations in all; groups of one observation are allowed.
+/// Needs k ≥ 2 groups and n > k finite observations in all; groups of one observation are allowed.
 OneWayAnova one_way_anova(const std::vector<std::vector<double>>& groups);
 
 /// P(F ≤ f) for the noncentral F distribution with (d1, d2) degrees of freedom and
@@ -60,6 +60,10 @@ struct LinearTrend {
   std::size_t n = 0;
 };
 LinearTrend linear_trend(std::span<const double> x, std::span<const double> y);
+
+/// Power of the balanced one-way ANOVA with R ≥ 2 realisations per group to detect group means
+/// `means` with realisation SD `sd` > 0 at level `alpha` (exact, noncentral F, λ = R·Σ(μ_g − μ̄)²/σ²).
+double anova_power(std::span<const double> means, double sd, std::size_t R, double alpha = 0.05);
 
 /// The realisations per group a balanced one-way ANOVA needs to detect group means `means` with
 /// realisation SD `sd` at level `alpha` with probability `power` (exact, noncentral F, λ =

@@ -199,7 +199,24 @@ TEST(RealisationsForPower, MatchesCohensTableForAMediumEffect) {
   // Means with Σ(μ − μ̄)²/k = f²σ² for σ = 1: ±√(4·0.0625/4) = ±0.25 in pairs.
   const std::vector<double> m = {-0.25, -0.25, 0.25, 0.25};
   EXPECT_EQ(realisations_for_power(m, 1.0), 45u);
-  // A larger effect needs fewer; none needs none.
+  // The power itself straddles 0.80 there (the table rounds n up), and rises with R.
+  EXPECT_GE(anova_power(m, 1.0, 45), 0.80);
+  EXPECT_LT(anova_power(m, 1.0, 44), 0.80);
+  EXPECT_LT(anova_power(m, 1.0, 10), anova_power(m, 1.0, 20));
+  // A larger effect needs fewer; equal means are never resolved (0: no R reaches the power).
   EXPECT_LT(realisations_for_power(m, 0.5), 45u);
   EXPECT_EQ(realisations_for_power(std::vector<double>{1.0, 1.0, 1.0}, 1.0), 0u);
+}
+
+TEST(RealisationStatistics, NonFiniteInputsAreRefused) {
+  const double nan = std::nan(""), inf = INFINITY;
+  EXPECT_THROW(realisation_spread(std::vector<double>{1.0, nan}, std::vector<double>{0.1, 0.1}), InputError);
+  EXPECT_THROW(realisation_spread(std::vector<double>{1.0, 2.0}, std::vector<double>{0.1, -0.1}), InputError);
+  EXPECT_THROW(one_way_anova({{1.0, 2.0}, {3.0, inf}}), InputError);
+  EXPECT_THROW(noncentral_f_cdf(1.0, 3, 28, nan), InputError);
+  EXPECT_THROW(noncentral_f_cdf(nan, 3, 28, 1.0), InputError);
+  EXPECT_THROW(noncentral_f_cdf(1.0, 0, 28, 1.0), InputError);
+  EXPECT_THROW(anova_power(std::vector<double>{1.0, 2.0}, 1.0, 1), InputError);
+  // A huge but finite noncentrality is answered (≈ 0 below the critical value), in bounded work.
+  EXPECT_LT(noncentral_f_cdf(3.0, 3, 28, 1e40), 1e-15);
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/error.hpp"
 #include "tools/study_realisations.hpp"
 
 namespace fs = std::filesystem;
@@ -102,4 +103,28 @@ TEST(StudyRealisations, SamplesWithoutSpreadStillGiveAReport) {
   EXPECT_EQ(st.json["power"]["f_max"]["realisations_needed"], 2);
   EXPECT_TRUE(has(st.section, "= ∞, p = 0")) << st.section;
   EXPECT_TRUE(has(st.section, "an effect of N")) << st.section;
+}
+
+TEST(StudyRealisations, ASummaryWithoutTwoCompleteImpactsIsRefusedNamingIt) {
+  // One complete impact gives no orientation noise to compare with: refused, not read as SE = 0.
+  const fs::path out = fs::temp_directory_path() / "qsphere_realisations_thin";
+  fs::remove_all(out);
+  for (const auto& s : kSamples)
+    for (int r = 1; r <= 2; ++r) {
+      const fs::path d = out / "impacts" / (s.name + "-" + std::to_string(r));
+      fs::create_directories(d);
+      const int n = s.name == "b" && r == 2 ? 1 : 100;
+      nlohmann::json j;
+      j["statistics"]["f_max"] = {{"mean", 25.0 + r}, {"sd", 1.0}, {"n", n}};
+      j["statistics"]["t_contact"] = {{"mean", 2e-5}, {"sd", 1e-7}, {"n", n}};
+      std::ofstream(d / "summary.json") << j.dump();
+    }
+  try {
+    realisation_tables(out, kSamples, 2);
+    ADD_FAILURE() << "a one-impact summary was accepted";
+  } catch (const qsphere::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("b-2/summary.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at least 2 complete impacts"), std::string::npos) << e.what();
+  }
+  fs::remove_all(out);
 }

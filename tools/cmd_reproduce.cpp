@@ -10,7 +10,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
+#include <tbb/info.h>
 
 #include "dem/scene.hpp"
 #include "geometry/counter_rng.hpp"
@@ -325,7 +325,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         return std::map<fs::path, std::string>{
             {out / "report.md", study_report(out, a->scene, a->seed, a->impacts, budget_text, !a->no_plots, variants, R)}};
       });
-      const int threads = g.threads > 0 ? g.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+      const int threads = g.threads > 0 ? g.threads : tbb::info::default_concurrency();  // as the runner counts them
       run_plan(plan, {out, g.threads, a->jobs > 0 ? a->jobs : threads});
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       std::fprintf(stderr, "reproduce: %s complete in %.1f s (report.md)\n", out.c_str(), total);

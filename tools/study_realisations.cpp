@@ -29,25 +29,12 @@ std::string num(const char* f, double v) {
 
 const char* kQuantities[] = {"f_max", "t_contact"};
 
-nlohmann::json anova_json(const std::vector<std::vector<double>>& groups) {
-  const dem::OneWayAnova a = dem::one_way_anova(groups);
+nlohmann::json anova_json(const dem::OneWayAnova& a) {
   // F is infinite when no group spreads (JSON has no infinity): null, printed as ∞.
   return {{"groups", a.groups}, {"observations", a.observations}, {"f", std::isfinite(a.f) ? nlohmann::json(a.f) : nlohmann::json()},
-          {"df_between", a.df_between},
-          {"df_within", a.df_within}, {"p_value", a.p_value}, {"eta_squared", a.eta_squared},
+          {"df_between", a.df_between}, {"df_within", a.df_within}, {"p_value", a.p_value}, {"eta_squared", a.eta_squared},
           {"eta_squared_ci", {a.eta_squared_ci_low, a.eta_squared_ci_high}}, {"omega_squared", a.omega_squared},
           {"ms_within", a.ss_within / a.df_within}};
-}
-
-// Power of the balanced one-way ANOVA at R realisations per group for the observed group means
-// and within-group SD (an optimistic, post-hoc figure: observed means overstate the effect).
-double power_at(const std::vector<double>& means, double sd, std::size_t R) {
-  double mu = 0;
-  for (double m : means) mu += m / double(means.size());
-  double delta = 0;
-  for (double m : means) delta += (m - mu) * (m - mu) / (sd * sd);
-  const double k = double(means.size()), d1 = k - 1, d2 = k * double(R - 1);
-  return 1.0 - dem::noncentral_f_cdf(gsl_cdf_fdist_Qinv(0.05, d1, d2), d1, d2, double(R) * delta);
 }
 
 }  // namespace
@@ -71,9 +58,12 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
       std::vector<double> means, ses;
       for (std::size_t r = 1; r <= R; ++r) {
         const fs::path f = out / "impacts" / (s.name + "-" + std::to_string(r)) / "summary.json";
-        const auto st = nlohmann::json::parse(read_text(f))["statistics"][q];
-        means.push_back(st["mean"]);
-        ses.push_back(double(st["sd"]) / std::sqrt(double(st["n"])));
+        const auto st = nlohmann::json::parse(read_text(f)).at("statistics").at(q);
+        // A mean needs its orientation noise: at least two complete impacts.
+        if (!(st.at("n").get<double>() >= 2 && st.at("mean").is_number() && st.at("sd").is_number()))
+          throw InputError(f.string(), std::string("statistics.") + q, "a realisation needs the mean and SD of at least 2 complete impacts");
+        means.push_back(st.at("mean"));
+        ses.push_back(st.at("sd").get<double>() / std::sqrt(st.at("n").get<double>()));
       }
       const dem::RealisationSpread sp = dem::realisation_spread(means, ses);
       // The 95 % interval of the mean over realisations (Student t, R − 1 degrees of freedom): Fig. 9's bars.
@@ -102,7 +92,8 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
     const auto& g = groups[q];
     const std::vector<std::vector<double>> optimised(g.begin() + 1, g.end());
     if (R >= 2) {
-      j["anova"][q] = {{"optimised", anova_json(optimised)}, {"all", anova_json(g)}};
+      const dem::OneWayAnova across = dem::one_way_anova(optimised);
+      j["anova"][q] = {{"optimised", anova_json(across)}, {"all", anova_json(dem::one_way_anova(g))}};
       std::vector<double> x, y, group_means;
       for (std::size_t i = 1; i < samples.size(); ++i) {
         double m = 0;
@@ -116,7 +107,7 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
       const dem::LinearTrend t = dem::linear_trend(x, y);
       j["trend"][q] = {{"x", "N"}, {"slope_per_subsphere", t.slope}, {"slope_se", t.slope_se}, {"p_value", t.p_value},
                        {"intercept", t.intercept}};
-      const double sd = std::sqrt(double(j["anova"][q]["optimised"]["ms_within"]));
+      const double sd = std::sqrt(across.ss_within / across.df_within);
       // The closest pair of neighbouring N (samples are in falling N): the hardest difference.
       std::size_t close = 0;
       for (std::size_t i = 1; i + 1 < group_means.size(); ++i)
@@ -128,7 +119,7 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
         return *std::max_element(m.begin(), m.end()) > *std::min_element(m.begin(), m.end()) ? 2 : 0;
       };
       j["power"][q] = {{"realisations_needed", needed(group_means)},
-                       {"power_now", sd > 0 ? power_at(group_means, sd, R) : 1.0},
+                       {"power_now", sd > 0 ? dem::anova_power(group_means, sd, R) : 1.0},
                        {"closest_pair", {samples[close + 1].name, samples[close + 2].name}},
                        {"closest_pair_difference", pair[1] - pair[0]},
                        {"closest_pair_realisations_needed", needed(pair)},
