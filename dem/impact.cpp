@@ -303,9 +303,8 @@ inline void second_kick(const ImpactEngine::Setup& s, Motion& m, const Eigen::Ma
 }
 
 // The single-contact prediction of this orientation: the first subsphere, its elastic impact, and
-// whether another subsphere reaches the wall during it. Every subsphere's gap is known from the
-// placement; one bound on the turn coefficient (|β| ≤ m_eff |I⁻¹(r_k×d)| · 2·reach) clears the
-// far ones with a comparison each.
+// whether another subsphere reaches the wall during it (dem::second_contact_predicted); every
+// subsphere's gap is known from the placement.
 inline void predict_single_contact(const ImpactEngine::Setup& s, const Eigen::Matrix3d& R, std::uint32_t first,
                                    const ImpactEngine::Workspace& w, ImpactResult& res) {
   const Vector3d d = -R.row(2).transpose();  // the body direction facing the wall
@@ -313,14 +312,9 @@ inline void predict_single_contact(const ImpactEngine::Setup& s, const Eigen::Ma
   res.first_subsphere = first;
   res.f_max_single = c.f_max;
   res.t_contact_single = c.t_contact;
-  const double beta_max = c.m_eff * (s.contact.inv_I * s.body[first].cross(d)).norm() * 2 * s.reach;
-  static const double duration = hertz_duration_factor();
-  const double clear = c.delta_max * (1 + beta_max * (1 + duration));
-  for (std::uint32_t j = 0; j < s.n; ++j)
-    if (j != first && w.gap[j] < clear && reaches(w.gap[j], c, turn_coefficient(s.contact, c, s.body[first], s.body[j], d))) {
-      res.multi_contact_predicted = true;
-      break;
-    }
+  res.multi_contact_predicted = second_contact_predicted(
+      s.contact, c, first, s.n, [&](std::uint32_t j) -> const Vector3d& { return s.body[j]; },
+      [&](std::uint32_t j) { return w.gap[j]; }, d, s.reach);
 }
 
 // The end test, once in free flight after a contact and rising: whether any subsphere can come

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "dem/hertz.hpp"
 #include "dem/impact.hpp"
 
 namespace qsphere::dem {
@@ -51,5 +52,26 @@ double reach_factor(double beta);
 /// Whether a subsphere at support gap `gap` (m) and turn coefficient β reaches the wall during the
 /// single contact `c` (the first-order criterion above). Cheap when the gap is large.
 bool reaches(double gap, const SingleContact& c, double beta);
+
+/// Whether, during the single contact `c` through subsphere `first` (body-frame centre
+/// centres[first], m), another of the `n` subspheres reaches the wall: the first-order criterion
+/// of `reaches` for each j, whose support gap (m) is gap(j), after one bound on the turn
+/// coefficient, |β| ≤ m_eff |I⁻¹(r_k×d)|·2·reach (reach ≥ every |centre|, m), has cleared the far
+/// ones with a comparison each. The one criterion of the engine's prediction and of the contact
+/// statistics. `centre(j)` and `gap(j)` are callables.
+template <class Centre, class Gap>
+bool second_contact_predicted(const ContactBody& b, const SingleContact& c, std::uint32_t first, std::uint32_t n,
+                              const Centre& centre, const Gap& gap, const Eigen::Vector3d& d, double reach) {
+  const Eigen::Vector3d r_k = centre(first);
+  const double beta_max = c.m_eff * (b.inv_I * r_k.cross(d)).norm() * 2 * reach;
+  static const double duration = hertz_duration_factor();
+  const double clear = c.delta_max * (1 + beta_max * (1 + duration));
+  for (std::uint32_t j = 0; j < n; ++j) {
+    if (j == first) continue;
+    const double g = gap(j);
+    if (g < clear && reaches(g, c, turn_coefficient(b, c, r_k, centre(j), d))) return true;
+  }
+  return false;
+}
 
 }  // namespace qsphere::dem

@@ -155,12 +155,11 @@ bool multi_contact_at(const Particle& p, const dem::ImpactOptions& engine, const
   const SupportPoint s = support_point(p, d);
   const std::uint32_t k = s.owner;
   const dem::SingleContact c = dem::single_contact(body, engine.spheres[k].radius, engine.spheres[k].centre, d);
-  for (std::uint32_t j = 0; j < p.spheres.size(); ++j) {
-    if (j == k) continue;
-    const double gap = (s.h - (p.spheres[j].centre.dot(d) + p.spheres[j].radius)) * scale;
-    if (dem::reaches(gap, c, dem::turn_coefficient(body, c, engine.spheres[k].centre, engine.spheres[j].centre, d))) return true;
-  }
-  return false;
+  double reach = 0;  // in the engine's unit, as its centres
+  for (const auto& e : engine.spheres) reach = std::max(reach, e.centre.norm());
+  return dem::second_contact_predicted(
+      body, c, k, std::uint32_t(p.spheres.size()), [&](std::uint32_t j) -> const Eigen::Vector3d& { return engine.spheres[j].centre; },
+      [&](std::uint32_t j) { return (s.h - (p.spheres[j].centre.dot(d) + p.spheres[j].radius)) * scale; }, d, reach);
 }
 
 ContactStatistics contact_statistics(const SupportRegions& regions, const dem::ImpactOptions& engine,
