@@ -11,7 +11,6 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 }  // namespace
 
-double TrigConstraint::eval(double t) const { return A * std::cos(t) + B * std::sin(t) - C; }
 
 double wrap(double t) {
   t = std::fmod(t, kTwoPi);

@@ -13,7 +13,6 @@ namespace qsphere::arcs {
 struct TrigConstraint {
   double A, B, C;
   int id;
-  double eval(double t) const;
 };
 
 /// A kept sub-arc t ∈ [t0, t1] (t1 > t0) with the constraints that bound it at either end; a

@@ -19,14 +19,12 @@ namespace qsphere {
 
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Constraint ids of this builder: ≥ 0 outside subsphere id; −1, −2 front-facing on the first /
 // second sphere of a crease.
 using arcs::kept_arcs;
 using arcs::KeptArc;
 using arcs::kNoBreak;
 using arcs::TrigConstraint;
-using arcs::wrap;
 
 // Outside ball (X, r) along the circle: |q(t) − X|² − r² ≥ 0.
 TrigConstraint outside_ball(const Circle3& c, const Sphere& s, int id) {

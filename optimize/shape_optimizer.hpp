@@ -24,10 +24,11 @@ namespace qsphere::optimize {
 ReferenceHistogram reference_histogram(const ParticleGeometry& ref, int bins);
 
 /// The default training directions at the end of the ray schedule (4e5) and at its start (5e4),
-/// for N subspheres. Measured on the study's reference, one thread, 5 s: a fixed 1e5 left the
-/// exact error 0.1–0.3 % above the training error (the search fits the sample's noise), a fixed
-/// 4e5 made early trials 4× dearer; the schedule 5e4 → 4e5 gives both the early speed and the
-/// final precision (README, "The optimiser's budget").
+/// the same for every N today (the argument keeps the interface for an N-dependent rule).
+/// Measured on the study's reference, one thread, 5 s: a fixed 1e5 rays with greedy acceptance
+/// left a worst held-out error of 1.51 % over the 12 runs (the search fits the sample's noise);
+/// the schedule 5e4 → 4e5 gives the early speed and the final precision (README, "The optimiser
+/// in 5 s").
 std::uint64_t default_training_rays(std::size_t n);
 std::uint64_t default_start_rays(std::size_t n);
 
@@ -42,7 +43,8 @@ struct ShapeOptimizeOptions {
   std::uint64_t stall = 0;        ///< stop after this many evaluations without improvement (0: off)
   std::uint64_t refresh = 1000;   ///< redraw the training rays every this many evaluations (0: never)
   /// Threshold accepting's initial slack in goal units (HroOptions::threshold), falling to 0 over
-  /// the budget. 5e-4 (0.05 % of histogram error) measured best of 0, 5e-4, 1e-3, 2e-3 (README).
+  /// the budget. 5e-4 (0.05 % of histogram error) measured best of 0, 5e-4, 1e-3, 2e-3: worst
+  /// held-out errors 1.24, 0.38, 0.46, 0.45 % over the 12 runs (README, `qsphere optimize`).
   /// Without a budget (stall or target only) the search is greedy on the final rays.
   double threshold = 5e-4;
   /// Independent chains (seeds seed·1000003 + i) from different starts, each running the whole

@@ -68,10 +68,12 @@ TEST(StudyRealisations, AnEffectOfNIsReportedWithItsNumbers) {
   for (double v : f[1]) m += v / 4;
   for (double v : f[1]) ss += (v - m) * (v - m);
   const double sd = std::sqrt(ss / 3), half = gsl_cdf_tdist_Pinv(0.975, 3) * sd / 2;
+  // Sums of four values near 25 in another order: a few ulps of 25 (~4e-15); 1e-13 leaves room,
+  // and anything wrong (a divisor R instead of R − 1, 1.96 instead of t) is off by > 1e-2.
   EXPECT_NEAR(double(a["mean"]), m, 1e-13);
   EXPECT_NEAR(double(a["between_sd"]), sd, 1e-13);
   EXPECT_NEAR(double(a["mean_ci"][1]) - m, half, 1e-12);
-  EXPECT_NEAR(double(a["se"]), 1 / std::sqrt(2000.0), 1e-15);
+  EXPECT_NEAR(double(a["se"]), 1 / std::sqrt(2000.0), 1e-15);  // one division and a square root
   EXPECT_LT(double(st.json["anova"]["f_max"]["optimised"]["p_value"]), 1e-6);
   EXPECT_TRUE(has(st.section, "**The differences between a–d are an effect of N**")) << st.section;
   EXPECT_TRUE(has(st.section, "a realisation effect σ_b = ")) << st.section;
