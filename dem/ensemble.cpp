@@ -41,6 +41,23 @@ std::vector<ImpactResult> run_ensemble(const ImpactEngine& engine, std::span<con
   return out;
 }
 
+double ks_distance(std::span<const double> a, std::span<const double> b) {
+  if (a.empty() || b.empty()) return 0;
+  std::vector<double> x(a.begin(), a.end()), y(b.begin(), b.end());
+  std::sort(x.begin(), x.end());
+  std::sort(y.begin(), y.end());
+  // Walk both sorted samples; at each distinct value step past all its copies in both, then compare.
+  std::size_t i = 0, j = 0;
+  double d = 0;
+  while (i < x.size() && j < y.size()) {
+    const double v = std::min(x[i], y[j]);
+    while (i < x.size() && x[i] == v) ++i;
+    while (j < y.size() && y[j] == v) ++j;
+    d = std::max(d, std::abs(double(i) / double(x.size()) - double(j) / double(y.size())));
+  }
+  return d;
+}
+
 Statistic describe(std::span<const double> x) {
   Statistic s;
   s.n = x.size();

@@ -34,6 +34,10 @@ struct Statistic {
 };
 Statistic describe(std::span<const double> x);
 
+/// The two-sample Kolmogorov–Smirnov distance sup_x |F_a(x) − F_b(x)| of the empirical CDFs of
+/// a and b (0 when either is empty).
+double ks_distance(std::span<const double> a, std::span<const double> b);
+
 /// Counts of `x` in `bins` equal bins over [lo, hi] (the last bin closed); values outside dropped.
 struct Histogram {
   std::vector<double> edges;

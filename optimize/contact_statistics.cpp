@@ -31,14 +31,20 @@ struct Model {
     return dem::single_contact(body, o.spheres[k].radius, o.spheres[k].centre, d);
   }
   bool zonal() const { return o.effects.rotation != dem::Rotation::full; }
-  // F_max through k as a function of c = r̂_k·d (isotropic or no rotation: m_eff depends on |r×d|).
-  double f_of_c(std::uint32_t k, double c) const {
+  // F_max (or T_c) through k as a function of c = r̂_k·d (isotropic or no rotation: m_eff
+  // depends on |r×d| only); both grow with c², through m_eff.
+  double value_of_c(std::uint32_t k, double c, ContactQuantity q = ContactQuantity::f_max) const {
     const Eigen::Vector3d r = o.spheres[k].centre;
     const double rn = r.norm();
-    if (!(rn > 0)) return at(k, Eigen::Vector3d::UnitZ()).f_max;
-    const Eigen::Vector3d a = r / rn, e = a.unitOrthogonal();
-    return at(k, c * a + std::sqrt(std::max(0.0, 1 - c * c)) * e).f_max;
+    Eigen::Vector3d d = Eigen::Vector3d::UnitZ();
+    if (rn > 0) {
+      const Eigen::Vector3d a = r / rn, e = a.unitOrthogonal();
+      d = c * a + std::sqrt(std::max(0.0, 1 - c * c)) * e;
+    }
+    const dem::SingleContact s = at(k, d);
+    return q == ContactQuantity::f_max ? s.f_max : s.t_contact;
   }
+  double f_of_c(std::uint32_t k, double c) const { return value_of_c(k, c); }
 };
 
 int bin_in(const std::vector<double>& edges, double v) {
@@ -47,31 +53,43 @@ int bin_in(const std::vector<double>& edges, double v) {
   return std::clamp(int(std::upper_bound(edges.begin(), edges.end(), v) - edges.begin()) - 1, 0, B - 1);
 }
 
-// The F_max bins of region k as intervals of c = r̂_k·d: F grows with c², so each edge is crossed
-// at c = ±√(c²(F)), found by bisection on the monotone F(|c|).
-ZonalBins f_bins(const Model& m, std::uint32_t k, const std::vector<double>& edges) {
+// The bins of quantity q on region k as intervals of c = r̂_k·d: q grows with c², so each edge is
+// crossed at c = ±√(c²(q)), found by bisection on the monotone q(|c|).
+// With `regions`, only the edges crossed inside region k (its range of |c|) become levels: the
+// others bound no part of it.
+ZonalBins zonal_bins(const Model& m, std::uint32_t k, const std::vector<double>& edges,
+                     ContactQuantity q = ContactQuantity::f_max, const SupportRegions* regions = nullptr) {
   ZonalBins z;
   const Eigen::Vector3d r = m.o.spheres[k].centre;
   if (!(r.norm() > 0) || m.o.effects.rotation == dem::Rotation::none) {
-    z.constant_bin = bin_in(edges, m.f_of_c(k, 1.0));
+    z.constant_bin = bin_in(edges, m.value_of_c(k, 1.0, q));
     return z;
   }
   z.axis = r.normalized();
-  const double f0 = m.f_of_c(k, 0.0), f1 = m.f_of_c(k, 1.0);
+  double c_lo = 0, c_hi = 1;  // the range of |c| searched
+  if (regions) {
+    const auto [lo, hi] = axis_range(*regions, k, z.axis);
+    c_hi = std::min(1.0, std::max(std::abs(lo), std::abs(hi)));
+    c_lo = lo < 0 && hi > 0 ? 0.0 : std::min(std::abs(lo), std::abs(hi));
+  }
+  const double f0 = m.value_of_c(k, c_lo, q), f1 = m.value_of_c(k, c_hi, q);
   std::vector<double> levels{-1.0, 1.0};
   for (double e : edges) {
     if (!(e > f0 && e < f1)) continue;
-    double lo = 0, hi = 1;  // F(lo) < e ≤ F(hi) on |c|
+    double lo = c_lo, hi = c_hi;  // q(lo) < e ≤ q(hi) on |c|
     for (int i = 0; i < 100 && hi - lo > 1e-16; ++i) {
       const double mid = 0.5 * (lo + hi);
-      (m.f_of_c(k, mid) < e ? lo : hi) = mid;
+      (m.value_of_c(k, mid, q) < e ? lo : hi) = mid;
     }
     levels.push_back(-0.5 * (lo + hi));
     levels.push_back(0.5 * (lo + hi));
   }
   std::sort(levels.begin(), levels.end());
   z.levels = levels;
-  for (std::size_t i = 0; i + 1 < levels.size(); ++i) z.bin.push_back(bin_in(edges, m.f_of_c(k, 0.5 * (levels[i] + levels[i + 1]))));
+  // Each interval's bin at a |c| the region reaches: no edge is crossed between it and the
+  // interval's part of the region (levels are symmetric, ±|c| give the same value).
+  for (std::size_t i = 0; i + 1 < levels.size(); ++i)
+    z.bin.push_back(bin_in(edges, m.value_of_c(k, std::clamp(std::abs(0.5 * (levels[i] + levels[i + 1])), c_lo, c_hi), q)));
   return z;
 }
 
@@ -193,7 +211,7 @@ ContactStatistics contact_statistics(const SupportRegions& regions, const dem::I
   OwnerQuantities q = moment_quantities(m);
   if (m.zonal()) {
     q.bins = std::size_t(o.bins);
-    q.zonal = [&](std::uint32_t k) { return f_bins(m, k, out.f_max_edges); };
+    q.zonal = [&](std::uint32_t k) { return zonal_bins(m, k, out.f_max_edges); };
   }
   SupportOptions so;
   so.measure = o.measure;
@@ -206,6 +224,33 @@ ContactStatistics contact_statistics(const SupportRegions& regions, const dem::I
   radius_histogram(out.support, o.bins, out);
   sample(regions.particle, m, o.measure, o.multi_contact_directions, out, m.zonal() ? nullptr : &out.f_max_edges);
   return out;
+}
+
+std::vector<double> contact_distribution(const SupportRegions& regions, const dem::ImpactOptions& engine, ContactQuantity q,
+                                         const std::vector<double>& edges, const ContactStatisticsOptions& o) {
+  require(edges.size() >= 2 && std::is_sorted(edges.begin(), edges.end()), "contact distribution", "edges",
+          "at least two ascending bin edges");
+  const Model m(regions.particle, engine);
+  const std::size_t B = edges.size() - 1;
+  if (m.zonal()) {
+    OwnerQuantities oq;
+    oq.bins = B;
+    oq.zonal = [&](std::uint32_t k) { return zonal_bins(m, k, edges, q, &regions); };
+    SupportOptions so;
+    so.measure = o.measure;
+    so.bins = 1;
+    so.tol = o.tol;
+    return support_statistics(regions, so, oq).zonal_p;
+  }
+  const DirectionSampler sampler{o.multi_contact_directions, o.measure, false, 0};
+  std::vector<double> p(B, 0.0);
+  for (std::uint64_t i = 0; i < o.multi_contact_directions; ++i) {
+    const Eigen::Vector3d d = sampler(i);
+    const dem::SingleContact c = m.at(support_point(regions.particle, d).owner, d);
+    const int b = bin_in(edges, q == ContactQuantity::f_max ? c.f_max : c.t_contact);
+    if (b >= 0) p[b] += 1.0 / double(o.multi_contact_directions);
+  }
+  return p;
 }
 
 ContactStatistics sampled_contact_statistics(const Particle& p, const dem::ImpactOptions& engine,

@@ -39,6 +39,16 @@ struct ContactStatistics {
 ContactStatistics contact_statistics(const SupportRegions& regions, const dem::ImpactOptions& engine,
                                      const ContactStatisticsOptions& options);
 
+/// Which single-contact prediction a distribution is of.
+enum class ContactQuantity { f_max, t_contact };
+
+/// The probabilities of the bins between `edges` (ascending, N or s; a value outside falls in no
+/// bin) of the predicted single-contact F_max or T_c under options.measure: exact for `none` and
+/// `isotropic` rotation (zonal on each region), else from options.multi_contact_directions
+/// lattice directions.
+std::vector<double> contact_distribution(const SupportRegions& regions, const dem::ImpactOptions& engine, ContactQuantity q,
+                                         const std::vector<double>& edges, const ContactStatisticsOptions& options);
+
 /// The same estimated from `count` directions of the measure's lattice, or Monte Carlo directions
 /// from `seed` (every value a sample mean).
 ContactStatistics sampled_contact_statistics(const Particle& normalised_particle, const dem::ImpactOptions& engine,

@@ -37,6 +37,30 @@ ReferenceHistogram reference_histogram(const ParticleGeometry& ref, int bins) {
   return h;
 }
 
+std::shared_ptr<const ContactMatch> contact_match(const dem::Scene& scene, const Particle& reference,
+                                                  const ReferenceHistogram& h, const ShapeOptions& shape, Match match,
+                                                  double weight, std::uint64_t directions) {
+  if (scene.mass_model == dem::MassModel::solid)
+    throw InputError(scene.source, scene.where("particle.mass"),
+                     "the contact goal needs a mass model that does not change with the shape (enveloping-sphere "
+                     "or given), not solid");
+  require(weight >= 0 && std::isfinite(weight), "ContactMatch", "weight", "must be finite and >= 0");
+  auto m = std::make_shared<ContactMatch>();
+  m->match = match;
+  m->weight = weight;
+  std::vector<dem::Subsphere> spheres;
+  for (const auto& s : reference.spheres) spheres.push_back({s.centre, s.radius});
+  ContactGoalOptions& o = m->options;
+  o.engine = dem::impact_options(scene, spheres);
+  o.scale = scene.scale;
+  o.centre_of_mass = reference.spheres.front().centre * scene.scale - o.engine.spheres.front().centre;
+  o.measure = scene.orientation == dem::OrientationSampling::paper_angles ? Measure::PaperAngles : Measure::SolidAngle;
+  o.directions = directions;
+  const ShapeBounds b = shape_bounds(h, shape);
+  m->reference = contact_reference(support_regions(reference), o, b.r_min, b.r_max);
+  return m;
+}
+
 std::uint64_t default_training_rays(std::size_t) { return 400000; }
 std::uint64_t default_start_rays(std::size_t) { return 50000; }
 
@@ -85,7 +109,7 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
   const auto w0 = std::chrono::steady_clock::now();
   tbb::parallel_for(std::uint64_t(0), starts, [&](std::uint64_t i) {
     Chain& c = chains[i];
-    c.problem = std::make_unique<ShapeProblem>(h, so, c.seed);
+    c.problem = std::make_unique<ShapeProblem>(h, so, c.seed, o.contact.get());
     // Each refresh depends only on its epoch and the progress it was made at: restore the rays
     // of the epoch in progress.
     if (resume && o.refresh && resume->state.evals >= o.refresh)
@@ -128,24 +152,33 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
     out.chosen_start = chosen;
     return out;
   }
-  // Held out: the exact histogram of each chain's result on the reference's bins; the closest is
-  // kept (the exact error is the quantity the search estimates, so choosing on it is no leak).
+  // Held out: the exact histogram of each chain's result on the reference's bins (and with a
+  // contact goal its exact contact statistics); the closest is kept (the exact goal is the
+  // quantity the search estimates, so choosing on it is no leak).
   ExactOptions eo;
   eo.bins = int(h.p.size());
   eo.range = std::make_pair(h.edges.front(), h.edges.back());
-  double best_error = INFINITY;
+  const bool contact = o.contact && o.contact->match != Match::depth;
+  double best_goal = INFINITY;
   for (std::uint64_t i = 0; i < starts; ++i) {
     const Particle particle = chains[i].problem->particle();
     const ParticleGeometry result(particle, device, "the optimised particle");
     ExactProfile e = exact_profile(result, eo);
     double error = 0;
     for (std::size_t j = 0; j < h.p.size() && j < e.solid_angle.p.size(); ++j) error += std::abs(h.p[j] - e.solid_angle.p[j]);
-    if (error < best_error) {
-      best_error = error;
+    double goal = error;
+    std::optional<ContactHeldOut> ch;
+    if (contact) {
+      ch = contact_heldout(o.contact->reference, o.contact->options, particle);
+      goal = o.contact->match == Match::both ? error + o.contact->weight * ch->goal : ch->goal;
+    }
+    if (goal < best_goal) {
+      best_goal = goal;
       chosen = i;
       out.particle = particle;
       out.heldout = std::move(e);
       out.heldout_error = error;
+      out.contact_heldout = ch;
     }
   }
   const Chain& kept = chains[chosen];
@@ -158,6 +191,8 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
   out.r_min = problem.r_min();
   out.r_max = problem.r_max();
   out.sink_max = problem.sink_max();
+  out.training_depth = problem.depth_goal();
+  out.training_contact = problem.contact_goal();
   if (stopped()) {
     out.interrupted = true;
     out.checkpoint = {kept.seed, r.state};

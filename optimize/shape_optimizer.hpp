@@ -8,9 +8,11 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
+#include "dem/scene.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "optimize/heuristic_random.hpp"
@@ -52,10 +54,20 @@ struct ShapeOptimizeOptions {
   /// the one with the smallest exact error is kept. One chain without a time budget or when
   /// resuming (the result is then the same on any machine and thread count).
   std::uint64_t starts = 1;
+  /// The contact goal (null or match = depth: the depth histogram alone, today's search, bit for bit).
+  std::shared_ptr<const ContactMatch> contact;
   const std::atomic<bool>* stop = nullptr;  ///< set to stop cleanly (the result is then interrupted)
   /// Called from the first chain with the fraction of the budget done, in [0, 1].
   std::function<void(double)> progress;
 };
+
+/// The contact goal of `scene` against the normalised `reference` (whose depth histogram is `h`)
+/// for candidates under `shape`'s bounds, on `directions` training directions of the scene's
+/// orientation measure (an orientation file counts as uniform). Throws InputError naming the
+/// scene for mass = "solid": a mass model that changes with every trial has no fixed body.
+std::shared_ptr<const ContactMatch> contact_match(const dem::Scene& scene, const Particle& reference,
+                                                  const ReferenceHistogram& h, const ShapeOptions& shape, Match match,
+                                                  double weight, std::uint64_t directions = 100000);
 
 /// Where an interrupted optimisation stands: the seed of the chain that continues and its state.
 struct ShapeCheckpoint {
@@ -75,6 +87,9 @@ struct ShapeOptimizeResult {
   double r_min = 0, r_max = 0, sink_max = 0;  ///< the bounds in use
   ExactProfile heldout;      ///< exact statistics of the result on the reference's bins
   double heldout_error = 0;  ///< Σ_j |p_ref,j − p_j| on those bins (exact band areas)
+  double training_depth = 0;    ///< g_depth of the result on the last training rays
+  double training_contact = 0;  ///< g_contact on the last training directions (contact goal only)
+  std::optional<ContactHeldOut> contact_heldout;  ///< the exact contact statistics (contact goal only)
 };
 
 /// Optimises an N-subsphere particle whose depth histogram matches `ref`. `resume` continues an

@@ -22,22 +22,9 @@
 namespace qsphere::optimize {
 
 namespace {
-constexpr int kGrid = 32;  // cube-map cells per face side for cone queries
 // Cone membership is decided with this angular margin (radians), so a sphere the exact kernel
 // sees is always listed; the kernel then decides.
 constexpr double kConeMargin = 1e-9;
-
-int cell_of(const Eigen::Vector3d& u) {
-  int axis = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::abs(u[i]) > std::abs(u[axis])) axis = i;
-  const int face = 2 * axis + (u[axis] < 0);
-  const double m = std::abs(u[axis]);
-  const double a = u[(axis + 1) % 3] / m, b = u[(axis + 2) % 3] / m;
-  const int ia = std::clamp(int((a + 1) * 0.5 * kGrid), 0, kGrid - 1);
-  const int ib = std::clamp(int((b + 1) * 0.5 * kGrid), 0, kGrid - 1);
-  return (face * kGrid + ia) * kGrid + ib;
-}
 }  // namespace
 
 ShapeBounds shape_bounds(const ReferenceHistogram& ref, const ShapeOptions& o) {
@@ -55,7 +42,8 @@ ShapeBounds shape_bounds(const ReferenceHistogram& ref, const ShapeOptions& o) {
   return b;
 }
 
-ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o, std::uint64_t seed)
+ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o, std::uint64_t seed,
+                           const ContactMatch* contact)
     : o_(o), ref_(ref), n_(o.n) {
   const ShapeBounds bounds = shape_bounds(ref, o);
   if (ref.edges.size() < 2 || ref.p.size() + 1 != ref.edges.size()) throw std::logic_error("bad reference histogram");
@@ -81,6 +69,11 @@ ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o,
   for (std::size_t k = 0; k < n_; ++k)
     for (std::size_t j = 0; j < per_; ++j) blocks_[k].push_back(k * per_ + j);
   seed_ = seed;
+  if (contact && contact->match != Match::depth) {
+    contact_.emplace(contact->reference, contact->options, rmin, seed);
+    depth_weight_ = contact->match == Match::both ? 1.0 : 0.0;
+    contact_weight_ = contact->match == Match::both ? contact->weight : 1.0;
+  }
   rays_ = rays_at(0.0);
   set_directions(Eigen::Matrix3d::Identity());
 
@@ -104,34 +97,9 @@ ShapeProblem::ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o,
 }
 
 void ShapeProblem::set_directions(const Eigen::Matrix3d& rot) {
-  // Directions are stored cell by cell, so a cone is a few contiguous index ranges: the per-
-  // direction state a trial touches is then read nearly sequentially, and cone lists come out
-  // sorted, which lets a trial visit the union of the old and new cone by a merge.
   std::vector<Eigen::Vector3d> fib = fibonacci_nodes(rays_);
-  std::vector<std::pair<int, std::uint32_t>> order(fib.size());
-  for (std::uint32_t i = 0; i < fib.size(); ++i) {
-    fib[i] = rot * fib[i];
-    order[i] = {cell_of(fib[i]), i};
-  }
-  std::sort(order.begin(), order.end());
-  dir_.resize(fib.size());
-  cells_.assign(6 * kGrid * kGrid, Cell{});
-  for (std::uint32_t u = 0; u < fib.size(); ++u) {
-    dir_[u] = fib[order[u].second];
-    Cell& c = cells_[order[u].first];
-    if (c.end == 0) c.begin = u;
-    c.end = u + 1;
-  }
-  cell_radius_ = 0;
-  for (auto& c : cells_) {
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (auto u = c.begin; u < c.end; ++u) m += dir_[u];
-    c.centre = m.norm() > 0 ? Eigen::Vector3d(m.normalized()) : Eigen::Vector3d::UnitZ();
-    double cr = 1.0;
-    for (auto u = c.begin; u < c.end; ++u) cr = std::min(cr, c.centre.dot(dir_[u]));
-    c.radius = std::acos(std::clamp(cr, -1.0, 1.0)) + 1e-12;
-    cell_radius_ = std::max(cell_radius_, c.radius);
-  }
+  for (auto& d : fib) d = rot * d;
+  dir_.assign(std::move(fib));
 }
 
 std::uint64_t ShapeProblem::rays_at(double progress) const {
@@ -141,6 +109,7 @@ std::uint64_t ShapeProblem::rays_at(double progress) const {
 
 void ShapeProblem::refresh(std::uint64_t epoch, double progress) {
   rays_ = rays_at(progress);
+  epoch_ = epoch;
   // A uniformly random rotation from a random unit quaternion (counter RNG: seed, epoch).
   // (uniform in the unit 4-ball by rejection, then normalised: uniform on S³, i.e. Haar on SO(3))
   double q[4], n2 = 0;
@@ -186,23 +155,7 @@ void ShapeProblem::cone_dirs(const PackedSphere& s, std::vector<std::uint32_t>& 
     if (a > r && T * T <= a * a - r * r) cos_g = std::sqrt(1 - (r / a) * (r / a));
     else cos_g = std::clamp((a * a + T * T - r * r) / (2 * a * T), -1.0, 1.0);
   }
-  const double g = std::acos(cos_g) + kConeMargin;
-  const double cg = g >= std::numbers::pi ? -2.0 : std::cos(g);
-  // A cell can hold cone directions only if its centre is within γ + (largest cell radius);
-  // a cell whose whole disc lies inside the cone is taken without testing its directions.
-  const double reach = g + cell_radius_;
-  const double c_reach = reach >= std::numbers::pi ? -2.0 : std::cos(reach);
-  for (const Cell& c : cells_) {
-    if (c.begin == c.end) continue;
-    const double d = c.centre.dot(axis);
-    if (d < c_reach) continue;
-    if (g - c.radius > 0 && d >= std::cos(g - c.radius) + 1e-12) {
-      for (auto u = c.begin; u < c.end; ++u) out.push_back(u);
-      continue;
-    }
-    for (auto u = c.begin; u < c.end; ++u)
-      if (dir_[u].dot(axis) >= cg) out.push_back(u);
-  }
+  dir_.cap(axis, std::acos(cos_g) + kConeMargin, out);
 }
 
 bool ShapeProblem::silhouettes_ok(std::size_t k, const PackedSphere& trial) const {
@@ -288,14 +241,18 @@ void ShapeProblem::rebuild() {
     }
     counts_[bin_of(best_[u])]++;
   }
-  goal_ = goal_of(counts_);
+  depth_goal_ = goal_ = goal_of(counts_);
+  if (contact_) {
+    contact_->rebuild(sph_, epoch_);
+    goal_ = depth_weight_ * depth_goal_ + contact_weight_ * contact_->goal();
+  }
 }
 
 bool ShapeProblem::set_point(std::span<const double> x) {
   if (x.size() != x_.size()) return false;
   x_.assign(x.begin(), x.end());
   rebuild();
-  if (counts_.back() != 0 || touching_ == 0) return false;
+  if (counts_.back() != 0 || touching_ == 0 || (contact_ && contact_->deep())) return false;
   std::vector<Sphere> all(n_);
   for (std::size_t j = 0; j < n_; ++j) all[j] = {Eigen::Vector3d(sph_[j].x, sph_[j].y, sph_[j].z), sph_[j].r};
   // The exact arrangement: no hole, cliff or overhang anywhere.
@@ -376,7 +333,12 @@ std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const doubl
     else { visit(a[i++]); ++j; }
   }
   if (trial_counts_.back() != 0) return std::nullopt;  // a dent below r_min, or a hole
-  trial_goal_ = goal_of(trial_counts_);
+  trial_depth_ = trial_goal_ = goal_of(trial_counts_);
+  if (contact_) {
+    const std::optional<double> c = contact_->propose(k, trial_sphere_);
+    if (!c) return std::nullopt;  // a dent far below r_min in a contact direction
+    trial_goal_ = depth_weight_ * trial_depth_ + contact_weight_ * *c;
+  }
   // The exact hole, cliff and overhang checks cost far more than the goal: a trial the optimiser
   // will reject anyway (worse than the current point by more than the slack) skips them.
   if (trial_goal_ <= goal_ + slack_ && !silhouettes_ok(k, trial_sphere_)) return std::nullopt;
@@ -403,6 +365,8 @@ void ShapeProblem::accept() {
   sph_[k] = trial_sphere_;
   counts_ = trial_counts_;
   goal_ = trial_goal_;
+  depth_goal_ = trial_depth_;
+  if (contact_) contact_->accept();
 }
 
 Particle ShapeProblem::particle() const {
@@ -414,7 +378,7 @@ Particle ShapeProblem::particle() const {
 std::vector<std::int64_t> ShapeProblem::full_counts() const {
   const RayCaster caster(particle());
   std::vector<double> rho(dir_.size());
-  caster.cast(dir_, rho);
+  caster.cast(dir_.directions(), rho);
   std::vector<std::int64_t> c(ref_.p.size() + 2, 0);
   for (double r : rho) c[bin_of(std::isnan(r) || r < threshold_ ? -1.0 : r)]++;
   return c;

@@ -7,10 +7,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include "geometry/particle.hpp"
 #include "geometry/sphere_exit.hpp"
+#include "optimize/contact_term.hpp"
+#include "optimize/direction_cells.hpp"
 #include "optimize/heuristic_random.hpp"
 
 namespace qsphere::optimize {
@@ -35,6 +39,18 @@ struct ShapeOptions {
   double sink_max = 0;          ///< bound of s_k = R − |X_k| − R_k; 0 = 2 × the reference's depth
   bool free_directions = false; ///< also a tangential displacement of X_k off its grid ray
   double tangential_max = 0;    ///< its bound per axis; 0 = a quarter of the node spacing
+};
+
+/// What the goal aims at: the depth histogram (the paper's goal), what the wall sees, or both.
+enum class Match { depth, contact, both };
+
+/// The contact side of the goal: g = g_depth (depth), g_contact (contact) or g_depth + W g_contact
+/// (both), g_contact the ContactTerm's on its own training directions.
+struct ContactMatch {
+  ContactReference reference;
+  ContactGoalOptions options;
+  Match match = Match::both;
+  double weight = 1;  ///< W (both)
 };
 
 /// The variables' bounds for `o` against `ref`, defaults filled in (/R): R_k ∈ [r_min, r_max],
@@ -64,7 +80,9 @@ class ShapeProblem final : public BlockProblem {
  public:
   /// Builds a feasible Gaussian random start from `seed` (radii N(r_c, 0.1 r_c), sinks
   /// |N(0, sink_max/4)| with s_0 = 0, clipped; radii grown 5 % at a time until feasible).
-  ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o, std::uint64_t seed);
+  /// `contact` (null: the depth goal alone) must outlive the problem.
+  ShapeProblem(const ReferenceHistogram& ref, const ShapeOptions& o, std::uint64_t seed,
+               const ContactMatch* contact = nullptr);
 
   std::size_t dimension() const override { return x_.size(); }
   std::size_t blocks() const override { return n_; }
@@ -89,6 +107,10 @@ class ShapeProblem final : public BlockProblem {
   /// The same counts recomputed from scratch with the exact Embree caster.
   std::vector<std::int64_t> full_counts() const;
   double goal_of(const std::vector<std::int64_t>& counts) const;
+  double depth_goal() const { return depth_goal_; }  ///< g_depth on the training rays
+  /// g_contact on its training directions (0 without a contact goal) and the term itself.
+  double contact_goal() const { return contact_ ? contact_->goal() : 0.0; }
+  const ContactTerm* contact_term() const { return contact_ ? &*contact_ : nullptr; }
   const ShapeOptions& options() const { return o_; }
   double r_min() const { return lo_[0]; }
   double r_max() const { return hi_[0]; }
@@ -117,19 +139,15 @@ class ShapeProblem final : public BlockProblem {
   std::vector<std::vector<std::size_t>> blocks_;
   std::vector<Eigen::Vector3d> node_, e1_, e2_;
   std::vector<PackedSphere> sph_;
-  std::vector<Eigen::Vector3d> dir_;
+  DirectionCells dir_;  // the training directions, cell by cell
   std::vector<double> best_, second_;
   std::vector<std::uint32_t> owner_, second_owner_;
   std::vector<std::vector<std::uint32_t>> cover_, cone_;
-  struct Cell {
-    Eigen::Vector3d centre = Eigen::Vector3d::UnitZ();
-    double radius = 0;                 // angular radius of the cell's directions about centre
-    std::uint32_t begin = 0, end = 0;  // its directions are dir_[begin, end)
-  };
-  std::vector<Cell> cells_;
-  double cell_radius_ = 0;  // largest angular radius of a cell
   std::vector<std::int64_t> counts_;
-  double goal_ = 0, slack_ = 0;
+  double goal_ = 0, slack_ = 0, depth_goal_ = 0;
+  std::optional<ContactTerm> contact_;  // a value: a ShapeProblem stays copyable
+  double depth_weight_ = 1, contact_weight_ = 0;
+  std::uint64_t epoch_ = 0;
   std::size_t touching_ = 0;
   // The pending proposal.
   struct Change {
@@ -143,7 +161,7 @@ class ShapeProblem final : public BlockProblem {
   std::vector<Change> changes_;
   std::vector<std::int64_t> trial_counts_;
   std::vector<std::uint32_t> trial_cone_;
-  double trial_goal_ = 0;
+  double trial_goal_ = 0, trial_depth_ = 0;
   mutable std::vector<Sphere> scratch_spheres_;
   mutable std::vector<const Sphere*> scratch_others_;
 };

@@ -19,6 +19,7 @@ add_executable(qsphere_tests
   test_study_plan.cpp
   test_support.cpp
   test_single_contact.cpp
+  test_contact_term.cpp
   test_realisation_statistics.cpp
   test_study_realisations.cpp
   # Tested on synthetic summaries; a source of the qsphere command, compiled here again so that

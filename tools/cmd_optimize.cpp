@@ -12,6 +12,7 @@
 #include <optional>
 #include <sstream>
 
+#include "dem/scene.hpp"
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_io.hpp"
@@ -26,10 +27,12 @@ namespace qsphere::cli {
 namespace {
 
 struct OptimizeArgs {
-  std::string reference, output, checkpoint;
+  std::string reference, output, checkpoint, match = "depth", scene;
   std::size_t n = 160;
   std::uint64_t seed = 1, rays = 0, rays_start = 0, max_evals = 0, stall = 0, refresh = 1000, starts = 1;
   int bins = 20;
+  double contact_weight = 1;
+  std::uint64_t contact_directions = 100000;
   double max_seconds = 10, target = 0, r_min = 0, r_max = 0, sink_max = 0, threshold = 5e-4;
   bool free_directions = false;
 };
@@ -89,7 +92,12 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       "than r_min (each trial); no hole, cliff or overhang (exact, for each trial that could be\n"
       "accepted); the final particle's radial graph is checked. The histogram error is reported on\n"
       "the training rays and, held out, exactly (100 g %). Ctrl-C/SIGTERM with --checkpoint saves\n"
-      "the state; the same command resumes it.");
+      "the state; the same command resumes it.\n"
+      "--match contact|both aims at what the wall sees instead (or as well): g_contact = W1(F_max)/\n"
+      "mean F_max,ref + W1(T_c)/mean T_c,ref + |P_multi - P_multi,ref| of the single-contact\n"
+      "predictions (qsphere support) on --contact-directions directions of the --scene's\n"
+      "orientation measure, W1 the L1 distance of the CDFs; both minimises g_depth + W g_contact\n"
+      "(W: --contact-weight). The scene's mass model must not depend on the shape (not solid).");
   auto a = std::make_shared<OptimizeArgs>();
   cmd->add_option("--reference", a->reference, "reference particle file")->required();
   cmd->add_option("--n", a->n, "number of subspheres")->capture_default_str()->check(CLI::Range(4, 100000));
@@ -116,12 +124,24 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--starts", a->starts,
                   "independent chains under a time budget, sharing the threads; the exactly closest result is kept")
       ->capture_default_str()->check(CLI::Range(1, 64));
+  cmd->add_option("--match", a->match, "goal: depth (the paper's histogram) | contact (the wall's view) | both")
+      ->capture_default_str()->check(CLI::IsMember({"depth", "contact", "both"}));
+  cmd->add_option("--scene", a->scene, "impact scene (TOML) of the contact goal: materials, v0, mass, rotation, orientations");
+  cmd->add_option("--contact-weight", a->contact_weight, "W of g_depth + W g_contact (--match both)")->capture_default_str();
+  cmd->add_option("--contact-directions", a->contact_directions, "training directions of the contact goal")
+      ->capture_default_str()->check(CLI::Range(std::uint64_t(1000), std::uint64_t(10000000)));
   cmd->add_option("--checkpoint", a->checkpoint, "state file for interrupt and resume");
   cmd->add_option("-o,--output", a->output, "output particle file")->required();
   cmd->callback([a, &g, &action] {
     action = [a, &g] {
       if (a->max_evals == 0 && a->max_seconds <= 0 && a->stall == 0 && a->target <= 0)
         throw InputError("--max-evals", "", "give at least one stopping rule (evaluations, seconds, stall or target)");
+      const bool contact = a->match != "depth";
+      if (contact && a->scene.empty()) throw InputError("--scene", "", "--match " + a->match + " needs an impact scene");
+      if (!contact && !a->scene.empty()) throw InputError("--scene", "", "only with --match contact or both");
+      if (a->match != "both" && a->contact_weight != 1) throw InputError("--contact-weight", "", "only with --match both");
+      if (!(a->contact_weight >= 0 && std::isfinite(a->contact_weight)))
+        throw InputError("--contact-weight", "", "must be finite and >= 0");
       const EmbreeDevice device;
       const ParticleFile rf = read_particle(a->reference);
       const ParticleGeometry ref(normalised(rf.particle), device, a->reference);
@@ -146,13 +166,25 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       o.threshold = a->threshold;
       const optimize::ReferenceHistogram h = optimize::reference_histogram(ref, a->bins);
       const optimize::ShapeBounds b = optimize::shape_bounds(h, o.shape);
+      if (contact) {
+        const dem::Scene scene = dem::load_scene(a->scene);
+        o.contact = optimize::contact_match(scene, ref.normalised(), h, o.shape,
+                                            a->match == "both" ? optimize::Match::both : optimize::Match::contact,
+                                            a->contact_weight, a->contact_directions);
+      }
       // The run's identity: a checkpoint resumes only the run that wrote it.
-      const nlohmann::json params = {{"n", a->n}, {"bins", a->bins}, {"rays", o.shape.rays},
+      nlohmann::json params = {{"n", a->n}, {"bins", a->bins}, {"rays", o.shape.rays},
                                      {"rays_start", o.shape.rays_start}, {"refresh", a->refresh},
                                      {"threshold", a->threshold},
                                      {"r_min", b.r_min}, {"r_max", b.r_max},
                                      {"sink_max", b.sink_max}, {"free_directions", a->free_directions},
                                      {"reference", particle_to_json(rf)}};
+      if (contact) {  // a depth run's identity is today's
+        params["match"] = a->match;
+        params["scene"] = read_text(a->scene);
+        params["contact_weight"] = a->contact_weight;
+        params["contact_directions"] = a->contact_directions;
+      }
       std::optional<optimize::ShapeCheckpoint> resume;
       if (!a->checkpoint.empty() && std::filesystem::exists(a->checkpoint)) resume = read_checkpoint(a->checkpoint, params, a->seed);
       Progress bar("optimize N=" + std::to_string(a->n), g);
@@ -208,16 +240,46 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
                   {"evaluations_all_starts", r.evaluations_all_starts},
                   {"time_s", r.time_s},
                   {"version", kVersion}};
+      if (contact) {
+        const optimize::ContactReference& cr = o.contact->reference;
+        const optimize::ContactHeldOut& ch = *r.contact_heldout;
+        out.meta["histogram_error_training_percent"] = 100 * r.training_depth;
+        out.meta["match"] = a->match;
+        out.meta["scene"] = a->scene;
+        out.meta["parameters"]["match"] = a->match;
+        out.meta["parameters"]["contact_weight"] = a->contact_weight;
+        out.meta["parameters"]["contact_directions"] = a->contact_directions;
+        out.meta["contact"] = {
+            {"goal_training", r.training_contact},
+            {"goal_heldout", ch.goal},
+            {"definition", "W1(F_max)/mean F_max,ref + W1(T_c)/mean T_c,ref + |P_multi - P_multi,ref|, single-contact predictions"},
+            {"heldout_method", "exact support regions (qsphere support --exact), distributions on the goal's grids"},
+            {"measure", to_string(o.contact->options.measure)},
+            {"f_max_mean", ch.f_mean}, {"t_contact_mean", ch.t_mean}, {"multi_contact_probability", ch.multi},
+            {"f_max_mean_rel_diff", ch.f_mean_rel}, {"t_contact_mean_rel_diff", ch.t_mean_rel},
+            {"ks_f_max", ch.ks_f}, {"ks_t_contact", ch.ks_t},
+            {"reference", {{"f_max_mean", cr.f_mean}, {"t_contact_mean", cr.t_mean}, {"multi_contact_probability", cr.multi}}},
+            {"units", "N, s"}};
+      }
       write_file_atomic(a->output, particle_to_json(out));
       if (!a->checkpoint.empty()) std::filesystem::remove(a->checkpoint);
       char buf[512];
       std::snprintf(buf, sizeof buf,
                     "wrote %s: N = %zu, histogram error %.3f %% held out (exact), %.3f %% on the training rays;\n"
                     "z_max %.5f, z_mean %.5f, z_median %.5f; %llu evaluations (%llu accepted) in %.1f s, stopped on %s%s\n",
-                    a->output.c_str(), a->n, 100 * r.heldout_error, 100 * r.state.goal, e.z_max, e.solid_angle.z_mean,
+                    a->output.c_str(), a->n, 100 * r.heldout_error, 100 * r.training_depth, e.z_max, e.solid_angle.z_mean,
                     e.solid_angle.z_median, (unsigned long long)r.state.evals, (unsigned long long)r.state.accepted,
                     r.time_s, r.stop_reason.c_str(), e.graph.radial_graph ? "" : ("\nwarning: " + e.graph.summary()).c_str());
       write_stdout(buf);
+      if (contact) {
+        const optimize::ContactHeldOut& ch = *r.contact_heldout;
+        std::snprintf(buf, sizeof buf,
+                      "contact goal %.5f held out (exact), %.5f training; predicted F_max %+.3f %%, T_c %+.3f %%, "
+                      "multi-contact %.4f (reference %.4f), KS(F_max) %.4f\n",
+                      ch.goal, r.training_contact, 100 * ch.f_mean_rel, 100 * ch.t_mean_rel, ch.multi,
+                      o.contact->reference.multi, ch.ks_f);
+        write_stdout(buf);
+      }
       return 0;
     };
   });

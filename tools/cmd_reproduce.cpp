@@ -148,24 +148,12 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       // A child step running `args`: a qsphere subcommand, or `program`.
       auto child = [&](std::string name, std::vector<std::string> args, std::vector<fs::path> inputs,
                        std::vector<fs::path> outputs, fs::path stdout_to = {}, std::string program = {}) {
-        PlanStep st;
-        st.name = std::move(name);
-        st.inputs = std::move(inputs);
-        st.outputs = std::move(outputs);
-        st.command = [args = std::move(args)] { return args; };
-        st.stdout_to = std::move(stdout_to);
-        st.program = std::move(program);
-        plan.add(std::move(st));
+        plan.add(child_step(std::move(name), std::move(args), std::move(inputs), std::move(outputs), std::move(stdout_to),
+                            std::move(program)));
       };
       auto local = [&](std::string name, std::vector<fs::path> inputs, std::string params, std::vector<fs::path> outputs,
                        std::function<std::map<fs::path, std::string>()> make) {
-        PlanStep st;
-        st.name = std::move(name);
-        st.inputs = std::move(inputs);
-        st.outputs = std::move(outputs);
-        st.make = std::move(make);
-        st.params = std::move(params);
-        plan.add(std::move(st));
+        plan.add(local_step(std::move(name), std::move(inputs), std::move(params), std::move(outputs), std::move(make)));
       };
       const std::string seed = std::to_string(a->seed);
       const fs::path ref = out / "particles/reference.json", sphere = out / "particles/sphere.json";

@@ -28,6 +28,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_support(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_render(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action);
+void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action);
 
 /// A rerun of the reference's impacts with one of the scene's modelling choices changed.
 struct StudyVariant {

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   cli::add_support(app, g, action);
   cli::add_render(app, g, action);
   cli::add_reproduce(app, g, action);
+  cli::add_pareto(app, g, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

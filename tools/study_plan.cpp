@@ -26,6 +26,30 @@ namespace qsphere::cli {
 
 namespace fs = std::filesystem;
 
+PlanStep child_step(std::string name, std::vector<std::string> args, std::vector<std::filesystem::path> inputs,
+                    std::vector<std::filesystem::path> outputs, std::filesystem::path stdout_to, std::string program) {
+  PlanStep st;
+  st.name = std::move(name);
+  st.inputs = std::move(inputs);
+  st.outputs = std::move(outputs);
+  st.command = [args = std::move(args)] { return args; };
+  st.stdout_to = std::move(stdout_to);
+  st.program = std::move(program);
+  return st;
+}
+
+PlanStep local_step(std::string name, std::vector<std::filesystem::path> inputs, std::string params,
+                    std::vector<std::filesystem::path> outputs,
+                    std::function<std::map<std::filesystem::path, std::string>()> make) {
+  PlanStep st;
+  st.name = std::move(name);
+  st.inputs = std::move(inputs);
+  st.outputs = std::move(outputs);
+  st.make = std::move(make);
+  st.params = std::move(params);
+  return st;
+}
+
 void StudyPlan::add(PlanStep step) {
   if (!step.command == !step.make) throw std::logic_error("plan step " + step.name + ": give a command or in-process work");
   for (const auto& s : steps_) {

@@ -29,6 +29,15 @@ struct PlanStep {
   std::string params;
 };
 
+/// A step running `args` (a qsphere subcommand line, or `program`'s arguments).
+PlanStep child_step(std::string name, std::vector<std::string> args, std::vector<std::filesystem::path> inputs,
+                    std::vector<std::filesystem::path> outputs, std::filesystem::path stdout_to = {},
+                    std::string program = {});
+/// An in-process step: `make` returns each output's contents; `params` joins its fingerprint.
+PlanStep local_step(std::string name, std::vector<std::filesystem::path> inputs, std::string params,
+                    std::vector<std::filesystem::path> outputs,
+                    std::function<std::map<std::filesystem::path, std::string>()> make);
+
 class StudyPlan {
  public:
   /// Adds a step; throws std::logic_error for a repeated name or an output another step writes.

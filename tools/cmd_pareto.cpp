@@ -1,0 +1,266 @@
+// `qsphere pareto`: what it costs in depth similarity to impact like the reference. For each
+// weight W an N-subsphere particle optimised for g_depth + W g_contact, its held-out depth error
+// and its DEM impacts against the reference's on the same orientations (paired differences of
+// the mean F_max and T_c, KS distance of the F_max distributions); a plan (tools/study_plan.hpp)
+// of `optimize` and `impact` children and one in-process table-and-figure step. SI units, depth
+// errors in % of the histogram. Thread-safety: single-threaded driver.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <tbb/info.h>
+
+#include "dem/ensemble.hpp"
+#include "dem/scene.hpp"
+#include "geometry/error.hpp"
+#include "geometry/particle_io.hpp"
+#include "tools/commands.hpp"
+#include "tools/study_plan.hpp"
+
+namespace qsphere::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// One impacts.csv: f_max and t_contact per orientation index, NaN where the impact did not end
+// within the time limit.
+struct Impacts {
+  std::vector<double> f, t;
+  std::vector<int> contacts;
+};
+Impacts read_impacts(const fs::path& csv) {
+  const CsvTable tab(read_text(csv.string()), csv.string());
+  Impacts m;
+  const std::size_t cf = tab.column("f_max"), ct = tab.column("t_contact"), cc = tab.column("complete"),
+                    cm = tab.column("contacts_max");
+  for (std::size_t r = 0; r < tab.rows(); ++r) {
+    const bool ok = tab.number(r, cc) != 0;
+    m.f.push_back(ok ? tab.number(r, cf) : NAN);
+    m.t.push_back(ok ? tab.number(r, ct) : NAN);
+    m.contacts.push_back(int(tab.number(r, cm)));
+  }
+  return m;
+}
+
+// The paired difference (candidate − reference) over the orientations both completed, relative
+// to the reference's mean: mean and 95 % half-width (Student t), in %.
+std::pair<double, double> paired_percent(const std::vector<double>& ref, const std::vector<double>& cand,
+                                         const fs::path& source) {
+  std::vector<double> d, r;
+  for (std::size_t i = 0; i < ref.size() && i < cand.size(); ++i)
+    if (std::isfinite(ref[i]) && std::isfinite(cand[i])) d.push_back(cand[i] - ref[i]), r.push_back(ref[i]);
+  if (d.size() < 2) throw InputError(source.string(), "", "fewer than 2 impacts completed in both ensembles");
+  const dem::Statistic s = dem::describe(d), m = dem::describe(r);
+  return {100 * s.mean / m.mean, 100 * s.ci95 / m.mean};
+}
+
+std::vector<double> finite_of(const std::vector<double>& x) {
+  std::vector<double> y;
+  for (double v : x)
+    if (std::isfinite(v)) y.push_back(v);
+  return y;
+}
+
+std::string pfmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+struct Point {
+  std::string weight, name;
+  double depth = 0, contact_goal = NAN, f = 0, fci = 0, t = 0, tci = 0, ks = 0, multi = 0, multi_ref = 0;
+  bool meets = false;
+};
+
+// The front as an SVG scatter: held-out depth error against |ΔF_max| and |ΔT_c| (%), each point
+// labelled by its weight; dashed lines at the 1 % bars.
+std::string front_svg(const std::vector<Point>& pts, std::size_t n) {
+  const double W = 640, H = 420, L = 70, R = 20, T = 40, B = 60;
+  double xmax = 1.2, ymax = 1.2;
+  for (const auto& p : pts) xmax = std::max(xmax, 1.1 * p.depth), ymax = std::max({ymax, 1.1 * std::abs(p.f), 1.1 * std::abs(p.t)});
+  auto X = [&](double x) { return L + (W - L - R) * x / xmax; };
+  auto Y = [&](double y) { return H - B - (H - T - B) * y / ymax; };
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">N = " << n
+    << ": impact difference against depth similarity (weights W of g_depth + W g_contact)</text>\n"
+    << "<line x1=\"" << L << "\" y1=\"" << H - B << "\" x2=\"" << W - R << "\" y2=\"" << H - B << "\" stroke=\"black\"/>\n"
+    << "<line x1=\"" << L << "\" y1=\"" << T << "\" x2=\"" << L << "\" y2=\"" << H - B << "\" stroke=\"black\"/>\n";
+  for (int i = 0; i <= 5; ++i) {
+    const double x = xmax * i / 5, y = ymax * i / 5;
+    s << "<text x=\"" << X(x) << "\" y=\"" << H - B + 18 << "\" text-anchor=\"middle\">" << pfmt("%.2g", x) << "</text>\n"
+      << "<text x=\"" << L - 8 << "\" y=\"" << Y(y) + 4 << "\" text-anchor=\"end\">" << pfmt("%.2g", y) << "</text>\n";
+  }
+  s << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 18 << "\" text-anchor=\"middle\">held-out depth histogram error (%)</text>\n"
+    << "<text transform=\"translate(18," << (T + H - B) / 2 << ") rotate(-90)\" text-anchor=\"middle\">|DEM mean difference| vs reference (%)</text>\n"
+    << "<line x1=\"" << X(1) << "\" y1=\"" << T << "\" x2=\"" << X(1) << "\" y2=\"" << H - B << "\" stroke=\"grey\" stroke-dasharray=\"4 4\"/>\n"
+    << "<line x1=\"" << L << "\" y1=\"" << Y(1) << "\" x2=\"" << W - R << "\" y2=\"" << Y(1) << "\" stroke=\"grey\" stroke-dasharray=\"4 4\"/>\n";
+  for (const auto& p : pts) {
+    s << "<circle cx=\"" << X(p.depth) << "\" cy=\"" << Y(std::abs(p.f)) << "\" r=\"5\" fill=\"#1f77b4\"/>\n"
+      << "<rect x=\"" << X(p.depth) - 4 << "\" y=\"" << Y(std::abs(p.t)) - 4 << "\" width=\"8\" height=\"8\" fill=\"#ff7f0e\"/>\n"
+      << "<text x=\"" << X(p.depth) + 8 << "\" y=\"" << Y(std::abs(p.f)) - 6 << "\">W=" << p.weight << "</text>\n";
+  }
+  s << "<circle cx=\"" << W - 170 << "\" cy=\"" << T + 10 << "\" r=\"5\" fill=\"#1f77b4\"/><text x=\"" << W - 160 << "\" y=\""
+    << T + 14 << "\">mean F_max</text>\n"
+    << "<rect x=\"" << W - 174 << "\" y=\"" << T + 26 << "\" width=\"8\" height=\"8\" fill=\"#ff7f0e\"/><text x=\"" << W - 160
+    << "\" y=\"" << T + 34 << "\">mean T_c</text>\n</svg>\n";
+  return s.str();
+}
+
+// The front's tables and figure from the particles and impacts a pareto plan wrote.
+std::map<fs::path, std::string> pareto_tables(const fs::path& out, const std::vector<std::string>& weights, std::size_t n) {
+  const Impacts ref = read_impacts(out / "impacts/reference/impacts.csv");
+  const std::vector<double> ref_f = finite_of(ref.f);
+  double ref_multi = 0;
+  for (int c : ref.contacts) ref_multi += c > 1;
+  ref_multi /= double(ref.contacts.size());
+  std::vector<Point> pts;
+  for (const auto& w : weights) {
+    Point p;
+    p.weight = w;
+    p.name = "w" + w;
+    const ParticleFile pf = read_particle((out / "particles" / (p.name + ".json")).string());
+    p.depth = pf.meta.at("histogram_error_heldout_percent");
+    if (pf.meta.contains("contact")) p.contact_goal = pf.meta["contact"].at("goal_heldout");
+    const fs::path csv = out / "impacts" / p.name / "impacts.csv";
+    const Impacts c = read_impacts(csv);
+    if (c.f.size() != ref.f.size()) throw InputError(csv.string(), "", "not the reference's number of impacts");
+    std::tie(p.f, p.fci) = paired_percent(ref.f, c.f, csv);
+    std::tie(p.t, p.tci) = paired_percent(ref.t, c.t, csv);
+    p.ks = dem::ks_distance(ref_f, finite_of(c.f));
+    for (int k : c.contacts) p.multi += k > 1;
+    p.multi /= double(c.contacts.size());
+    p.multi_ref = ref_multi;
+    p.meets = p.depth <= 1 && std::abs(p.f) <= 1 && std::abs(p.t) <= 1 && p.ks <= 0.05;
+    pts.push_back(p);
+  }
+  std::ostringstream csv, md;
+  csv << "weight,n,particle,depth_error_heldout_percent,contact_goal_heldout,f_max_diff_percent,f_max_diff_ci95_percent,"
+         "t_contact_diff_percent,t_contact_diff_ci95_percent,ks_f_max,multi_contact_fraction,multi_contact_fraction_reference,"
+         "meets_bars\n";
+  md << "| W | N | depth error held out (%) | g_contact held out | ΔF_max (%) ± 95 % | ΔT_c (%) ± 95 % | KS(F_max) | multi-contact (ref) | all bars |\n"
+     << "|---:|---:|---:|---:|---:|---:|---:|---:|:---:|\n";
+  for (const auto& p : pts) {
+    csv << p.weight << "," << n << ",particles/" << p.name << ".json," << format_double(p.depth) << ","
+        << (std::isnan(p.contact_goal) ? "" : format_double(p.contact_goal)) << "," << format_double(p.f) << ","
+        << format_double(p.fci) << "," << format_double(p.t) << "," << format_double(p.tci) << "," << format_double(p.ks) << ","
+        << format_double(p.multi) << "," << format_double(p.multi_ref) << "," << (p.meets ? 1 : 0) << "\n";
+    md << "| " << p.weight << " | " << n << " | " << pfmt("%.3f", p.depth) << " | "
+       << (std::isnan(p.contact_goal) ? std::string("–") : pfmt("%.4f", p.contact_goal)) << " | " << pfmt("%+.2f", p.f) << " ± "
+       << pfmt("%.2f", p.fci) << " | " << pfmt("%+.2f", p.t) << " ± " << pfmt("%.2f", p.tci) << " | " << pfmt("%.3f", p.ks) << " | "
+       << pfmt("%.3f", p.multi) << " (" << pfmt("%.3f", p.multi_ref) << ") | " << (p.meets ? "yes" : "no") << " |\n";
+  }
+  md << "\nBars: depth error ≤ 1 %, |ΔF_max| and |ΔT_c| ≤ 1 %, KS ≤ 0.05 (DEM, the reference's orientations).\n";
+  return {{out / "pareto.csv", csv.str()}, {out / "pareto.md", md.str()}, {out / "pareto.svg", front_svg(pts, n)}};
+}
+
+}  // namespace
+
+void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action) {
+  auto* cmd = app.add_subcommand("pareto", "depth similarity against impact equivalence: one optimised particle per contact weight");
+  cmd->footer(
+      "For each weight W (--weights; 0 is the depth goal alone, today's optimiser; inf the contact\n"
+      "goal alone) an N-subsphere particle is optimised against the reference for g_depth + W\n"
+      "g_contact (qsphere optimize --match both --scene S), and both it and the reference impact the\n"
+      "wall on the same --impacts orientations of the scene (--seed). DIR/pareto.csv and pareto.md:\n"
+      "the held-out depth error (exact, %), the held-out contact goal, the paired differences of the\n"
+      "mean F_max and T_c with 95 % confidence half-widths (Student t over the orientations both\n"
+      "completed, % of the reference's mean), the two-sample Kolmogorov-Smirnov distance of the\n"
+      "F_max distributions, the fraction of impacts with more than one subsphere in contact, and\n"
+      "whether the point meets the bars (depth <= 1 %, |dF|, |dT| <= 1 %, KS <= 0.05). pareto.svg:\n"
+      "the front. Particles in DIR/particles/w<W>.json, impacts in DIR/impacts/. The steps form a\n"
+      "plan like reproduce's: --jobs at a time, unchanged steps skipped on a rerun.");
+  struct Args {
+    std::string reference, scene, out, weights = "0,0.3,1,3,10";
+    std::size_t n = 160;
+    std::uint64_t impacts = 10000, seed = 1, max_evals = 0;
+    double max_seconds = 30;
+    int jobs = 0;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--reference", a->reference, "reference particle file")->required();
+  cmd->add_option("--n", a->n, "number of subspheres")->required()->check(CLI::Range(4, 100000));
+  cmd->add_option("--scene", a->scene, "impact scene (TOML)")->required();
+  cmd->add_option("--weights", a->weights, "comma-separated contact weights W (0: depth alone, inf: contact alone)")
+      ->capture_default_str();
+  cmd->add_option("--impacts", a->impacts, "impacts per particle")->capture_default_str()->check(CLI::Range(2, 10000000));
+  cmd->add_option("--seed", a->seed, "seed of the optimiser and the orientations")->capture_default_str();
+  auto* secs = cmd->add_option("--max-seconds", a->max_seconds, "time budget per optimisation")
+                   ->capture_default_str()->check(CLI::Range(0.5, 36000.0));
+  cmd->add_option("--max-evals", a->max_evals, "evaluation budget per optimisation instead (the same bytes on any machine)")
+      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(secs);
+  cmd->add_option("--jobs", a->jobs, "steps run at once (0: one per thread)")->capture_default_str()->check(CLI::Range(0, 64));
+  cmd->add_option("-o,--output", a->out, "output directory")->required();
+  cmd->callback([a, &g, &action] {
+    action = [a, &g] {
+      const fs::path out = a->out;
+      const dem::Scene scene = dem::load_scene(a->scene);
+      if (scene.mass_model == dem::MassModel::solid)
+        throw InputError(a->scene, scene.where("particle.mass"),
+                         "the contact goal needs a mass model that does not change with the shape (enveloping-sphere or given)");
+      read_particle(a->reference);  // a bad reference is named before anything runs
+      std::vector<std::string> weights;
+      std::stringstream ws(a->weights);
+      for (std::string w; std::getline(ws, w, ',');) {
+        if (w != "inf") {
+          std::size_t used = 0;
+          double v = NAN;
+          try {
+            v = std::stod(w, &used);
+          } catch (const std::exception&) {
+          }
+          if (used != w.size() || !(v >= 0) || !std::isfinite(v))
+            throw InputError("--weights", w, "each weight must be a finite number >= 0 or inf");
+          w = format_double(v);
+        }
+        if (std::find(weights.begin(), weights.end(), w) != weights.end()) throw InputError("--weights", w, "repeated weight");
+        weights.push_back(w);
+      }
+      if (weights.empty()) throw InputError("--weights", "", "give at least one weight");
+      for (const char* d : {"particles", "impacts"}) fs::create_directories(out / d);
+      StudyPlan plan;
+      const std::string seed = std::to_string(a->seed), count = std::to_string(a->impacts);
+      const fs::path ref = a->reference;
+      auto impact = [&](const std::string& name, const fs::path& particle) {
+        const fs::path dir = out / "impacts" / name;
+        plan.add(child_step("impact-" + name,
+                            {"impact", a->scene, "--particle", particle.string(), "--count", count, "--seed", seed, "-o", dir.string()},
+                            {a->scene, particle}, {dir / "impacts.csv", dir / "summary.json"}));
+      };
+      impact("reference", ref);
+      const std::vector<std::string> budget =
+          a->max_evals ? std::vector<std::string>{"--max-evals", std::to_string(a->max_evals), "--max-seconds", "0"}
+                       : std::vector<std::string>{"--max-seconds", format_double(a->max_seconds)};
+      std::vector<fs::path> table_in = {out / "impacts/reference/impacts.csv"};
+      for (const auto& w : weights) {
+        const fs::path p = out / "particles" / ("w" + w + ".json");
+        std::vector<std::string> args = {"optimize", "--reference", ref.string(), "--n", std::to_string(a->n), "--seed", seed};
+        if (w == "inf") args.insert(args.end(), {"--match", "contact", "--scene", a->scene});
+        else if (w != "0") args.insert(args.end(), {"--match", "both", "--contact-weight", w, "--scene", a->scene});
+        args.insert(args.end(), budget.begin(), budget.end());
+        args.insert(args.end(), {"-o", p.string()});
+        plan.add(child_step("optimize-w" + w, args, {ref, a->scene}, {p}));
+        impact("w" + w, p);
+        table_in.insert(table_in.end(), {p, out / "impacts" / ("w" + w) / "impacts.csv"});
+      }
+      const std::vector<std::string> ws_copy = weights;
+      const std::size_t n = a->n;
+      plan.add(local_step("pareto", table_in, a->weights + " " + std::to_string(n),
+                          {out / "pareto.csv", out / "pareto.md", out / "pareto.svg"},
+                          [out, ws_copy, n] { return pareto_tables(out, ws_copy, n); }));
+      const int threads = g.threads > 0 ? g.threads : tbb::info::default_concurrency();
+      run_plan(plan, {out, g.threads, a->jobs > 0 ? a->jobs : threads});
+      write_stdout(read_text((out / "pareto.md").string()));
+      return 0;
+    };
+  });
+}
+
+}  // namespace qsphere::cli
