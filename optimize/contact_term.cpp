@@ -21,14 +21,17 @@ constexpr double kCapMargin = 1e-9;  // radians: a cap lists every direction the
 
 // W₁ on a grid: Σ_j |C_j − C_ref,j| Δ_j, with C the CDF at each bin's upper edge. `p(j)` gives the
 // candidate's bin probabilities.
+// With `ks`, the largest |C_j − C_ref,j| too.
 template <class P>
-double w1(const std::vector<double>& edges, const std::vector<double>& ref, const P& p) {
-  double c = 0, cr = 0, w = 0;
+double w1(const std::vector<double>& edges, const std::vector<double>& ref, const P& p, double* ks = nullptr) {
+  double c = 0, cr = 0, w = 0, d = 0;
   for (std::size_t j = 0; j + 1 < edges.size(); ++j) {
     c += p(j);
     cr += ref[j];
     w += std::abs(c - cr) * (edges[j + 1] - edges[j]);
+    d = std::max(d, std::abs(c - cr));
   }
+  if (ks) *ks = d;
   return w;
 }
 
@@ -58,8 +61,10 @@ double reach_of(const ContactGoalOptions& o, double r_min) {
 }  // namespace
 
 double contact_goal(const ContactReference& ref, std::span<const double> f_p, std::span<const double> t_p, double multi) {
-  return w1(ref.f_edges, ref.f_p, [&](std::size_t j) { return f_p[j]; }) / ref.f_mean +
-         w1(ref.t_edges, ref.t_p, [&](std::size_t j) { return t_p[j]; }) / ref.t_mean + std::abs(multi - ref.multi);
+  double ks = 0;
+  const double wf = w1(ref.f_edges, ref.f_p, [&](std::size_t j) { return f_p[j]; }, &ks);
+  return wf / ref.f_mean + w1(ref.t_edges, ref.t_p, [&](std::size_t j) { return t_p[j]; }) / ref.t_mean + ks +
+         std::abs(multi - ref.multi);
 }
 
 double ks_distance(std::span<const double> a, std::span<const double> b) {
@@ -257,8 +262,9 @@ void ContactTerm::rebuild(std::span<const PackedSphere> s, std::uint64_t epoch) 
 
 double ContactTerm::goal_of(const std::vector<std::int64_t>& f, const std::vector<std::int64_t>& t, std::int64_t multi) const {
   const double M = double(dir_.size());
-  return w1(ref_.f_edges, ref_.f_p, [&](std::size_t j) { return double(f[j]) / M; }) / ref_.f_mean +
-         w1(ref_.t_edges, ref_.t_p, [&](std::size_t j) { return double(t[j]) / M; }) / ref_.t_mean +
+  double ks = 0;
+  const double wf = w1(ref_.f_edges, ref_.f_p, [&](std::size_t j) { return double(f[j]) / M; }, &ks);
+  return wf / ref_.f_mean + w1(ref_.t_edges, ref_.t_p, [&](std::size_t j) { return double(t[j]) / M; }) / ref_.t_mean + ks +
          std::abs(double(multi) / M - ref_.multi);
 }
 

@@ -39,10 +39,12 @@ struct ContactReference {
   double multi = 0, f_mean = 0, t_mean = 0;
 };
 
-/// g_contact = W₁(F)/F̄_ref + W₁(T)/T̄_ref + |P_multi − P_multi,ref|, with W₁ = Σ_j |C_j − C_ref,j| Δ
-/// the L1 distance of the two CDFs on the grid (the Wasserstein-1 distance to within a bin). Unlike
-/// the L1 distance of histograms it keeps falling when the two distributions do not overlap.
-/// f_p, t_p: bin probabilities on ref's grids.
+/// g_contact = W₁(F)/F̄_ref + W₁(T)/T̄_ref + KS(F) + |P_multi − P_multi,ref|, with W₁ = Σ_j |C_j −
+/// C_ref,j| Δ the L1 distance of the two CDFs on the grid (the Wasserstein-1 distance to within a
+/// bin) and KS = max_j |C_j − C_ref,j|. Unlike the L1 distance of histograms, W₁ keeps falling
+/// while the two distributions do not overlap (the means are matched first); KS then shapes the
+/// F_max distribution, which W₁/F̄ weighs only by its small relative spread. f_p, t_p: bin
+/// probabilities on ref's grids.
 double contact_goal(const ContactReference& ref, std::span<const double> f_p, std::span<const double> t_p, double multi);
 
 /// The largest distance between the CDFs of bin probabilities a and b (the Kolmogorov–Smirnov

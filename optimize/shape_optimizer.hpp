@@ -1,5 +1,5 @@
-// The optimisation of a statistically similar particle (the paper's section 3) as a library
-// call: the reference's exact histogram, threshold-accepting heuristic random search on a ray
+// The optimisation of a statistically similar particle (the paper's section 3), or of an
+// impact-equivalent one (a contact goal from a scene), as a library call: the reference's exact histogram, threshold-accepting heuristic random search on a ray
 // schedule, optional independent chains, resuming from a checkpoint, and the exact held-out check
 // of the result. Normalised units (R = 1). Thread-safety: optimize_shape is reentrant; it runs its
 // chains on the calling thread's TBB arena; `stop` may be set from any thread (or a signal handler).

@@ -1,7 +1,8 @@
 // The paper's section-3 problem: N subspheres on the rays through the nodes of a grid, with random
 // radii and distances, whose depth histogram on M sample directions matches a reference's
-// (goal g = Σ_j |p_ref,j − p_j|, solid-angle measure). Trials move one subsphere; the goal is
-// updated incrementally from per-direction owner and runner-up. Normalised units (R = 1).
+// (goal g = Σ_j |p_ref,j − p_j|, solid-angle measure), or with a ContactMatch what a wall sees
+// of it as well (optimize/contact_term.hpp). Trials move one subsphere; the goal is updated
+// incrementally from per-direction owner and runner-up. Normalised units (R = 1).
 // Thread-safety: a ShapeProblem is used by one thread at a time.
 #pragma once
 

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -289,6 +291,133 @@ TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   EXPECT_FALSE(fs::exists(dir_ / "x.json"));
 }
 
+// The particle file without the fields a run may not reproduce (its wall time, the reference's
+// path as given), as sorted JSON.
+nlohmann::json without_run_fields(const fs::path& p) {
+  nlohmann::json j = nlohmann::json::parse(slurp(p));
+  j["meta"].erase("time_s");
+  j["meta"].erase("reference");
+  return j;
+}
+
+TEST_F(Cli, OptimizeMatchDepthGivesTodaysBytesForAFixedBudget) {
+  // data/golden/: written by the optimiser before the contact goal existed (commit c7ec8ac),
+  // N = 40, seed 1, 3000 evaluations, one thread. Every number must be the same, bit for bit.
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const nlohmann::json golden =
+      nlohmann::json::parse(slurp(fs::path(QSPHERE_DATA_DIR) / "golden/optimize_depth_n40_seed1_evals3000.json"));
+  for (const std::string match : {"", " --match depth"}) {
+    const Outcome r = run("--threads 1 optimize --reference " + ref + " --n 40 --seed 1 --max-evals 3000 --max-seconds 0" + match +
+                          " -o out.json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(without_run_fields(dir_ / "out.json"), golden) << match;
+  }
+}
+
+TEST_F(Cli, OptimizeContactGoalRecordsBothTermsAndRefusesMeaninglessFlags) {
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const Outcome no_scene = run("optimize --reference " + ref + " --n 40 --max-evals 10 --match contact -o x.json");
+  EXPECT_EQ(no_scene.code, 2);
+  EXPECT_NE(no_scene.err.find("needs an impact scene"), std::string::npos) << no_scene.err;
+  const Outcome weight = run("optimize --reference " + ref + " --n 40 --max-evals 10 --match contact --contact-weight 3 --scene " +
+                             scene + " -o x.json");
+  EXPECT_EQ(weight.code, 2);
+  EXPECT_NE(weight.err.find("only with --match both"), std::string::npos) << weight.err;
+  const Outcome depth_scene = run("optimize --reference " + ref + " --n 40 --max-evals 10 --scene " + scene + " -o x.json");
+  EXPECT_EQ(depth_scene.code, 2);
+  // A solid mass model changes with every trial: refused, naming the scene's key.
+  std::ofstream(dir_ / "solid.toml") << std::regex_replace(slurp(scene), std::regex("mass = \"enveloping-sphere\""), "mass = \"solid\"");
+  const Outcome solid = run("optimize --reference " + ref + " --n 40 --max-evals 10 --match contact --scene solid.toml -o x.json");
+  EXPECT_EQ(solid.code, 2);
+  EXPECT_NE(solid.err.find("particle.mass"), std::string::npos) << solid.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+  // A run: both terms, held out and on the training directions, and the scene in meta.
+  const Outcome r = run("--threads 1 optimize --reference " + ref + " --n 40 --seed 3 --max-evals 400 --max-seconds 0 --rays 20000 "
+                        "--match both --contact-weight 2 --contact-directions 20000 --scene " + scene + " -o both.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "both.json"))["meta"];
+  EXPECT_EQ(meta["match"], "both");
+  EXPECT_EQ(meta["parameters"]["contact_weight"], 2.0);
+  EXPECT_EQ(meta["scene"], scene);
+  const auto& c = meta["contact"];
+  for (const char* k : {"goal_training", "goal_heldout", "f_max_mean", "t_contact_mean", "multi_contact_probability", "ks_f_max"})
+    EXPECT_TRUE(c.contains(k)) << k;
+  // The goal the search reports is g_depth + W g_contact of its training rays and directions.
+  EXPECT_NEAR(double(meta["goal"]), double(meta["histogram_error_training_percent"]) / 100 + 2 * double(c["goal_training"]), 1e-12);
+  EXPECT_LT(std::abs(double(c["goal_heldout"]) - double(c["goal_training"])), 0.05) << "training and held-out contact goals agree";
+  // The same budget gives the same bytes.
+  ASSERT_EQ(run("--threads 2 optimize --reference " + ref + " --n 40 --seed 3 --max-evals 400 --max-seconds 0 --rays 20000 "
+                "--match both --contact-weight 2 --contact-directions 20000 --scene " + scene + " -o again.json").code, 0);
+  EXPECT_EQ(without_run_fields(dir_ / "again.json"), without_run_fields(dir_ / "both.json"));
+}
+
+TEST_F(Cli, ParetoOnASmallCaseTabulatesEachWeightAgainstItsImpacts) {
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string args = "pareto --reference " + ref + " --n 40 --scene " + scene +
+                           " --weights 0,3,inf --impacts 300 --max-evals 300 --jobs 2 -o front";
+  const Outcome r = run(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| W |"), std::string::npos) << r.out;
+  const fs::path f = dir_ / "front";
+  EXPECT_NE(slurp(f / "pareto.svg").find("<svg"), std::string::npos);
+  EXPECT_NE(slurp(f / "pareto.md").find("KS(F_max)"), std::string::npos);
+  const auto rows = csv_rows(slurp(f / "pareto.csv"));
+  ASSERT_EQ(rows.size(), 4u);  // header + 3 weights
+  EXPECT_EQ(rows[1][0], "0");
+  EXPECT_EQ(rows[2][0], "3");
+  EXPECT_EQ(rows[3][0], "inf");
+  EXPECT_EQ(rows[1][4], "") << "W = 0 is the depth goal alone: no contact goal";
+  // Each row recomputed here from the files: the held-out depth error from the particle, the
+  // paired mean difference and the two-sample KS distance from the two impacts.csv.
+  auto column = [](const std::vector<std::vector<std::string>>& t, const std::string& name) {
+    return std::size_t(std::find(t[0].begin(), t[0].end(), name) - t[0].begin());
+  };
+  const auto ref_rows = csv_rows(slurp(f / "impacts/reference/impacts.csv"));
+  const std::size_t fc = column(ref_rows, "f_max");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::string name = "w" + rows[i][0];
+    const auto meta = nlohmann::json::parse(slurp(f / "particles" / (name + ".json")))["meta"];
+    EXPECT_NEAR(std::stod(rows[i][3]), double(meta["histogram_error_heldout_percent"]), 1e-12);
+    const auto cand = csv_rows(slurp(f / "impacts" / name / "impacts.csv"));
+    ASSERT_EQ(cand.size(), ref_rows.size());
+    std::vector<double> a, b;
+    double diff = 0, mean = 0;
+    for (std::size_t k = 1; k < cand.size(); ++k) {
+      a.push_back(std::stod(ref_rows[k][fc]));
+      b.push_back(std::stod(cand[k][fc]));
+      diff += b.back() - a.back();
+      mean += a.back();
+    }
+    EXPECT_NEAR(std::stod(rows[i][5]), 100 * diff / mean, 1e-9) << name;  // every impact completes here
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    double ks = 0;  // by brute force: the CDFs at every sample value
+    for (double x : a) {
+      const double fa = double(std::upper_bound(a.begin(), a.end(), x) - a.begin()) / double(a.size());
+      const double fb = double(std::upper_bound(b.begin(), b.end(), x) - b.begin()) / double(b.size());
+      ks = std::max(ks, std::abs(fa - fb));
+    }
+    for (double x : b) {
+      const double fa = double(std::upper_bound(a.begin(), a.end(), x) - a.begin()) / double(a.size());
+      const double fb = double(std::upper_bound(b.begin(), b.end(), x) - b.begin()) / double(b.size());
+      ks = std::max(ks, std::abs(fa - fb));
+    }
+    EXPECT_NEAR(std::stod(rows[i][9]), ks, 1e-12) << name;
+  }
+  // The W = 0 particle is the plain optimiser's, byte for byte (apart from its wall time).
+  ASSERT_EQ(run("optimize --reference " + ref + " --n 40 --seed 1 --max-evals 300 --max-seconds 0 -o plain.json").code, 0);
+  EXPECT_EQ(without_run_fields(dir_ / "plain.json"), without_run_fields(f / "particles/w0.json"));
+  // A rerun skips every step; a bad weight is refused before anything runs.
+  const Outcome again = run(args);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(again.err.find("done in"), std::string::npos) << again.err;
+  const Outcome bad = run("pareto --reference " + ref + " --n 40 --scene " + scene + " --weights 1,x -o bad");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--weights"), std::string::npos) << bad.err;
+}
+
 TEST_F(Cli, HelpDescribesTheMeasures) {
   const Outcome r = run("profile --help");
   EXPECT_EQ(r.code, 0);
@@ -388,11 +517,11 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
     EXPECT_NE(slurp(s / "figures" / (std::string(f) + ".svg")).find("<svg"), std::string::npos) << f;
   }
   const std::string report = slurp(s / "report.md");
-  for (const char* h : {"## 1. The particles", "## 2. The impacts", "## 3. What the paper's modelling choices do", "## 4. Are the particles"})
+  for (const char* h : {"## 1. The particles", "## 2. The impacts", "## 3. What the paper's modelling choices do", "## 4. Are the particles", "## 7. Impact-equivalent particles"})
     EXPECT_NE(report.find(h), std::string::npos) << h;
   // Table 2's means equal those recomputed from impacts.csv; Table 1's z_mean those of the profiles.
   const auto t2 = csv_rows(slurp(s / "table2.csv"));
-  ASSERT_EQ(t2.size(), 7u);  // header + reference, a-d, sphere
+  ASSERT_EQ(t2.size(), 11u);  // header + reference, a-d, sphere, a*-d*
   for (std::size_t r = 1; r < t2.size(); ++r) {
     const auto& c = t2[r];
     ASSERT_GE(c.size(), 9u);
@@ -416,10 +545,10 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
   const std::size_t t1_rows = t1.size() - 1;
   for (std::size_t r = 1; r < t1.size(); ++r) {
     const auto& c = t1[r];
-    const auto prof = nlohmann::json::parse(slurp(s / "profiles" / (c[0] + ".json")));
+    const auto prof = nlohmann::json::parse(slurp(s / "profiles" / (fs::path(c[1]).stem().string() + ".json")));
     EXPECT_NEAR(std::stod(c[4]), 100 * double(prof["solid_angle"]["z_mean"]), 1e-6) << c[0];  // 6 decimals printed
   }
-  EXPECT_EQ(t1_rows, 5u);
+  EXPECT_EQ(t1_rows, 9u);  // reference, a-d, a*-d*
   EXPECT_EQ(report.find("nan"), std::string::npos);
   EXPECT_EQ(report.find("inf"), std::string::npos);
   // A second run with unchanged inputs skips every step.

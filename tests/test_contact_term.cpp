@@ -53,7 +53,7 @@ TEST(ContactGoal, DistancesOfPointMassesAreTheirSeparation) {
   ref.t_mean = 4;
   ref.multi = 0.25;
   const std::vector<double> f = {0, 0, 0, 1}, t = {0, 1};
-  EXPECT_DOUBLE_EQ(contact_goal(ref, f, t, 0.5), 3.0 / 2 + 0 + 0.25);
+  EXPECT_DOUBLE_EQ(contact_goal(ref, f, t, 0.5), 3.0 / 2 + 0 + 1 + 0.25);  // W₁(F)/F̄ + W₁(T)/T̄ + KS(F) + ΔP
   EXPECT_DOUBLE_EQ(ks_distance(f, ref.f_p), 1.0);
   EXPECT_DOUBLE_EQ(ks_distance(t, ref.t_p), 0.0);
   const std::vector<double> half = {0.5, 0.5, 0, 0};
@@ -116,10 +116,16 @@ TEST(ContactGoal, ExactDistributionsAgreeWithALattice) {
   }
 }
 
+// The tests' reference: 100 subspheres of 0.3R (quick to integrate), its depth histogram.
+struct SmallReference {
+  Particle particle = regular(100, 0.3, 0.05, 1);
+  ReferenceHistogram h = reference_histogram(ParticleGeometry(particle, EmbreeDevice(), "ref"), 20);
+};
+
 TEST(ContactGoal, TheReferenceItselfHasZeroHeldOutGoal) {
-  const Particle ref = regular(100, 0.3, 0.05, 1);
-  const ParticleGeometry g(ref, EmbreeDevice(), "ref");
-  const ReferenceHistogram h = reference_histogram(g, 20);
+  const SmallReference sr;
+  const Particle& ref = sr.particle;
+  const ReferenceHistogram& h = sr.h;
   ShapeOptions so;
   so.n = 40;
   const auto m = contact_match(scene(), ref, h, so, Match::contact, 1);
@@ -135,9 +141,9 @@ TEST(ContactGoal, TheReferenceItselfHasZeroHeldOutGoal) {
 }
 
 TEST(ContactGoal, ShapeDependentMassIsRefusedAtSetUp) {
-  const Particle ref = regular(100, 0.3, 0.05, 1);
-  const ParticleGeometry g(ref, EmbreeDevice(), "ref");
-  const ReferenceHistogram h = reference_histogram(g, 20);
+  const SmallReference sr;
+  const Particle& ref = sr.particle;
+  const ReferenceHistogram& h = sr.h;
   ShapeOptions so;
   so.n = 40;
   try {
@@ -153,9 +159,9 @@ TEST(ContactGoal, ShapeDependentMassIsRefusedAtSetUp) {
 // Thousands of random moves, feasible ones accepted whatever their goal (the search's acceptance
 // would keep far fewer): the incrementally kept counts must equal a full recount bit for bit.
 void incremental_equals_full(const std::string& orientation, Match match) {
-  const Particle ref = regular(100, 0.3, 0.05, 1);
-  const ParticleGeometry g(ref, EmbreeDevice(), "ref");
-  const ReferenceHistogram h = reference_histogram(g, 20);
+  const SmallReference sr;
+  const Particle& ref = sr.particle;
+  const ReferenceHistogram& h = sr.h;
   ShapeOptions so;
   so.n = 40;
   so.rays = so.rays_start = 20000;
@@ -184,7 +190,9 @@ void incremental_equals_full(const std::string& orientation, Match match) {
     x[k * 2] = v[0], x[k * 2 + 1] = v[1];
     ++accepted;
     EXPECT_NEAR(problem.value(), (match == Match::both ? problem.depth_goal() + 2.0 * term->goal() : term->goal()), 1e-15);
-    if (accepted % 400 == 0) ASSERT_EQ(term->tally(), term->full_tally()) << "after " << accepted << " moves";
+    if (accepted % 400 == 0) {
+      ASSERT_EQ(term->tally(), term->full_tally()) << "after " << accepted << " moves";
+    }
     if (accepted == 1500) problem.refresh(3, 0.5);  // new directions, then more moves
   }
   EXPECT_GT(accepted, 1000u) << proposals;

@@ -94,10 +94,11 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       "the training rays and, held out, exactly (100 g %). Ctrl-C/SIGTERM with --checkpoint saves\n"
       "the state; the same command resumes it.\n"
       "--match contact|both aims at what the wall sees instead (or as well): g_contact = W1(F_max)/\n"
-      "mean F_max,ref + W1(T_c)/mean T_c,ref + |P_multi - P_multi,ref| of the single-contact\n"
-      "predictions (qsphere support) on --contact-directions directions of the --scene's\n"
-      "orientation measure, W1 the L1 distance of the CDFs; both minimises g_depth + W g_contact\n"
-      "(W: --contact-weight). The scene's mass model must not depend on the shape (not solid).");
+      "mean F_max,ref + W1(T_c)/mean T_c,ref + KS(F_max) + |P_multi - P_multi,ref| of the single-\n"
+      "contact predictions (qsphere support) on --contact-directions directions of the --scene's\n"
+      "orientation measure (W1: the L1 distance of the CDFs; KS: their largest difference); both\n"
+      "minimises g_depth + W g_contact (W: --contact-weight). The scene's mass model must not\n"
+      "depend on the shape (not solid). meta.contact holds the terms, held out exactly.");
   auto a = std::make_shared<OptimizeArgs>();
   cmd->add_option("--reference", a->reference, "reference particle file")->required();
   cmd->add_option("--n", a->n, "number of subspheres")->capture_default_str()->check(CLI::Range(4, 100000));
@@ -252,7 +253,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
         out.meta["contact"] = {
             {"goal_training", r.training_contact},
             {"goal_heldout", ch.goal},
-            {"definition", "W1(F_max)/mean F_max,ref + W1(T_c)/mean T_c,ref + |P_multi - P_multi,ref|, single-contact predictions"},
+            {"definition", "W1(F_max)/mean F_max,ref + W1(T_c)/mean T_c,ref + KS(F_max) + |P_multi - P_multi,ref|, single-contact predictions"},
             {"heldout_method", "exact support regions (qsphere support --exact), distributions on the goal's grids"},
             {"measure", to_string(o.contact->options.measure)},
             {"f_max_mean", ch.f_mean}, {"t_contact_mean", ch.t_mean}, {"multi_contact_probability", ch.multi},
@@ -294,7 +295,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
       "printed beside ours.");
   struct Args {
     std::vector<std::string> files;
-    std::string format = "md", paper = std::string(QSPHERE_DATA_DIR) + "/paper/table1.csv", csv;
+    std::string format = "md", paper = std::string(QSPHERE_DATA_DIR) + "/paper/table1.csv", csv, names;
     int bins = 0;
   };
   auto a = std::make_shared<Args>();
@@ -303,8 +304,16 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("--bins", a->bins, "histogram bins (default: the optimiser's, else 20)");
   cmd->add_option("--paper", a->paper, "published values (CSV)")->capture_default_str();
   cmd->add_option("--csv", a->csv, "also write the table as CSV to this file (one exact computation for both)");
+  cmd->add_option("--names", a->names, "comma-separated row names, one per file (default: reference, a, b, ...)");
   cmd->callback([a, &action] {
     action = [a] {
+      std::vector<std::string> row_names;
+      if (!a->names.empty()) {
+        std::stringstream ns(a->names);
+        for (std::string n; std::getline(ns, n, ',');) row_names.push_back(n);
+        if (row_names.size() != a->files.size())
+          throw InputError("--names", a->names, "give one name per file (" + std::to_string(a->files.size()) + ")");
+      }
       std::vector<ParticleFile> pf;
       for (const auto& f : a->files) pf.push_back(read_particle(f));
       int bins = a->bins;
@@ -335,7 +344,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
           ref_p = e.solid_angle.p;
           edges = e.edges;
         }
-        const std::string name = i == 0 ? "reference" : std::string(1, char('a' + i - 1));
+        const std::string name = !row_names.empty() ? row_names[i] : i == 0 ? "reference" : std::string(1, char('a' + i - 1));
         const std::vector<std::string> none(4, "");
         const std::vector<std::string>& pp = paper.count(name) ? paper[name] : none;
         char buf[512];

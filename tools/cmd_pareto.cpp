@@ -5,6 +5,7 @@
 // of `optimize` and `impact` children and one in-process table-and-figure step. SI units, depth
 // errors in % of the histogram. Thread-safety: single-threaded driver.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
 #include "tools/commands.hpp"
+#include "tools/impact_comparison.hpp"
 #include "tools/study_plan.hpp"
 
 namespace qsphere::cli {
@@ -27,36 +29,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// One impacts.csv: f_max and t_contact per orientation index, NaN where the impact did not end
-// within the time limit.
-struct Impacts {
-  std::vector<double> f, t;
-  std::vector<int> contacts;
-};
-Impacts read_impacts(const fs::path& csv) {
-  const CsvTable tab(read_text(csv.string()), csv.string());
-  Impacts m;
-  const std::size_t cf = tab.column("f_max"), ct = tab.column("t_contact"), cc = tab.column("complete"),
-                    cm = tab.column("contacts_max");
-  for (std::size_t r = 0; r < tab.rows(); ++r) {
-    const bool ok = tab.number(r, cc) != 0;
-    m.f.push_back(ok ? tab.number(r, cf) : NAN);
-    m.t.push_back(ok ? tab.number(r, ct) : NAN);
-    m.contacts.push_back(int(tab.number(r, cm)));
-  }
-  return m;
-}
-
 // The paired difference (candidate − reference) over the orientations both completed, relative
-// to the reference's mean: mean and 95 % half-width (Student t), in %.
+// to the reference's mean over them: mean and 95 % half-width, in %.
 std::pair<double, double> paired_percent(const std::vector<double>& ref, const std::vector<double>& cand,
                                          const fs::path& source) {
-  std::vector<double> d, r;
+  std::vector<double> r;
   for (std::size_t i = 0; i < ref.size() && i < cand.size(); ++i)
-    if (std::isfinite(ref[i]) && std::isfinite(cand[i])) d.push_back(cand[i] - ref[i]), r.push_back(ref[i]);
-  if (d.size() < 2) throw InputError(source.string(), "", "fewer than 2 impacts completed in both ensembles");
-  const dem::Statistic s = dem::describe(d), m = dem::describe(r);
-  return {100 * s.mean / m.mean, 100 * s.ci95 / m.mean};
+    if (std::isfinite(ref[i]) && std::isfinite(cand[i])) r.push_back(ref[i]);
+  if (r.size() < 2) throw InputError(source.string(), "", "fewer than 2 impacts completed in both ensembles");
+  const auto [d, ci] = paired_difference(cand, ref, 0.05);
+  const double m = dem::describe(r).mean;
+  return {100 * d / m, 100 * ci / m};
 }
 
 std::vector<double> finite_of(const std::vector<double>& x) {
@@ -116,7 +99,7 @@ std::string front_svg(const std::vector<Point>& pts, std::size_t n) {
 
 // The front's tables and figure from the particles and impacts a pareto plan wrote.
 std::map<fs::path, std::string> pareto_tables(const fs::path& out, const std::vector<std::string>& weights, std::size_t n) {
-  const Impacts ref = read_impacts(out / "impacts/reference/impacts.csv");
+  const ImpactColumns ref = read_impact_columns(out / "impacts/reference/impacts.csv");
   const std::vector<double> ref_f = finite_of(ref.f);
   double ref_multi = 0;
   for (int c : ref.contacts) ref_multi += c > 1;
@@ -130,7 +113,7 @@ std::map<fs::path, std::string> pareto_tables(const fs::path& out, const std::ve
     p.depth = pf.meta.at("histogram_error_heldout_percent");
     if (pf.meta.contains("contact")) p.contact_goal = pf.meta["contact"].at("goal_heldout");
     const fs::path csv = out / "impacts" / p.name / "impacts.csv";
-    const Impacts c = read_impacts(csv);
+    const ImpactColumns c = read_impact_columns(csv);
     if (c.f.size() != ref.f.size()) throw InputError(csv.string(), "", "not the reference's number of impacts");
     std::tie(p.f, p.fci) = paired_percent(ref.f, c.f, csv);
     std::tie(p.t, p.tci) = paired_percent(ref.t, c.t, csv);
@@ -218,7 +201,9 @@ void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action) {
           }
           if (used != w.size() || !(v >= 0) || !std::isfinite(v))
             throw InputError("--weights", w, "each weight must be a finite number >= 0 or inf");
-          w = format_double(v);
+          // The shortest text that reads back as v: names files and rows (0.3, not 0.29999…).
+          char buf[32];
+          w.assign(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
         }
         if (std::find(weights.begin(), weights.end(), w) != weights.end()) throw InputError("--weights", w, "repeated weight");
         weights.push_back(w);

@@ -107,11 +107,14 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       "optimisation reference stays particles/reference.json = reference-1), seeds of realisation\n"
       "r >= 2 hashed from --seed and r (written in each particle file), every ensemble on --seed's\n"
       "orientations; then Table 3 (table3.md, table3.csv), realisations.json (analysis of variance\n"
-      "across a-d, trend with N, realisations needed), Fig. 9 and the report's section 6.");
+      "across a-d, trend with N, realisations needed), Fig. 9 and the report's section 6.\n"
+      "Impact-equivalent particles a*-d* (same N, optimize --match both --contact-weight\n"
+      "--equivalent-weight against the scene, same budget): particles/<s>-star.json, their exact\n"
+      "profiles, supports and impacts, rows in Tables 1-2 and the report's last section.");
   struct Args {
     std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", out;
     std::uint64_t impacts = 10000, seed = 1, rays = 0, optimize_evals = 0, realisations = 1;
-    double optimize_seconds = 10;
+    double optimize_seconds = 10, equivalent_weight = 1;
     int jobs = 0;
     bool no_plots = false;
   };
@@ -129,6 +132,9 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--realisations", a->realisations, "independently made particles per sample (1: the study as it was)")
       ->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--rays", a->rays, "optimiser training directions (0: the optimiser's default for each N)")->capture_default_str()->check(CLI::Range(0, 100000000));
+  cmd->add_option("--equivalent-weight", a->equivalent_weight,
+                  "contact weight W of the impact-equivalent particles a*-d* (optimize --match both; 0: none)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
   cmd->add_flag("--no-plots", a->no_plots, "skip the matplotlib figures");
   cmd->add_option("-o,--output", a->out, "output directory")->required();
   cmd->callback([a, &g, &action] {
@@ -174,6 +180,19 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         args.insert(args.end(), {"-o", p.string()});
         child("optimize-" + s.name, args, {ref}, {p});
       }
+      // Impact-equivalent particles a*–d*: the same N, aimed at what the wall sees as well.
+      std::vector<Sample> stars;
+      if (a->equivalent_weight > 0)
+        for (const auto& s : optimised) stars.push_back({s.name + "-star", s.name + "*", s.n});
+      for (const auto& s : stars) {
+        const fs::path p = out / "particles" / (s.name + ".json");
+        std::vector<std::string> args = {"optimize", "--reference", ref.string(), "--n", std::to_string(s.n), "--seed", seed,
+                                         "--rays", std::to_string(a->rays), "--match", "both", "--contact-weight",
+                                         format_double(a->equivalent_weight), "--scene", a->scene};
+        args.insert(args.end(), budget.begin(), budget.end());
+        args.insert(args.end(), {"-o", p.string()});
+        child("optimize-" + s.name, args, {ref, a->scene}, {p});
+      }
       std::vector<Sample> particles = {{"reference", "reference", 300}};
       particles.insert(particles.end(), optimised.begin(), optimised.end());
       // Exact profiles, on the reference's z range for a common p(z) axis: the range is read when
@@ -181,21 +200,28 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       const fs::path ref_profile = out / "profiles/reference.json";
       child("profile-reference", {"profile", ref.string(), "--exact", "--json", "--bins", "20", "-o", ref_profile.string()}, {ref},
             {ref_profile});
+      // A sample's exact profile on the reference's range, and its support under the scene.
+      auto profile = [&](const std::string& name) {
+        const fs::path p = out / "particles" / (name + ".json"), prof = out / "profiles" / (name + ".json");
+        PlanStep st;
+        st.name = "profile-" + name;
+        st.inputs = {p, ref_profile};
+        st.outputs = {prof};
+        st.command = [p, prof, ref_profile] {
+          const double zmax = nlohmann::json::parse(read_text(ref_profile.string()))["z_max"];
+          return std::vector<std::string>{"profile", p.string(), "--exact", "--json", "--bins", "20", "--range", "0",
+                                          format_double(zmax), "-o", prof.string()};
+        };
+        plan.add(std::move(st));
+      };
+      auto support = [&](const std::string& name) {
+        const fs::path p = out / "particles" / (name + ".json"), sup = out / "supports" / (name + ".json");
+        child("support-" + name, {"support", p.string(), "--scene", a->scene, "--json", "-o", sup.string()}, {p, a->scene}, {sup});
+      };
       for (const auto& s : particles) {
         const fs::path p = out / "particles" / (s.name + ".json");
-        if (s.name != "reference") {
-          const fs::path prof = out / "profiles" / (s.name + ".json");
-          PlanStep st;
-          st.name = "profile-" + s.name;
-          st.inputs = {p, ref_profile};
-          st.outputs = {prof};
-          st.command = [p, prof, ref_profile] {
-            const double zmax = nlohmann::json::parse(read_text(ref_profile.string()))["z_max"];
-            return std::vector<std::string>{"profile", p.string(), "--exact", "--json", "--bins", "20", "--range", "0",
-                                            format_double(zmax), "-o", prof.string()};
-          };
-          plan.add(std::move(st));
-        }
+        if (s.name != "reference") profile(s.name);
+        support(s.name);
         for (const char* ext : {"ply", "stl"}) {
           const fs::path m = out / "meshes" / (s.name + "." + ext);
           child("mesh-" + s.name + "-" + ext, {"mesh", p.string(), "-o", m.string()}, {p}, {m});
@@ -205,12 +231,11 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
           child("clump-" + s.name + "-" + f, {"export", p.string(), "--format", f, "--scale", format_double(scene.scale), "-o", c.string()},
                 {p}, {c});
         }
-        const fs::path sup = out / "supports" / (s.name + ".json");
-        child("support-" + s.name, {"support", p.string(), "--scene", a->scene, "--json", "-o", sup.string()}, {p, a->scene}, {sup});
         const fs::path img = out / "figures" / ("render_" + s.name + ".png");
         child("render-" + s.name, {"render", p.string(), "--colour", s.name == "reference" ? "depth" : "radius", "--size", "600", "-o", img.string()},
               {p}, {img});
       }
+      for (const auto& s : stars) profile(s.name), support(s.name);
       // Impact ensembles.
       std::vector<Sample> impacted = particles;
       impacted.push_back({"sphere", "sphere", 1});
@@ -223,6 +248,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       };
       for (const auto& s : impacted) impact(s.name, out / "particles" / (s.name + ".json"), {});
       for (const auto& v : variants) impact(v.dir, ref, v.args);
+      for (const auto& s : stars) impact(s.name, out / "particles" / (s.name + ".json"), {});
       // Realisations: r = 1 is the study's own particles (copied under the realisation names),
       // r ≥ 2 new ones from hashed seeds; every ensemble on the study's orientations (--seed).
       const std::size_t R = a->realisations;
@@ -262,16 +288,22 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       // Tables.
       std::vector<std::string> t1 = {"table1"};
       std::vector<fs::path> t1_in = {data / "paper/table1.csv"};
-      for (const auto& s : particles) {
+      std::vector<Sample> tabled = particles;
+      tabled.insert(tabled.end(), stars.begin(), stars.end());
+      std::string names;
+      for (const auto& s : tabled) {
         t1.push_back((out / "particles" / (s.name + ".json")).string());
         t1_in.push_back(out / "particles" / (s.name + ".json"));
+        names += (names.empty() ? "" : ",") + s.label;
       }
-      t1.insert(t1.end(), {"--format", "md", "--csv", (out / "table1.csv").string()});
+      t1.insert(t1.end(), {"--names", names, "--format", "md", "--csv", (out / "table1.csv").string()});
       child("table1", t1, t1_in, {out / "table1.md", out / "table1.csv"}, out / "table1.md");
       std::vector<fs::path> t2_in = {data / "paper/table2.csv"};
-      for (const auto& s : impacted) t2_in.push_back(out / "impacts" / s.name / "summary.json");
+      std::vector<Sample> impacted_and_stars = impacted;
+      impacted_and_stars.insert(impacted_and_stars.end(), stars.begin(), stars.end());
+      for (const auto& s : impacted_and_stars) t2_in.push_back(out / "impacts" / s.name / "summary.json");
       local("table2", t2_in, "", {out / "table2.md", out / "table2.csv"}, [&] {
-        const auto [md, csv] = table2(out, impacted, data / "paper/table2.csv");
+        const auto [md, csv] = table2(out, impacted_and_stars, data / "paper/table2.csv");
         return std::map<fs::path, std::string>{{out / "table2.md", md}, {out / "table2.csv", csv}};
       });
       // Figures.
@@ -305,13 +337,20 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       for (const auto& s : particles) rep_in.push_back(out / "particles" / (s.name + ".json"));
       rep_in.push_back(a->scene);
       if (R > 1) rep_in.insert(rep_in.end(), {out / "realisations.json", out / "table3.md"});
+      std::vector<std::string> star_names;
+      for (const auto& s : stars) {
+        star_names.push_back(s.name);
+        rep_in.insert(rep_in.end(), {out / "particles" / (s.name + ".json"), out / "impacts" / s.name / "impacts.csv",
+                                     out / "impacts" / s.name / "summary.json", out / "supports" / (s.name + ".json")});
+      }
       const std::string budget_text = a->optimize_evals ? std::to_string(a->optimize_evals) + " evaluations"
                                                         : format_double(a->optimize_seconds) + " s";
       const std::string rep_params = std::string(a->no_plots ? "no-plots" : "plots") + " " + a->scene + " " + seed + " " +
                                      count + " " + budget_text + (R > 1 ? " realisations " + std::to_string(R) : "");
       local("report", rep_in, rep_params, {out / "report.md"}, [&] {
         return std::map<fs::path, std::string>{
-            {out / "report.md", study_report(out, a->scene, a->seed, a->impacts, budget_text, !a->no_plots, variants, R)}};
+            {out / "report.md", study_report(out, a->scene, a->seed, a->impacts, budget_text, !a->no_plots, variants, R,
+                                                   stars.empty() ? 0.0 : a->equivalent_weight)}};
       });
       const int threads = g.threads > 0 ? g.threads : tbb::info::default_concurrency();  // as the runner counts them
       run_plan(plan, {out, g.threads, a->jobs > 0 ? a->jobs : threads});

@@ -40,9 +40,11 @@ struct StudyVariant {
 };
 
 /// report.md of a reproduction in `out` (see tools/study_report.cpp); `variants` as run; with
-/// `realisations` > 1 the section on them (tools/study_realisations.hpp) closes it.
+/// `realisations` > 1 the section on them (tools/study_realisations.hpp); with
+/// `equivalent_weight` > 0 the section on the impact-equivalent particles a*–d* closes it.
 std::string study_report(const std::filesystem::path& out, const std::string& scene, std::uint64_t seed,
                          std::uint64_t impacts, const std::string& optimize_budget, bool plots,
-                         const std::vector<StudyVariant>& variants, std::size_t realisations = 1);
+                         const std::vector<StudyVariant>& variants, std::size_t realisations = 1,
+                         double equivalent_weight = 0);
 
 }  // namespace qsphere::cli

@@ -18,6 +18,7 @@
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
+#include "tools/impact_comparison.hpp"
 #include "tools/study_realisations.hpp"
 
 namespace qsphere::cli {
@@ -57,35 +58,17 @@ double separation(double m1, double c1, double m2, double c2) {
 }
 
 // Columns f_max (N) and t_contact (µs) of impacts.csv by impact index; NaN for incomplete rows.
-// Read by name; the names are checked against the table's one schema when this compiles.
-static_assert(dem::impact_column("f_max") < dem::kImpactColumns.size() &&
-              dem::impact_column("t_contact") < dem::kImpactColumns.size() &&
-              dem::impact_column("complete") < dem::kImpactColumns.size());
 struct Columns {
   std::vector<double> f, t;
 };
 Columns columns(const fs::path& dir) {
-  const CsvTable table(read_text(dir / "impacts.csv"), (dir / "impacts.csv").string());
-  const std::size_t fc = table.column("f_max"), tc = table.column("t_contact"), cc = table.column("complete");
-  Columns c;
-  for (std::size_t i = 0; i < table.rows(); ++i) {
-    const bool done = table.cell(i, cc) == "1";
-    c.f.push_back(done ? table.number(i, fc) : NAN);
-    c.t.push_back(done ? 1e6 * table.number(i, tc) : NAN);
-  }
-  return c;
+  ImpactColumns c = read_impact_columns(dir / "impacts.csv");
+  for (double& t : c.t) t *= 1e6;
+  return {std::move(c.f), std::move(c.t)};
 }
 
-// Mean of x − y over impacts complete in both, with its two-sided confidence half-width at
-// level 1 − alpha (Student t): the runs share their orientations (same seed, same sampling),
-// so the paired difference removes the orientation-to-orientation scatter.
 std::pair<double, double> paired(const std::vector<double>& x, const std::vector<double>& y, double alpha) {
-  std::vector<double> d;
-  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
-    if (!std::isnan(x[i]) && !std::isnan(y[i])) d.push_back(x[i] - y[i]);
-  const dem::Statistic st = dem::describe(d);
-  if (d.size() < 2) return {st.mean, INFINITY};
-  return {st.mean, gsl_cdf_tdist_Pinv(1 - alpha / 2, double(d.size() - 1)) * st.sd / std::sqrt(double(d.size()))};
+  return paired_difference(x, y, alpha);
 }
 
 // Simulated means of f_max (N) over the complete impacts with one subsphere in contact at a time
@@ -191,11 +174,71 @@ std::string contact_section(const fs::path& out, bool plots) {
   return r.str();
 }
 
+// The impact-equivalent particles a*–d* beside a–d: depth similarity against impact equivalence.
+std::string equivalent_section(const fs::path& out, double weight) {
+  std::ostringstream r;
+  const ImpactColumns ref = read_impact_columns(out / "impacts/reference/impacts.csv");
+  std::vector<double> ref_f;
+  for (double f : ref.f)
+    if (std::isfinite(f)) ref_f.push_back(f);
+  const double ref_mean_f = dem::describe(ref_f).mean;
+  std::vector<double> ref_t;
+  for (double t : ref.t)
+    if (std::isfinite(t)) ref_t.push_back(t);
+  const double ref_mean_t = dem::describe(ref_t).mean;
+  auto multi = [](const ImpactColumns& c) {
+    double m = 0;
+    for (int k : c.contacts) m += k > 1;
+    return m / double(c.contacts.size());
+  };
+  r << "## 7. Impact-equivalent particles a*–d*\n\n"
+    << "a*–d* have the same N as a–d and were optimised for g_depth + W g_contact with W = " << decimals(weight, 3)
+    << " (`qsphere optimize --match both`):\ng_contact is the L1 distance of the CDFs of the single-contact F_max and T_c predicted "
+    << "from the shape (relative to the\nreference's means), plus their largest CDF distance (KS) for F_max and the difference of the multi-contact\nprobabilities, on the scene's "
+    << "orientation measure. Each particle\nis compared with the reference impact by impact (the same orientations; paired 95 % "
+    << "intervals, % of the reference's\nmean); KS is the two-sample Kolmogorov–Smirnov distance of the F_max distributions.\n\n"
+    << "| sample | N | depth error held out (%) | g_contact held out | ΔF_max vs reference (%) | ΔT_c vs reference (%) | KS(F_max) | multi-contact fraction |\n"
+    << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  r << "| reference | 300 | – | 0 | 0 | 0 | 0 | " << decimals(multi(ref), 3) << " |\n";
+  struct Row {
+    double depth, df, dt;
+  };
+  std::map<std::string, Row> rows;
+  for (const char* base : {"a", "b", "c", "d"})
+    for (const std::string& name : {std::string(base), std::string(base) + "-star"}) {
+      const auto part = nlohmann::json::parse(read_text(out / "particles" / (name + ".json")));
+      const auto& meta = part["meta"];
+      const double depth = meta.value("histogram_error_heldout_percent", NAN);
+      const ImpactColumns c = read_impact_columns(out / "impacts" / name / "impacts.csv");
+      const auto [df, dfc] = paired_difference(c.f, ref.f, 0.05);
+      const auto [dt, dtc] = paired_difference(c.t, ref.t, 0.05);
+      std::vector<double> f;
+      for (double v : c.f)
+        if (std::isfinite(v)) f.push_back(v);
+      const bool star = name.size() > 1;
+      const std::string g = meta.contains("contact") ? decimals(meta["contact"].value("goal_heldout", NAN), 4) : "–";
+      r << "| " << (star ? std::string(base) + "*" : name) << " | " << part["spheres"].size() << " | " << decimals(depth, 3) << " | " << g
+        << " | " << decimals(100 * df / ref_mean_f, 2) << " ± " << decimals(100 * dfc / ref_mean_f, 2) << " | "
+        << decimals(100 * dt / ref_mean_t, 2) << " ± " << decimals(100 * dtc / ref_mean_t, 2) << " | "
+        << decimals(dem::ks_distance(ref_f, f), 3) << " | " << decimals(multi(c), 3) << " |\n";
+      rows[name] = {depth, 100 * df / ref_mean_f, 100 * dt / ref_mean_t};
+    }
+  r << "\nWhat impacting like the reference costs in depth similarity, per N:";
+  for (const char* base : {"a", "b", "c", "d"}) {
+    const Row& x = rows[base];
+    const Row& y = rows[std::string(base) + "-star"];
+    r << (std::string(base) == "a" ? " " : "; ") << base << " → " << base << "*: depth error " << decimals(x.depth, 2) << " → "
+      << decimals(y.depth, 2) << " %, |ΔF_max| " << decimals(std::abs(x.df), 2) << " → " << decimals(std::abs(y.df), 2) << " %";
+  }
+  r << ".\n(`qsphere pareto` measures the whole front for one N; the README gives it for the four N.)\n";
+  return r.str();
+}
+
 }  // namespace
 
 std::string study_report(const fs::path& out, const std::string& scene, std::uint64_t seed, std::uint64_t impacts,
                          const std::string& optimize_budget, bool plots, const std::vector<StudyVariant>& variants,
-                         std::size_t realisations) {
+                         std::size_t realisations, double equivalent_weight) {
   std::ostringstream r;
   // The paper's published values (data/paper/): Table 1 by sample row, Table 2 likewise.
   const fs::path data = QSPHERE_DATA_DIR;
@@ -344,6 +387,7 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
 
   r << "\n" << contact_section(out, plots);
   if (realisations > 1) r << "\n" << realisations_section(out, plots);
+  if (equivalent_weight > 0) r << "\n" << equivalent_section(out, equivalent_weight);
   return r.str();
 }
 
