@@ -1,5 +1,5 @@
 // The optimiser's costs: goal evaluations per second for N = 160 at 10^5 directions, incremental
-// against a full recount with the exact caster; and heuristic random optimisation against GSL's
+// (the depth goal, and with the contact goal too) against a full recount with the exact caster; and heuristic random optimisation against GSL's
 // simulated annealing (gsl_siman) on the same particle problem with the same evaluation budget
 // (counters: goal reached, seconds). Run by hand: build/tests/bench/bench_optimize.
 // Thread-safety: benchmark driver.
@@ -15,7 +15,10 @@
 #include "geometry/radial_depth.hpp"
 #include "geometry/regular_particle.hpp"
 #include "optimize/heuristic_random.hpp"
+#include "optimize/shape_optimizer.hpp"
 #include "optimize/shape_problem.hpp"
+#include "dem/scene.hpp"
+#include "geometry/particle_io.hpp"
 
 using namespace qsphere;
 using namespace qsphere::optimize;
@@ -40,6 +43,29 @@ void BM_GoalIncremental(benchmark::State& state) {
   so.n = 160;
   so.rays = 100000;
   ShapeProblem p(reference(), so, 1);
+  gsl_rng* r = gsl_rng_alloc(gsl_rng_mt19937);
+  std::vector<double> v(2);
+  const std::vector<double> x = p.point();
+  for (auto _ : state) {
+    const std::size_t k = gsl_rng_uniform_int(r, so.n);
+    v[0] = std::clamp(x[2 * k] * (1 + 0.02 * (gsl_rng_uniform(r) - 0.5)), p.r_min(), p.r_max());
+    v[1] = std::clamp(x[2 * k + 1] + 0.002 * gsl_rng_uniform(r), 0.0, p.sink_max());
+    benchmark::DoNotOptimize(p.propose(k, v));
+  }
+  gsl_rng_free(r);
+  state.SetItemsProcessed(state.iterations());
+}
+
+// The same trials with the contact goal of the paper's scene (match = both, 10^5 contact
+// directions): what aiming at the wall adds per evaluation.
+void BM_GoalIncrementalWithContact(benchmark::State& state) {
+  ShapeOptions so;
+  so.n = 160;
+  so.rays = 100000;
+  static const Particle ref = normalised(generate_regular_particle({}).particle);
+  static const auto match =
+      contact_match(dem::load_scene(std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml"), ref, reference(), so, Match::both, 1);
+  ShapeProblem p(reference(), so, 1, match.get());
   gsl_rng* r = gsl_rng_alloc(gsl_rng_mt19937);
   std::vector<double> v(2);
   const std::vector<double> x = p.point();
@@ -145,6 +171,7 @@ void BM_Siman(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_GoalIncremental)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GoalIncrementalWithContact)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GoalFullRecount)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HroIncremental)->Arg(2000)->Arg(8000)->Arg(32000)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_Siman)->Arg(2000)->Arg(8000)->Unit(benchmark::kSecond)->Iterations(1);
