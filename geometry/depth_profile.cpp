@@ -28,6 +28,8 @@ struct Sum {
 
 DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& o) {
   require(o.rays >= 1, "ProfileOptions", "rays", "must be >= 1");
+  require(o.rays <= kMaxProfileRays, "ProfileOptions", "rays",
+          "at most " + std::to_string(kMaxProfileRays) + " (8 bytes per ray are kept for the median)");
   require(o.bins >= 1, "ProfileOptions", "bins", "must be >= 1");
   if (o.range)
     require(std::isfinite(o.range->first) && std::isfinite(o.range->second) && o.range->first < o.range->second,

@@ -17,6 +17,10 @@
 
 namespace qsphere {
 
+/// The most directions a sampled profile casts: it keeps every depth (8 bytes) for the exact
+/// sample median, so 1e9 rays need 8 GB.
+inline constexpr std::uint64_t kMaxProfileRays = 1'000'000'000;
+
 struct ProfileOptions {
   std::uint64_t rays = 1'000'000;
   int bins = 30;
@@ -51,7 +55,8 @@ struct DepthProfile {
 };
 
 /// Casts options.rays directions of the chosen set and reduces them to the statistics above.
-/// Throws InputError ("ProfileOptions") for rays == 0, bins < 1 or an empty or inverted range.
+/// Throws InputError ("ProfileOptions") for rays == 0 or above kMaxProfileRays (before allocating),
+/// bins < 1 or an empty or inverted range.
 DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& options);
 
 /// The same with the particle's shared caster (g.caster()).

@@ -418,6 +418,48 @@ TEST_F(Cli, ParetoOnASmallCaseTabulatesEachWeightAgainstItsImpacts) {
   EXPECT_NE(bad.err.find("--weights"), std::string::npos) << bad.err;
 }
 
+TEST_F(Cli, GlobalOptionsAreAcceptedAfterTheSubcommand) {
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const Outcome after = run("impact " + scene + " --particle " + ref + " --count 20 --threads 1 -o late");
+  ASSERT_EQ(after.code, 0) << after.err;
+  const Outcome before = run("--threads 1 impact " + scene + " --particle " + ref + " --count 20 -o early");
+  ASSERT_EQ(before.code, 0) << before.err;
+  EXPECT_EQ(slurp(dir_ / "late/impacts.csv"), slurp(dir_ / "early/impacts.csv"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "late/summary.json"))["run"]["threads"], 1);
+  const Outcome quiet = run("rho " + ref + " --quiet", "0 0 1\n");
+  EXPECT_EQ(quiet.code, 0) << quiet.err;
+}
+
+TEST_F(Cli, RangeErrorsReadAsRules) {
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::pair<std::string, std::string> cases[] = {
+      {"profile " + ref + " --rays 0", "--rays: must be an integer from 1 to 1000000000, got 0"},
+      {"profile " + ref + " --bins 0", "--bins: must be an integer from 1 to 100000, got 0"},
+      {"profile " + ref + " --rays 2.5", "--rays: must be an integer from 1 to 1000000000, got 2.5"},
+      {"optimize --reference " + ref + " --n 0 -o x.json", "--n: must be an integer from 4 to 100000, got 0"},
+      {"mesh " + ref + " --tolerance 1 -o x.ply", "--tolerance: must be a number from 1e-05 to 0.1, got 1"},
+      {"props " + ref + " --density -2", "--density: must be a number > 0, got -2"},
+      {"--threads -1 props " + ref, "--threads: must be an integer from 0 to 4096, got -1"}};
+  for (const auto& [args, message] : cases) {
+    const Outcome r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("17976931348623157"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "x.ply"));
+}
+
+TEST_F(Cli, SampledProfileRefusesRaysBeyondItsLimitBeforeAllocating) {
+  // 1e11 rays would need 800 GB for the depths the median keeps: refused at once, the limit named.
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const Outcome r = run("profile " + ref + " --rays 100000000000");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("1000000000"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, HelpDescribesTheMeasures) {
   const Outcome r = run("profile --help");
   EXPECT_EQ(r.code, 0);

@@ -31,8 +31,8 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("scene", a->scene, "scene file (TOML)")->capture_default_str();
   cmd->add_option("--particle", a->particle, "particle file (overrides the scene's)");
-  cmd->add_option("--count", a->count, "orientations compared with the converged run")->capture_default_str()->check(CLI::Range(1, 100000));
-  cmd->add_option("--timing", a->timing, "impacts timed per step size")->capture_default_str()->check(CLI::Range(1, 10000000));
+  cmd->add_option("--count", a->count, "orientations compared with the converged run")->capture_default_str()->check(in_range(1, 100000));
+  cmd->add_option("--timing", a->timing, "impacts timed per step size")->capture_default_str()->check(in_range(1, 10000000));
   cmd->add_option("--csv", a->csv, "also write the table as CSV");
   cmd->callback([a, &g, &action] {
     action = [a, &g] {

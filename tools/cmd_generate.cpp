@@ -19,7 +19,7 @@ void add_generate(CLI::App& app, const GlobalOptions&, Action& action) {
   auto o = std::make_shared<RegularParticleOptions>();
   auto out = std::make_shared<std::string>();
   auto grid = std::make_shared<std::string>("fibonacci");
-  reg->add_option("--n", o->n, "number of subspheres")->capture_default_str()->check(CLI::PositiveNumber);
+  reg->add_option("--n", o->n, "number of subspheres")->capture_default_str()->check(in_range<std::size_t>(1, 10000000));
   reg->add_option("--radius", o->radius, "subsphere radius R_k/R")->capture_default_str();
   reg->add_option("--depth", o->depth, "depth band of |X_k|+R_k, /R")->capture_default_str();
   reg->add_option("--seed", o->seed, "random seed (written into the file)")->capture_default_str();

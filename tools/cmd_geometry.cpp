@@ -65,8 +65,8 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
-  cmd->add_option("--density", a->density, "mass density (kg/m^3 with --scale in metres)")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--density", a->density, "mass density (kg/m^3 with --scale in metres)")->capture_default_str()->check(at_least_zero(false));
+  cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
   cmd->add_flag("--json", a->json, "JSON output");
   cmd->add_flag("--force", a->force, "print values even when the outer boundary is not a closed radial graph");
   cmd->callback([a, &action] {
@@ -139,7 +139,7 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
   cmd->add_option("-o,--output", a->output, "output mesh file (.off .obj .ply .stl .vtp)")->required();
-  cmd->add_option("--tolerance", a->tolerance, "chord error bound /R")->capture_default_str()->check(CLI::Range(1e-5, 0.1));
+  cmd->add_option("--tolerance", a->tolerance, "chord error bound /R")->capture_default_str()->check(in_range(1e-5, 0.1));
   cmd->callback([a, &action] {
     action = [a] {
       const std::string ext = extension_of(a->output);
@@ -191,8 +191,8 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
       ->capture_default_str()
       ->check(CLI::IsMember({"xyzr", "liggghts", "yade", "lammps", "deme", "vtp"}));
   cmd->add_option("-o,--output", a->output, "output file")->required();
-  cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--density", a->density, "mass density in output units (kg/m^3: fused silica 2200)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
+  cmd->add_option("--density", a->density, "mass density in output units (kg/m^3: fused silica 2200)")->capture_default_str()->check(at_least_zero(false));
   cmd->add_flag("--force", a->force, "lammps, deme: write masses even when the outer boundary is not a closed radial graph");
   cmd->callback([a, &action] {
     action = [a] {

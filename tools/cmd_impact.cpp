@@ -165,7 +165,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("scene", a->scene, "scene file (TOML)")->required();
   cmd->add_option("--particle", a->particle, "particle file (overrides the scene's particle.file)");
-  cmd->add_option("--count", a->count, "number of impacts (overrides impacts.count)")->check(CLI::Range(std::uint64_t(1), std::uint64_t(100'000'000)));
+  cmd->add_option("--count", a->count, "number of impacts (overrides impacts.count)")->check(in_range(std::uint64_t(1), std::uint64_t(100'000'000)));
   auto* seed_opt = cmd->add_option("--seed", a->seed, "orientation seed (overrides impacts.seed)");
   cmd->add_option("--orientation", a->orientation, "uniform | paper-angles (overrides impacts.orientation)")
       ->check(CLI::IsMember({"uniform", "paper-angles"}));

@@ -101,18 +101,18 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       "depend on the shape (not solid). meta.contact holds the terms, held out exactly.");
   auto a = std::make_shared<OptimizeArgs>();
   cmd->add_option("--reference", a->reference, "reference particle file")->required();
-  cmd->add_option("--n", a->n, "number of subspheres")->capture_default_str()->check(CLI::Range(4, 100000));
+  cmd->add_option("--n", a->n, "number of subspheres")->capture_default_str()->check(in_range(4, 100000));
   cmd->add_option("--seed", a->seed, "random seed (written into the output)")->capture_default_str();
-  cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(CLI::Range(2, 1000));
+  cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(in_range(2, 1000));
   cmd->add_option("--rays", a->rays, "training directions at the end of the budget (0: 400000)")
       ->capture_default_str()
-      ->check(CLI::Range(std::uint64_t(0), std::uint64_t(100000000)));
+      ->check(in_range(std::uint64_t(0), std::uint64_t(100000000)));
   cmd->add_option("--rays-start", a->rays_start, "training directions at the start (0: 50000, at most --rays)")
       ->capture_default_str()
-      ->check(CLI::Range(std::uint64_t(0), std::uint64_t(100000000)));
+      ->check(in_range(std::uint64_t(0), std::uint64_t(100000000)));
   cmd->add_option("--threshold", a->threshold, "initial acceptance threshold in goal units (0: greedy)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(in_range(0.0, 1.0));
   cmd->add_option("--max-evals", a->max_evals, "evaluation budget (0: none)")->capture_default_str();
   cmd->add_option("--max-seconds", a->max_seconds, "time budget (0: none)")->capture_default_str();
   cmd->add_option("--target", a->target, "stop when the training goal g is at most this")->capture_default_str();
@@ -124,13 +124,13 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_flag("--free-directions", a->free_directions, "allow a tangential displacement of each centre");
   cmd->add_option("--starts", a->starts,
                   "independent chains under a time budget, sharing the threads; the exactly closest result is kept")
-      ->capture_default_str()->check(CLI::Range(1, 64));
+      ->capture_default_str()->check(in_range(1, 64));
   cmd->add_option("--match", a->match, "goal: depth (the paper's histogram) | contact (the wall's view) | both")
       ->capture_default_str()->check(CLI::IsMember({"depth", "contact", "both"}));
   cmd->add_option("--scene", a->scene, "impact scene (TOML) of the contact goal: materials, v0, mass, rotation, orientations");
   cmd->add_option("--contact-weight", a->contact_weight, "W of g_depth + W g_contact (--match both)")->capture_default_str();
   cmd->add_option("--contact-directions", a->contact_directions, "training directions of the contact goal")
-      ->capture_default_str()->check(CLI::Range(std::uint64_t(1000), std::uint64_t(10000000)));
+      ->capture_default_str()->check(in_range(std::uint64_t(1000), std::uint64_t(10000000)));
   cmd->add_option("--checkpoint", a->checkpoint, "state file for interrupt and resume");
   cmd->add_option("-o,--output", a->output, "output particle file")->required();
   cmd->callback([a, &g, &action] {

@@ -169,17 +169,17 @@ void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--reference", a->reference, "reference particle file")->required();
-  cmd->add_option("--n", a->n, "number of subspheres")->required()->check(CLI::Range(4, 100000));
+  cmd->add_option("--n", a->n, "number of subspheres")->required()->check(in_range(4, 100000));
   cmd->add_option("--scene", a->scene, "impact scene (TOML)")->required();
   cmd->add_option("--weights", a->weights, "comma-separated contact weights W (0: depth alone, inf: contact alone)")
       ->capture_default_str();
-  cmd->add_option("--impacts", a->impacts, "impacts per particle")->capture_default_str()->check(CLI::Range(2, 10000000));
+  cmd->add_option("--impacts", a->impacts, "impacts per particle")->capture_default_str()->check(in_range(2, 10000000));
   cmd->add_option("--seed", a->seed, "seed of the optimiser and the orientations")->capture_default_str();
   auto* secs = cmd->add_option("--max-seconds", a->max_seconds, "time budget per optimisation")
-                   ->capture_default_str()->check(CLI::Range(0.5, 36000.0));
+                   ->capture_default_str()->check(in_range(0.5, 36000.0));
   cmd->add_option("--max-evals", a->max_evals, "evaluation budget per optimisation instead (the same bytes on any machine)")
-      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(secs);
-  cmd->add_option("--jobs", a->jobs, "steps run at once (0: one per thread)")->capture_default_str()->check(CLI::Range(0, 64));
+      ->check(in_range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(secs);
+  cmd->add_option("--jobs", a->jobs, "steps run at once (0: one per thread)")->capture_default_str()->check(in_range(0, 64));
   cmd->add_option("-o,--output", a->out, "output directory")->required();
   cmd->callback([a, &g, &action] {
     action = [a, &g] {

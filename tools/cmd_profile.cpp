@@ -164,8 +164,9 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
       "maximum and the geometric candidates. Statistics exclude holes.");
   auto a = std::make_shared<ProfileArgs>();
   cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
-  cmd->add_option("--rays", a->o.rays, "number of directions")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--bins", a->o.bins, "histogram bins")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--rays", a->o.rays, "number of directions (at most 1e9: 8 bytes each are kept for the median)")
+      ->capture_default_str()->check(in_range<std::uint64_t>(1, kMaxProfileRays));
+  cmd->add_option("--bins", a->o.bins, "histogram bins")->capture_default_str()->check(in_range(1, 100000));
   cmd->add_option("--measure", a->measure, "solid-angle | paper-angles")
       ->capture_default_str()
       ->check(CLI::IsMember({"solid-angle", "paper-angles"}));
@@ -177,7 +178,7 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
                 "exact values from the outer-surface arrangement (both measures, exact histogram\n"
                 "bands, medians and ISO parameters, with an error estimate) instead of sampling");
   cmd->add_flag("--force", a->force, "--exact: print values even when the outer boundary is not a closed radial graph");
-  cmd->add_option("--tol", a->tol, "--exact: target absolute error of z_mean /R")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--tol", a->tol, "--exact: target absolute error of z_mean /R")->capture_default_str()->check(at_least_zero(false));
   cmd->add_option("-o,--output", a->output, "write to this file (atomically) instead of stdout");
   cmd->callback([a, &g, &action] {
     action = [a, &g] {

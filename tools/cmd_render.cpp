@@ -24,7 +24,7 @@ void add_render(CLI::App& app, const GlobalOptions&, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
   cmd->add_option("-o,--output", a->output, "PNG file")->required();
-  cmd->add_option("--size", a->size, "width and height in pixels")->capture_default_str()->check(CLI::Range(16, 8192));
+  cmd->add_option("--size", a->size, "width and height in pixels")->capture_default_str()->check(in_range(16, 8192));
   cmd->add_option("--view", a->view, "view direction x y z")->expected(3)->capture_default_str();
   cmd->add_option("--colour", a->colour, "plain | radius | depth")->capture_default_str()->check(CLI::IsMember({"plain", "radius", "depth"}));
   cmd->callback([a, &action] {

@@ -120,21 +120,21 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--scene", a->scene, "impact scene (TOML)")->capture_default_str();
-  cmd->add_option("--impacts", a->impacts, "impacts per particle")->capture_default_str()->check(CLI::Range(2, 10000000));
+  cmd->add_option("--impacts", a->impacts, "impacts per particle")->capture_default_str()->check(in_range(2, 10000000));
   cmd->add_option("--seed", a->seed, "seed of the reference, the optimiser and the orientations")->capture_default_str();
   auto* secs = cmd->add_option("--optimize-seconds", a->optimize_seconds, "time budget per optimised particle")
-                   ->capture_default_str()->check(CLI::Range(0.5, 36000.0));
+                   ->capture_default_str()->check(in_range(0.5, 36000.0));
   cmd->add_option("--optimize-evals", a->optimize_evals,
                   "evaluation budget per optimised particle instead of a time budget: the same bytes on any machine, at any --threads and --jobs")
-      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(secs);
+      ->check(in_range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(secs);
   cmd->add_option("--jobs", a->jobs, "steps run at once, each child with threads/jobs threads (0: one per thread)")
-      ->capture_default_str()->check(CLI::Range(0, 64));
+      ->capture_default_str()->check(in_range(0, 64));
   cmd->add_option("--realisations", a->realisations, "independently made particles per sample (1: the study as it was)")
-      ->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--rays", a->rays, "optimiser training directions (0: the optimiser's default for each N)")->capture_default_str()->check(CLI::Range(0, 100000000));
+      ->capture_default_str()->check(in_range(1, 1000));
+  cmd->add_option("--rays", a->rays, "optimiser training directions (0: the optimiser's default for each N)")->capture_default_str()->check(in_range(0, 100000000));
   cmd->add_option("--equivalent-weight", a->equivalent_weight,
                   "contact weight W of the impact-equivalent particles a*-d* (optimize --match both; 0: none)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
+      ->capture_default_str()->check(in_range(0.0, 1e6));
   cmd->add_flag("--no-plots", a->no_plots, "skip the matplotlib figures");
   cmd->add_option("-o,--output", a->out, "output directory")->required();
   cmd->callback([a, &g, &action] {

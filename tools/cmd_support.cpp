@@ -61,15 +61,15 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
   auto* ex = cmd->add_flag("--exact", a->exact, "exact integrals over the owner regions (the default)");
   // The sampled statistics hold 20 bytes per direction (owner, support, depth): 10⁸ is 2 GB.
   auto* normals = cmd->add_option("--normals", a->normals, "sample this many directions of the measure's lattice instead (at most 1e8)")
-                      ->check(CLI::Range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
+                      ->check(in_range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
   auto* random = cmd->add_flag("--random", a->random, "--normals: Monte Carlo directions from --seed instead of the lattice")
                      ->needs(normals);
   cmd->add_option("--seed", a->seed, "seed for --random")->capture_default_str()->needs(random);
-  cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(CLI::Range(1, 100000));
-  cmd->add_option("--tol", a->tol, "error budget of the exact integrals")->capture_default_str()->check(CLI::PositiveNumber)
+  cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(in_range(1, 100000));
+  cmd->add_option("--tol", a->tol, "error budget of the exact integrals")->capture_default_str()->check(at_least_zero(false))
       ->excludes(normals);
   cmd->add_option("--multi-contact-directions", a->multi, "lattice directions for the multi-contact probability (exact mode)")
-      ->capture_default_str()->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(normals);
+      ->capture_default_str()->check(in_range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(normals);
   cmd->add_flag("--json", a->json, "JSON output (format qsphere-support/1)");
   cmd->add_option("-o,--output", a->output, "write to this file (atomically) instead of stdout");
   cmd->callback([a, &action] {

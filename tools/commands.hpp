@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <sstream>
+#include <type_traits>
 #include <string>
 
 #include "tools/cli_support.hpp"
@@ -14,6 +16,42 @@ namespace qsphere::cli {
 
 /// A subcommand's action, run after parsing; returns the process exit code.
 using Action = std::function<int()>;
+
+/// Validators whose messages read as rules: "--rays: must be an integer from 1 to 100000000,
+/// got 0" (CLI11's own print 17-digit bounds). T integral: whole numbers only.
+template <class T>
+CLI::Validator in_range(T lo, T hi) {
+  const auto text = [](T v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  const std::string rule = std::string(std::is_integral_v<T> ? "an integer" : "a number") + " from " + text(lo) + " to " + text(hi);
+  return CLI::Validator(
+      [lo, hi, rule](std::string& in) -> std::string {
+        std::istringstream s(in);
+        long double v = 0;
+        s >> v;
+        const bool whole = !std::is_integral_v<T> || in.find_first_of(".eE") == std::string::npos;
+        if (!s || !s.eof() || !whole || v < static_cast<long double>(lo) || v > static_cast<long double>(hi))
+          return "must be " + rule + ", got " + in;
+        return {};
+      },
+      "in [" + text(lo) + ", " + text(hi) + "]");
+}
+/// A number > 0 (bound = false) or ≥ 0 (true).
+inline CLI::Validator at_least_zero(bool zero_allowed) {
+  const std::string rule = zero_allowed ? "a number >= 0" : "a number > 0";
+  return CLI::Validator(
+      [zero_allowed, rule](std::string& in) -> std::string {
+        std::istringstream s(in);
+        long double v = 0;
+        s >> v;
+        if (!s || !s.eof() || !(zero_allowed ? v >= 0 : v > 0)) return "must be " + rule + ", got " + in;
+        return {};
+      },
+      zero_allowed ? ">= 0" : "> 0");
+}
 
 void add_generate(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_rho(CLI::App& app, const GlobalOptions& g, Action& action);

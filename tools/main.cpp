@@ -21,9 +21,13 @@ int main(int argc, char** argv) {
       "(impact, bench dem) are in SI units."};
   app.set_version_flag("--version", std::string(kVersion));
   app.require_subcommand(1);
+  // Global options are accepted after the subcommand too (`qsphere impact s.toml --threads 1`):
+  // what a subcommand does not know falls through to here. Set before the subcommands, which
+  // inherit it.
+  app.fallthrough();
   cli::GlobalOptions g;
   app.add_option("--threads", g.threads, "worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::in_range(0, 4096));
   app.add_flag("--quiet", g.quiet, "no progress bars on stderr");
   cli::Action action;
   cli::add_generate(app, g, action);
