@@ -70,7 +70,7 @@ ZonalBins zonal_bins(const Model& m, std::uint32_t k, const std::vector<double>&
   if (regions) {
     const auto [lo, hi] = axis_range(*regions, k, z.axis);
     c_hi = std::min(1.0, std::max(std::abs(lo), std::abs(hi)));
-    c_lo = lo < 0 && hi > 0 ? 0.0 : std::min(std::abs(lo), std::abs(hi));
+    c_lo = std::min(c_hi, lo < 0 && hi > 0 ? 0.0 : std::min(std::abs(lo), std::abs(hi)));  // |lo|, |hi| may round past 1
   }
   const double f0 = m.value_of_c(k, c_lo, q), f1 = m.value_of_c(k, c_hi, q);
   std::vector<double> levels{-1.0, 1.0};

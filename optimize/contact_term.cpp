@@ -2,6 +2,7 @@
 // Thread-safety: see the header.
 #include "optimize/contact_term.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -133,14 +134,17 @@ ContactHeldOut contact_heldout(const ContactReference& ref, const ContactGoalOpt
 ContactTerm::ContactTerm(const ContactReference& ref, const ContactGoalOptions& o, double r_min, std::uint64_t seed)
     : ref_(ref), o_(o), body_(dem::contact_body(o.engine)), seed_(seed) {
   require(o.directions >= 1000, "ContactGoalOptions", "directions", "at least 1000 training directions");
-  // Every candidate's centres lie inside the envelope: the lever arms' bound of the clearing
-  // bound (a larger one only clears fewer subspheres at once, the criterion is the same).
-  reach_ = reach_of(o, 0);
+  // Every candidate's centre lies within 1 − r_min of O: the lever arms' bound of the clearing
+  // bound (a larger one only clears fewer subspheres at once; the criterion is the same).
+  reach_ = reach_of(o, r_min);
   // The clearing bound's largest value: the deepest overlap (m_eff = m, the smallest stiffness)
-  // and the largest turn coefficient, |β| ≤ m tr(I⁻¹) reach · 2 reach.
+  // and the largest turn coefficient, |β| ≤ m λ_max(I⁻¹) reach · 2 reach. The bound sets the
+  // caps' floor, so it is kept tight: with the trace instead of λ_max the caps of the paper's
+  // scene were near hemispheres.
   const dem::ContactBody b{body_.m, Eigen::Matrix3d::Zero(), body_.E_eff, body_.v0};
   const double delta = dem::single_contact(b, r_min * o.scale, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()).delta_max;
-  const double beta = body_.m * body_.inv_I.trace() * reach_ * 2 * reach_;
+  const double lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(body_.inv_I, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+  const double beta = body_.m * std::max(0.0, lambda) * reach_ * 2 * reach_;
   const double clear = delta * (1 + beta * (1 + dem::hertz_duration_factor())) / o.scale;
   // A feasible particle has no dent deeper than r_min on the depth rays, so h ≥ ρ ≥ 1 − r_min
   // there; another r_min covers the dents between them.

@@ -106,7 +106,7 @@ class ContactTerm {
 
  private:
   struct State {
-    double h1 = -1, h2 = -1, clear = 0;  // the two largest supports (/R), the owner's clearing bound (/R)
+    double h1 = -1, h2 = -1, clear = 0;  // the two largest supports (/R), the owner's clearing bound (m)
     std::uint32_t o1 = kNoPatch, o2 = kNoPatch;
     std::int32_t fb = 0, tb = 0;
     bool multi = false;
@@ -121,7 +121,7 @@ class ContactTerm {
   // over `candidates` (sphere indices; `trial` replaces k's sphere when k is one of them).
   void settle(State& st, std::uint32_t u, std::span<const std::uint32_t> candidates, std::size_t k,
               const PackedSphere* trial) const;
-  bool is_deep(const State& st) const { return st.o1 == kNoPatch || st.h1 - st.clear < floor_; }
+  bool is_deep(const State& st) const { return st.o1 == kNoPatch || st.h1 - st.clear / o_.scale < floor_; }
   int bin(const std::vector<double>& edges, double v) const;
   double goal_of(const std::vector<std::int64_t>& f, const std::vector<std::int64_t>& t, std::int64_t multi) const;
 

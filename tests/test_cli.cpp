@@ -1,7 +1,9 @@
 // The qsphere command end to end: outputs, determinism, and bad input → message, exit 2, nothing
 // written. Runs the built binary (QSPHERE_BIN) in a scratch directory.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -458,6 +460,64 @@ TEST_F(Cli, SampledProfileRefusesRaysBeyondItsLimitBeforeAllocating) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("1000000000"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+}
+
+// The children of process `parent` (from /proc/*/stat) whose command line contains `word`.
+std::vector<pid_t> children_of(pid_t parent, const std::string& word) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = slurp(e.path() / "stat");
+    const std::size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    std::string cmdline = slurp(e.path() / "cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (ppid == parent && cmdline.find(word) != std::string::npos) out.push_back(pid_t(std::stol(name)));
+  }
+  return out;
+}
+
+// Whether process p still runs (absent or a zombie: it does not).
+bool alive(pid_t p) {
+  const std::string stat = slurp("/proc/" + std::to_string(p) + "/stat");
+  const std::size_t close = stat.rfind(')');
+  return close != std::string::npos && stat.size() > close + 2 && stat[close + 2] != 'Z';
+}
+
+TEST_F(Cli, KilledStudyTakesItsRunningStepsWithIt) {
+  // A study whose optimisations would run 30 s each: its runner is SIGKILLed while they run.
+  const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet reproduce --optimize-seconds 30 "
+                          "--impacts 40 --rays 20000 --no-plots -o study > /dev/null 2>&1";
+  const pid_t runner = fork();
+  ASSERT_GE(runner, 0);
+  if (runner == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::vector<pid_t> steps;
+  for (int i = 0; i < 600 && steps.empty(); ++i) {  // a sign of progress, not a fixed wait: up to 60 s
+    steps = children_of(runner, "optimize");
+    if (steps.empty()) usleep(100000);
+  }
+  ASSERT_FALSE(steps.empty()) << "no optimisation started";
+  kill(runner, SIGKILL);
+  waitpid(runner, nullptr, 0);
+  // Each running step gets SIGTERM from the kernel and stops within its next evaluations.
+  for (pid_t p : steps) {
+    bool gone = false;
+    for (int i = 0; i < 100 && !gone; ++i) {
+      gone = !alive(p);
+      if (!gone) usleep(100000);
+    }
+    EXPECT_TRUE(gone) << "step " << p << " outlived its study";
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "study/particles/a.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "study/particles/d.json"));
 }
 
 TEST_F(Cli, HelpDescribesTheMeasures) {

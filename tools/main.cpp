@@ -12,9 +12,15 @@
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
+#include "tools/study_plan.hpp"
 
 int main(int argc, char** argv) {
   using namespace qsphere;
+  // A step of a study plan goes when its runner goes (SIGKILL included), before any work.
+  if (!cli::follow_plan_parent()) {
+    std::fprintf(stderr, "qsphere: the study that started this step has ended; nothing done\n");
+    return 130;
+  }
   CLI::App app{
       "qsphere: randomly shaped quasi-spherical multi-sphere particles (Kacianauskas, Tumonis &\n"
       "Dziugys, Granular Matter 2014). Geometry is normalised by the enveloping radius R; impacts\n"

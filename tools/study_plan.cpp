@@ -4,6 +4,7 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <tbb/info.h>
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -25,6 +27,15 @@ extern char** environ;
 namespace qsphere::cli {
 
 namespace fs = std::filesystem;
+
+bool follow_plan_parent() {
+  const char* v = std::getenv(kPlanParentVariable);
+  if (!v) return true;
+  const long parent = std::strtol(v, nullptr, 10);
+  if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0) return true;  // not fatal: the runner still stops us on failure
+  // The runner may have died before the request was made: then nobody will signal us.
+  return getppid() == pid_t(parent);
+}
 
 PlanStep child_step(std::string name, std::vector<std::string> args, std::vector<std::filesystem::path> inputs,
                     std::vector<std::filesystem::path> outputs, std::filesystem::path stdout_to, std::string program) {
@@ -235,9 +246,20 @@ class Runner {
     posix_spawn_file_actions_addopen(&fa, 2, r.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&fa, 1, s.stdout_to.empty() ? "/dev/null" : r.out_tmp.c_str(),
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // The child learns who its runner is (kPlanParentVariable), so that a qsphere child asks the
+    // kernel for SIGTERM when the runner dies, even by SIGKILL (tools/main.cpp).
+    std::vector<std::string> env_text;
+    for (char** e = environ; *e; ++e)
+      if (std::strncmp(*e, kPlanParentVariable, std::strlen(kPlanParentVariable)) != 0 ||
+          (*e)[std::strlen(kPlanParentVariable)] != '=')
+        env_text.emplace_back(*e);
+    env_text.push_back(std::string(kPlanParentVariable) + "=" + std::to_string(getpid()));
+    std::vector<char*> envp;
+    for (auto& e : env_text) envp.push_back(e.data());
+    envp.push_back(nullptr);
     pid_t pid = 0;
-    const int rc = s.program.empty() ? posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargv.data(), environ)
-                                     : posix_spawnp(&pid, s.program.c_str(), &fa, nullptr, cargv.data(), environ);
+    const int rc = s.program.empty() ? posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargv.data(), envp.data())
+                                     : posix_spawnp(&pid, s.program.c_str(), &fa, nullptr, cargv.data(), envp.data());
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) throw Error("step " + s.name + ": cannot start " + argv[0] + ": " + std::strerror(rc));
     running_.emplace(pid, std::move(r));

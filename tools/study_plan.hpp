@@ -52,6 +52,14 @@ class StudyPlan {
   std::vector<PlanStep> steps_;
 };
 
+/// The environment variable a runner sets in each child to its own process id.
+inline constexpr const char* kPlanParentVariable = "QSPHERE_PLAN_PARENT";
+
+/// Called first by a qsphere child of a runner: the kernel sends it SIGTERM when the runner dies
+/// (Linux PR_SET_PDEATHSIG; a SIGKILLed runner included), and a child whose runner is already
+/// gone returns false (the caller exits). True outside a plan.
+bool follow_plan_parent();
+
 struct RunnerOptions {
   std::filesystem::path out;  ///< the study directory (manifests in OUT/.steps/)
   int threads = 0;            ///< threads for the whole run (0: all cores)
