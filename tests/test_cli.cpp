@@ -266,18 +266,46 @@ TEST_F(Cli, OptimizeWritesAReproducibleParticleAndTable1ReadsIt) {
   EXPECT_NEAR(std::stod(v[3]), 100 * double(ja.meta["z_max"]), 1e-5);
 }
 
+// Waits (up to 30 s) until process p has used `seconds` of CPU in user mode, or has ended: a
+// sign of progress that does not depend on the machine's speed.
+static void wait_for_cpu(pid_t p, double seconds) {
+  const double tick = double(sysconf(_SC_CLK_TCK));
+  for (int i = 0; i < 3000; ++i) {
+    const std::string stat = slurp("/proc/" + std::to_string(p) + "/stat");
+    const std::size_t close = stat.rfind(')');
+    if (close == std::string::npos) return;
+    std::istringstream rest(stat.substr(close + 2));
+    std::string field;
+    long utime = 0;
+    for (int f = 3; f <= 14 && rest >> field; ++f)  // field 14 of stat: utime, in clock ticks
+      if (f == 14) utime = std::stol(field);
+    if (double(utime) / tick >= seconds) return;
+    usleep(10000);
+  }
+}
+
 TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   ASSERT_EQ(run("generate regular --seed 1 -o ref.json").code, 0);
-  const std::string cmd = "'" QSPHERE_BIN "' --quiet optimize --reference ref.json --n 40 --seed 2 --rays 20000 "
-                          "--max-seconds 30 --checkpoint ck.json -o out.json";
-  const std::string killed = "cd '" + dir_.string() + "' && timeout --preserve-status -s TERM 3 " + cmd + " > /dev/null 2>&1";
-  const int status = std::system(killed.c_str());
+  const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet optimize --reference ref.json --n 40 "
+                          "--seed 2 --rays 20000 --max-seconds 30 --checkpoint ck.json -o out.json > /dev/null 2>&1";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // A sign of progress, not a fixed time: half a CPU-second of work (the set-up, or the search
+  // under a sanitizer build). A signal at any moment must end it with 130 and a checkpoint.
+  wait_for_cpu(child, 0.5);
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by the signal, not cleanly";
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_TRUE(fs::exists(dir_ / "ck.json"));
   EXPECT_FALSE(fs::exists(dir_ / "out.json")) << "no half-written particle";
   const auto ck = nlohmann::json::parse(slurp(dir_ / "ck.json"));
   const std::uint64_t done = ck["state"]["evals"];
-  EXPECT_GT(done, 0u);
   // Resume with an evaluation budget just above what was done: it continues, then finishes,
   // writes the particle and removes the checkpoint.
   const Outcome r = run("optimize --reference ref.json --n 40 --seed 2 --rays 20000 --max-seconds 30 --checkpoint ck.json "
@@ -295,7 +323,7 @@ TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
 
 // The particle file without the fields a run may not reproduce (its wall time, the reference's
 // path as given), as sorted JSON.
-nlohmann::json without_run_fields(const fs::path& p) {
+static nlohmann::json without_run_fields(const fs::path& p) {
   nlohmann::json j = nlohmann::json::parse(slurp(p));
   j["meta"].erase("time_s");
   j["meta"].erase("reference");
@@ -463,7 +491,7 @@ TEST_F(Cli, SampledProfileRefusesRaysBeyondItsLimitBeforeAllocating) {
 }
 
 // The children of process `parent` (from /proc/*/stat) whose command line contains `word`.
-std::vector<pid_t> children_of(pid_t parent, const std::string& word) {
+static std::vector<pid_t> children_of(pid_t parent, const std::string& word) {
   std::vector<pid_t> out;
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string name = e.path().filename().string();
@@ -483,7 +511,7 @@ std::vector<pid_t> children_of(pid_t parent, const std::string& word) {
 }
 
 // Whether process p still runs (absent or a zombie: it does not).
-bool alive(pid_t p) {
+static bool alive(pid_t p) {
   const std::string stat = slurp("/proc/" + std::to_string(p) + "/stat");
   const std::size_t close = stat.rfind(')');
   return close != std::string::npos && stat.size() > close + 2 && stat[close + 2] != 'Z';
@@ -518,6 +546,43 @@ TEST_F(Cli, KilledStudyTakesItsRunningStepsWithIt) {
   }
   EXPECT_FALSE(fs::exists(dir_ / "study/particles/a.json"));
   EXPECT_FALSE(fs::exists(dir_ / "study/particles/d.json"));
+}
+
+TEST_F(Cli, OptimizeSigtermDuringItsSetUpEndsCleanlyWithACheckpoint) {
+  // The contact goal's set-up (the reference's exact distributions) takes over a second: a
+  // SIGTERM a fifth of a CPU-second in lands in it. The search then stops before its first
+  // evaluation: exit 130, a checkpoint, no particle.
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet --threads 1 optimize --reference " + ref +
+                          " --n 40 --match both --scene " + scene + " --max-seconds 30 --checkpoint ck.json -o out.json > /dev/null 2>&1";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  wait_for_cpu(child, 0.2);
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by the signal, not cleanly";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  ASSERT_TRUE(fs::exists(dir_ / "ck.json"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "ck.json"))["state"]["evals"], 0u) << "stopped before the search began";
+  EXPECT_FALSE(fs::exists(dir_ / "out.json"));
+}
+
+TEST_F(Cli, PropsWritesToOutputFileAsToStdout) {
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  for (const std::string json : {"", " --json"}) {
+    const Outcome printed = run("props " + ref + json);
+    ASSERT_EQ(printed.code, 0) << printed.err;
+    const Outcome written = run("props " + ref + json + " -o props.txt");
+    ASSERT_EQ(written.code, 0) << written.err;
+    EXPECT_EQ(written.out, "");
+    EXPECT_EQ(slurp(dir_ / "props.txt"), printed.out) << json;
+  }
 }
 
 TEST_F(Cli, HelpDescribesTheMeasures) {

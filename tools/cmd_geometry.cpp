@@ -59,12 +59,13 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
       "values. Lengths are multiplied by --scale (e.g. 0.0025 for R = 2.5 mm in metres), masses\n"
       "use --density (default 1: inertia per unit density).");
   struct Args {
-    std::string particle;
+    std::string particle, output;
     double density = 1.0, scale = 1.0;
     bool json = false, force = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
+  cmd->add_option("-o,--output", a->output, "write to this file (atomically) instead of stdout");
   cmd->add_option("--density", a->density, "mass density (kg/m^3 with --scale in metres)")->capture_default_str()->check(at_least_zero(false));
   cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
   cmd->add_flag("--json", a->json, "JSON output");
@@ -75,6 +76,10 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
       if (!a->force) geometry.require_radial_graph("exact values need a closed radial graph (--force prints them anyway)");
       const MassProperties m = mass_properties(geometry);
       const MassProperties e = enveloping_sphere_properties(geometry.enveloping_radius());
+      auto emit = [&](const std::string& text) {
+        if (a->output.empty()) write_stdout(text);
+        else write_file_atomic(a->output, text);
+      };
       nlohmann::json solid = props_json(m, a->scale, a->density), env = props_json(e, a->scale, a->density);
       if (a->json) {
         nlohmann::json j = solid;
@@ -86,7 +91,7 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
         j["volume_error"] = m.volume_error * a->scale * a->scale * a->scale;
         j["radial_graph"] = m.graph.radial_graph;
         j["enveloping_sphere"] = env;
-        write_stdout(j.dump(2) + "\n");
+        emit(j.dump(2) + "\n");
         return 0;
       }
       std::ostringstream o;
@@ -117,7 +122,7 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
         std::snprintf(buf, sizeof buf, "  %10.6f %10.6f %10.6f\n", m.axes(i, 0), m.axes(i, 1), m.axes(i, 2));
         o << buf;
       }
-      write_stdout(o.str());
+      emit(o.str());
       return 0;
     };
   });

@@ -137,6 +137,10 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
     action = [a, &g] {
       if (a->max_evals == 0 && a->max_seconds <= 0 && a->stall == 0 && a->target <= 0)
         throw InputError("--max-evals", "", "give at least one stopping rule (evaluations, seconds, stall or target)");
+      // SIGINT/SIGTERM from the first instruction on only set the stop flag: one during the
+      // set-up stops the search before its first evaluation, so the command always ends with a
+      // clean code (130 and a checkpoint if asked for), never by the signal.
+      const StopOnSignal stop;
       const bool contact = a->match != "depth";
       if (contact && a->scene.empty()) throw InputError("--scene", "", "--match " + a->match + " needs an impact scene");
       if (!contact && !a->scene.empty()) throw InputError("--scene", "", "only with --match contact or both");
@@ -190,12 +194,8 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       if (!a->checkpoint.empty() && std::filesystem::exists(a->checkpoint)) resume = read_checkpoint(a->checkpoint, params, a->seed);
       Progress bar("optimize N=" + std::to_string(a->n), g);
       o.progress = [&bar](double f) { bar.update(std::uint64_t(1000 * f), 1000); };
-      // During the search SIGINT/SIGTERM stop it cleanly (a checkpoint is written if asked for).
-      const optimize::ShapeOptimizeResult r = [&] {
-        const StopOnSignal stop;
-        o.stop = &stop.flag();
-        return optimize::optimize_shape(h, o, resume ? &*resume : nullptr, device);
-      }();
+      o.stop = &stop.flag();
+      const optimize::ShapeOptimizeResult r = optimize::optimize_shape(h, o, resume ? &*resume : nullptr, device);
       if (r.interrupted) {
         if (a->checkpoint.empty()) {
           std::fprintf(stderr, "qsphere: interrupted; nothing written (use --checkpoint to resume)\n");
