@@ -268,6 +268,16 @@ TEST_F(Cli, OptimizeWritesAReproducibleParticleAndTable1ReadsIt) {
 
 // Waits (up to 30 s) until process p has used `seconds` of CPU in user mode, or has ended: a
 // sign of progress that does not depend on the machine's speed.
+// Runs `cmd` with /bin/sh in a child process (`exec` in cmd makes the child the command itself).
+static pid_t spawn_shell(const std::string& cmd) {
+  const pid_t child = fork();
+  if (child == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return child;
+}
+
 static void wait_for_cpu(pid_t p, double seconds) {
   const double tick = double(sysconf(_SC_CLK_TCK));
   for (int i = 0; i < 3000; ++i) {
@@ -288,12 +298,8 @@ TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   ASSERT_EQ(run("generate regular --seed 1 -o ref.json").code, 0);
   const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet optimize --reference ref.json --n 40 "
                           "--seed 2 --rays 20000 --max-seconds 30 --checkpoint ck.json -o out.json > /dev/null 2>&1";
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t child = spawn_shell(cmd);
+  ASSERT_GT(child, 0);
   // A sign of progress, not a fixed time: half a CPU-second of work (the set-up, or the search
   // under a sanitizer build). A signal at any moment must end it with 130 and a checkpoint.
   wait_for_cpu(child, 0.5);
@@ -521,12 +527,8 @@ TEST_F(Cli, KilledStudyTakesItsRunningStepsWithIt) {
   // A study whose optimisations would run 30 s each: its runner is SIGKILLed while they run.
   const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet reproduce --optimize-seconds 30 "
                           "--impacts 40 --rays 20000 --no-plots -o study > /dev/null 2>&1";
-  const pid_t runner = fork();
-  ASSERT_GE(runner, 0);
-  if (runner == 0) {
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t runner = spawn_shell(cmd);
+  ASSERT_GT(runner, 0);
   std::vector<pid_t> steps;
   for (int i = 0; i < 600 && steps.empty(); ++i) {  // a sign of progress, not a fixed wait: up to 60 s
     steps = children_of(runner, "optimize");
@@ -556,12 +558,8 @@ TEST_F(Cli, OptimizeSigtermDuringItsSetUpEndsCleanlyWithACheckpoint) {
   const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
   const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet --threads 1 optimize --reference " + ref +
                           " --n 40 --match both --scene " + scene + " --max-seconds 30 --checkpoint ck.json -o out.json > /dev/null 2>&1";
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t child = spawn_shell(cmd);
+  ASSERT_GT(child, 0);
   wait_for_cpu(child, 0.2);
   kill(child, SIGTERM);
   int status = 0;

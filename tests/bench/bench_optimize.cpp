@@ -38,22 +38,27 @@ const ReferenceHistogram& reference() {
 // Goal from scratch: the particle's exact ρ on the problem's directions, binned.
 double full_goal(const ShapeProblem& p) { return p.goal_of(p.full_counts()); }
 
-void BM_GoalIncremental(benchmark::State& state) {
-  ShapeOptions so;
-  so.n = 160;
-  so.rays = 100000;
-  ShapeProblem p(reference(), so, 1);
+// Times small random moves of one subsphere each (proposed, never accepted).
+void propose_small_moves(benchmark::State& state, ShapeProblem& p, std::size_t n) {
   gsl_rng* r = gsl_rng_alloc(gsl_rng_mt19937);
   std::vector<double> v(2);
   const std::vector<double> x = p.point();
   for (auto _ : state) {
-    const std::size_t k = gsl_rng_uniform_int(r, so.n);
+    const std::size_t k = gsl_rng_uniform_int(r, n);
     v[0] = std::clamp(x[2 * k] * (1 + 0.02 * (gsl_rng_uniform(r) - 0.5)), p.r_min(), p.r_max());
     v[1] = std::clamp(x[2 * k + 1] + 0.002 * gsl_rng_uniform(r), 0.0, p.sink_max());
     benchmark::DoNotOptimize(p.propose(k, v));
   }
   gsl_rng_free(r);
   state.SetItemsProcessed(state.iterations());
+}
+
+void BM_GoalIncremental(benchmark::State& state) {
+  ShapeOptions so;
+  so.n = 160;
+  so.rays = 100000;
+  ShapeProblem p(reference(), so, 1);
+  propose_small_moves(state, p, so.n);
 }
 
 // The same trials with the contact goal of the paper's scene (match = both, 10^5 contact
@@ -66,17 +71,7 @@ void BM_GoalIncrementalWithContact(benchmark::State& state) {
   static const auto match =
       contact_match(dem::load_scene(std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml"), ref, reference(), so, Match::both, 1);
   ShapeProblem p(reference(), so, 1, match.get());
-  gsl_rng* r = gsl_rng_alloc(gsl_rng_mt19937);
-  std::vector<double> v(2);
-  const std::vector<double> x = p.point();
-  for (auto _ : state) {
-    const std::size_t k = gsl_rng_uniform_int(r, so.n);
-    v[0] = std::clamp(x[2 * k] * (1 + 0.02 * (gsl_rng_uniform(r) - 0.5)), p.r_min(), p.r_max());
-    v[1] = std::clamp(x[2 * k + 1] + 0.002 * gsl_rng_uniform(r), 0.0, p.sink_max());
-    benchmark::DoNotOptimize(p.propose(k, v));
-  }
-  gsl_rng_free(r);
-  state.SetItemsProcessed(state.iterations());
+  propose_small_moves(state, p, so.n);
 }
 
 void BM_GoalFullRecount(benchmark::State& state) {
