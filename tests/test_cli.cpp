@@ -829,12 +829,14 @@ TEST_F(Cli, ReproduceRealisationsWriteTheirLayoutTable3AndRerunNothing) {
     EXPECT_GT(std::stod(t3[i][6]), std::stod(t3[i][4]));
   }
   // Fig. 9's bars: the Student-t 95 % interval of the mean over 3 realisations (t_{0.975, 2}).
-  for (const auto& smp : nlohmann::json::parse(slurp(s / "realisations.json"))["samples"]) {
+  // (The document is a named value: a range-for over a member of a temporary would read freed
+  // memory, as AddressSanitizer found.)
+  const auto rj = nlohmann::json::parse(slurp(s / "realisations.json"));
+  for (const auto& smp : rj["samples"]) {
     const auto& q = smp["f_max"];
     EXPECT_NEAR(double(q["mean_ci"][1]) - double(q["mean"]), 4.302652729911275 * double(q["between_sd"]) / std::sqrt(3.0),
                 1e-9 * double(q["mean"]));
   }
-  const auto rj = nlohmann::json::parse(slurp(s / "realisations.json"));
   EXPECT_EQ(rj["anova"]["f_max"]["optimised"]["groups"], 4);
   EXPECT_EQ(rj["anova"]["f_max"]["optimised"]["observations"], 12);
   EXPECT_EQ(rj["anova"]["f_max"]["all"]["groups"], 5);

@@ -101,9 +101,7 @@ std::string front_svg(const std::vector<Point>& pts, std::size_t n) {
 std::map<fs::path, std::string> pareto_tables(const fs::path& out, const std::vector<std::string>& weights, std::size_t n) {
   const ImpactColumns ref = read_impact_columns(out / "impacts/reference/impacts.csv");
   const std::vector<double> ref_f = finite_of(ref.f);
-  double ref_multi = 0;
-  for (int c : ref.contacts) ref_multi += c > 1;
-  ref_multi /= double(ref.contacts.size());
+  const double ref_multi = multi_contact_fraction(ref);
   std::vector<Point> pts;
   for (const auto& w : weights) {
     Point p;
@@ -118,8 +116,7 @@ std::map<fs::path, std::string> pareto_tables(const fs::path& out, const std::ve
     std::tie(p.f, p.fci) = paired_percent(ref.f, c.f, csv);
     std::tie(p.t, p.tci) = paired_percent(ref.t, c.t, csv);
     p.ks = dem::ks_distance(ref_f, finite_of(c.f));
-    for (int k : c.contacts) p.multi += k > 1;
-    p.multi /= double(c.contacts.size());
+    p.multi = multi_contact_fraction(c);
     p.multi_ref = ref_multi;
     p.meets = p.depth <= 1 && std::abs(p.f) <= 1 && std::abs(p.t) <= 1 && p.ks <= 0.05;
     pts.push_back(p);
@@ -140,7 +137,8 @@ std::map<fs::path, std::string> pareto_tables(const fs::path& out, const std::ve
        << pfmt("%.2f", p.fci) << " | " << pfmt("%+.2f", p.t) << " ± " << pfmt("%.2f", p.tci) << " | " << pfmt("%.3f", p.ks) << " | "
        << pfmt("%.3f", p.multi) << " (" << pfmt("%.3f", p.multi_ref) << ") | " << (p.meets ? "yes" : "no") << " |\n";
   }
-  md << "\nBars: depth error ≤ 1 %, |ΔF_max| and |ΔT_c| ≤ 1 %, KS ≤ 0.05 (DEM, the reference's orientations).\n";
+  md << "\nBars: depth error ≤ 1 %, |ΔF_max| and |ΔT_c| ≤ 1 %, KS ≤ 0.05 (DEM, the reference's orientations), on the\n"
+     << "point estimates; KS's own noise is about 1.36·√(2/n) at the 5 % level (0.019 for n = 10⁴ impacts).\n";
   return {{out / "pareto.csv", csv.str()}, {out / "pareto.md", md.str()}, {out / "pareto.svg", front_svg(pts, n)}};
 }
 

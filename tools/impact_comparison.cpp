@@ -31,6 +31,13 @@ ImpactColumns read_impact_columns(const std::filesystem::path& csv) {
   return c;
 }
 
+double multi_contact_fraction(const ImpactColumns& c) {
+  std::size_t complete = 0, multi = 0;
+  for (std::size_t i = 0; i < c.f.size() && i < c.contacts.size(); ++i)
+    if (std::isfinite(c.f[i])) ++complete, multi += c.contacts[i] > 1;
+  return complete ? double(multi) / double(complete) : 0.0;
+}
+
 std::pair<double, double> paired_difference(const std::vector<double>& x, const std::vector<double>& y, double alpha) {
   std::vector<double> d;
   for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)

@@ -17,6 +17,10 @@ struct ImpactColumns {
 };
 ImpactColumns read_impact_columns(const std::filesystem::path& csv);
 
+/// The fraction of the complete impacts (finite f) in which more than one subsphere touched at
+/// one instant (0 when none completed).
+double multi_contact_fraction(const ImpactColumns& c);
+
 /// Mean of x − y over the indices finite in both, with its two-sided confidence half-width at
 /// level 1 − alpha (Student t; infinite below 2 pairs): runs that share their orientations
 /// (same seed, same sampling) are compared without the orientation-to-orientation scatter.

@@ -186,11 +186,6 @@ std::string equivalent_section(const fs::path& out, double weight) {
   for (double t : ref.t)
     if (std::isfinite(t)) ref_t.push_back(t);
   const double ref_mean_t = dem::describe(ref_t).mean;
-  auto multi = [](const ImpactColumns& c) {
-    double m = 0;
-    for (int k : c.contacts) m += k > 1;
-    return m / double(c.contacts.size());
-  };
   r << "## 7. Impact-equivalent particles a*–d*\n\n"
     << "a*–d* have the same N as a–d and were optimised for g_depth + W g_contact with W = " << decimals(weight, 3)
     << " (`qsphere optimize --match both`):\ng_contact is the L1 distance of the CDFs of the single-contact F_max and T_c predicted "
@@ -199,7 +194,7 @@ std::string equivalent_section(const fs::path& out, double weight) {
     << "intervals, % of the reference's\nmean); KS is the two-sample Kolmogorov–Smirnov distance of the F_max distributions.\n\n"
     << "| sample | N | depth error held out (%) | g_contact held out | ΔF_max vs reference (%) | ΔT_c vs reference (%) | KS(F_max) | multi-contact fraction |\n"
     << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
-  r << "| reference | 300 | – | 0 | 0 | 0 | 0 | " << decimals(multi(ref), 3) << " |\n";
+  r << "| reference | 300 | – | 0 | 0 | 0 | 0 | " << decimals(multi_contact_fraction(ref), 3) << " |\n";
   struct Row {
     double depth, df, dt;
   };
@@ -220,7 +215,7 @@ std::string equivalent_section(const fs::path& out, double weight) {
       r << "| " << (star ? std::string(base) + "*" : name) << " | " << part["spheres"].size() << " | " << decimals(depth, 3) << " | " << g
         << " | " << decimals(100 * df / ref_mean_f, 2) << " ± " << decimals(100 * dfc / ref_mean_f, 2) << " | "
         << decimals(100 * dt / ref_mean_t, 2) << " ± " << decimals(100 * dtc / ref_mean_t, 2) << " | "
-        << decimals(dem::ks_distance(ref_f, f), 3) << " | " << decimals(multi(c), 3) << " |\n";
+        << decimals(dem::ks_distance(ref_f, f), 3) << " | " << decimals(multi_contact_fraction(c), 3) << " |\n";
       rows[name] = {depth, 100 * df / ref_mean_f, 100 * dt / ref_mean_t};
     }
   r << "\nWhat impacting like the reference costs in depth similarity, per N:";
