@@ -18,7 +18,8 @@ namespace qsphere::optimize {
 
 namespace {
 
-constexpr double kCapMargin = 1e-9;  // radians: a cap lists every direction the exact test could admit
+constexpr double kCapMargin = 1e-9;
+constexpr double kMaxCapEntries = 2.5e8;  // cap and cover lists, 4 bytes each: 2 GB  // radians: a cap lists every direction the exact test could admit
 
 // W₁ on a grid: Σ_j |C_j − C_ref,j| Δ_j, with C the CDF at each bin's upper edge. `p(j)` gives the
 // candidate's bin probabilities.
@@ -231,6 +232,18 @@ void ContactTerm::rebuild(std::span<const PackedSphere> s, std::uint64_t epoch) 
 
   sph_.assign(s.begin(), s.end());
   const std::size_t M = dir_.size(), B = ref_.f_edges.size() - 1;
+  // Bounded memory: every cap is listed twice (by subsphere and by direction), 8 bytes per entry.
+  // Estimated from the caps' solid angles before anything is allocated.
+  double entries = 0;
+  for (const auto& sp : sph_) {
+    const double a = std::sqrt(sp.x * sp.x + sp.y * sp.y + sp.z * sp.z);
+    const double c = a > 0 ? std::clamp((floor_ - sp.r) / a, -1.0, 1.0) : (sp.r >= floor_ ? -1.0 : 1.0);
+    entries += 0.5 * (1 - c) * double(M);
+  }
+  require(entries <= kMaxCapEntries, "ContactGoalOptions", "directions",
+          "the caps of " + std::to_string(sph_.size()) + " subspheres over " + std::to_string(M) + " directions hold ~" +
+              std::to_string(std::llround(entries / 1e6)) + "e6 entries, more than the " +
+              std::to_string(std::llround(kMaxCapEntries / 1e6)) + "e6 (2 GB) allowed: use fewer contact directions");
   cap_.assign(sph_.size(), {});
   cover_.assign(M, {});
   for (std::uint32_t k = 0; k < sph_.size(); ++k) {

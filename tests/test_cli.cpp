@@ -583,6 +583,24 @@ TEST_F(Cli, PropsWritesToOutputFileAsToStdout) {
   }
 }
 
+TEST_F(Cli, APlanParentVariableOutsideAPlanIsHarmlessUnlessItsRunnerIsGone) {
+  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  // A live process that is not the command's parent (this test, whose child is the shell).
+  const Outcome live = run("props " + ref + " --json -o p.json");
+  const std::string cmd = "cd '" + dir_.string() + "' && QSPHERE_PLAN_PARENT=" + std::to_string(getpid()) + " '" QSPHERE_BIN
+                          "' --quiet props " + ref + " > /dev/null 2>&1";
+  EXPECT_EQ(live.code, 0);
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0);
+  // A runner that has ended: the orphaned step does nothing and says why.
+  const pid_t gone = spawn_shell("exit 0");
+  waitpid(gone, nullptr, 0);
+  const std::string orphan = "cd '" + dir_.string() + "' && QSPHERE_PLAN_PARENT=" + std::to_string(gone) + " '" QSPHERE_BIN
+                             "' --quiet props " + ref + " -o q.json 2> err.txt";
+  EXPECT_EQ(WEXITSTATUS(std::system(orphan.c_str())), 130);
+  EXPECT_NE(slurp(dir_ / "err.txt").find("QSPHERE_PLAN_PARENT"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "q.json"));
+}
+
 TEST_F(Cli, HelpDescribesTheMeasures) {
   const Outcome r = run("profile --help");
   EXPECT_EQ(r.code, 0);

@@ -156,6 +156,24 @@ TEST(ContactGoal, ShapeDependentMassIsRefusedAtSetUp) {
   EXPECT_THROW(contact_match(scene(), ref, h, so, Match::both, -1), InputError);
 }
 
+TEST(ContactTerm, CapsBeyondTheMemoryBoundAreRefusedBeforeAllocating) {
+  // 300 subspheres of 0.9 R near O: every cap is the whole sphere, 300 × 2e6 entries (4.8 GB).
+  const SmallReference sr;
+  ShapeOptions so;
+  so.n = 40;
+  const auto m = contact_match(scene(), sr.particle, sr.h, so, Match::contact, 1, 1000);
+  ContactGoalOptions o = m->options;
+  o.directions = 2000000;
+  ContactTerm term(m->reference, o, 0.1, 1);
+  std::vector<PackedSphere> big(300, PackedSphere{0.05, 0, 0, 0.9});
+  try {
+    term.rebuild(big, 0);
+    FAIL() << "4.8 GB of caps accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fewer contact directions"), std::string::npos) << e.what();
+  }
+}
+
 // Thousands of random moves, feasible ones accepted whatever their goal (the search's acceptance
 // would keep far fewer): the incrementally kept counts must equal a full recount bit for bit.
 void incremental_equals_full(const std::string& orientation, Match match) {

@@ -130,7 +130,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--scene", a->scene, "impact scene (TOML) of the contact goal: materials, v0, mass, rotation, orientations");
   cmd->add_option("--contact-weight", a->contact_weight, "W of g_depth + W g_contact (--match both)")->capture_default_str();
   cmd->add_option("--contact-directions", a->contact_directions, "training directions of the contact goal")
-      ->capture_default_str()->check(in_range(std::uint64_t(1000), std::uint64_t(10000000)));
+      ->capture_default_str()->check(in_range(std::uint64_t(1000), std::uint64_t(2000000)));
   cmd->add_option("--checkpoint", a->checkpoint, "state file for interrupt and resume");
   cmd->add_option("-o,--output", a->output, "output particle file")->required();
   cmd->callback([a, &g, &action] {

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   using namespace qsphere;
   // A step of a study plan goes when its runner goes (SIGKILL included), before any work.
   if (!cli::follow_plan_parent()) {
-    std::fprintf(stderr, "qsphere: the study that started this step has ended; nothing done\n");
+    std::fprintf(stderr, "qsphere: the study that started this step (%s) has ended; nothing done\n", cli::kPlanParentVariable);
     return 130;
   }
   CLI::App app{

@@ -31,10 +31,14 @@ namespace fs = std::filesystem;
 bool follow_plan_parent() {
   const char* v = std::getenv(kPlanParentVariable);
   if (!v) return true;
-  const long parent = std::strtol(v, nullptr, 10);
+  const pid_t parent = pid_t(std::strtol(v, nullptr, 10));
+  unsetenv(kPlanParentVariable);  // for this step only: not for what it starts (a script's qsphere)
+  // Not the runner's child while the runner lives (a stale variable in a shell): nothing to
+  // follow. The runner gone before this check: the step was orphaned, so it does nothing.
+  if (getppid() != parent) return parent > 0 && kill(parent, 0) == 0;
   if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0) return true;  // not fatal: the runner still stops us on failure
-  // The runner may have died before the request was made: then nobody will signal us.
-  return getppid() == pid_t(parent);
+  // The runner may have died between the check above and the request: then nobody signals us.
+  return getppid() == parent;
 }
 
 PlanStep child_step(std::string name, std::vector<std::string> args, std::vector<std::filesystem::path> inputs,

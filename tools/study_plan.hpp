@@ -57,7 +57,8 @@ inline constexpr const char* kPlanParentVariable = "QSPHERE_PLAN_PARENT";
 
 /// Called first by a qsphere child of a runner: the kernel sends it SIGTERM when the runner dies
 /// (Linux PR_SET_PDEATHSIG; a SIGKILLed runner included), and a child whose runner is already
-/// gone returns false (the caller exits). True outside a plan.
+/// gone returns false (the caller exits). True outside a plan. The variable is removed, so what
+/// the step starts does not inherit it.
 bool follow_plan_parent();
 
 struct RunnerOptions {
