@@ -118,4 +118,73 @@ bool any_kept(const std::vector<TrigConstraint>& cons, std::size_t lead) {
   return any_kept_of(cons.data(), cons.size());
 }
 
+TrigConstraint outside_ball(const Circle3& c, const Sphere& s, int id) {
+  const Eigen::Vector3d w = c.centre - s.centre;
+  return {2 * c.radius * w.dot(c.e1), 2 * c.radius * w.dot(c.e2),
+          -(w.squaredNorm() + c.radius * c.radius - s.radius * s.radius), id};
+}
+
+bool fails_everywhere(const TrigConstraint& g) {
+  // max_t g = √(A² + B²) − C; the margin covers the rounding of hypot and of g's evaluation in
+  // kept_arcs (a few ulps of max(|A|, |B|, |C|)), so the early exit never changes a result.
+  const double R = std::hypot(g.A, g.B);
+  return g.C > R + 1e-12 * std::max(R, std::abs(g.C));
+}
+
+void ArcClipper::add(const TrigConstraint& g) {
+  if (pieces_.empty()) return;
+  constexpr double kMargin = 1e-6;  // rad: ≫ the ≤ ~3e-8 rad error of acos near ±1 in double
+  const double R = std::hypot(g.A, g.B);
+  if (!(R > 0.0) || g.C <= -R) {  // holds everywhere (or is constant)
+    if (!(R > 0.0) && g.C > 0.0) pieces_.clear();
+    return;
+  }
+  if (fails_everywhere(g)) {
+    pieces_.clear();
+    return;
+  }
+  const double phi = std::atan2(g.B, g.A);
+  const double delta = g.C >= R ? 0.0 : std::acos(g.C / R);
+  const double half = delta + kMargin;
+  if (half >= std::numbers::pi) return;
+  const double lo = wrap(phi - half), hi = lo + 2 * half;
+  if (hi <= kTwoPi) {
+    intersect(lo, hi);
+  } else {  // the arc wraps through 0: [lo, 2π) ∪ [0, hi − 2π]
+    std::vector<std::pair<double, double>> saved = pieces_;
+    intersect(lo, kTwoPi);
+    std::vector<std::pair<double, double>> first = pieces_;
+    pieces_ = std::move(saved);
+    intersect(0.0, hi - kTwoPi);
+    pieces_.insert(pieces_.end(), first.begin(), first.end());
+  }
+}
+
+void ArcClipper::intersect(double lo, double hi) {
+  next_.clear();
+  for (const auto& [a, b] : pieces_) {
+    const double l = std::max(a, lo), h = std::min(b, hi);
+    if (l <= h) next_.push_back({l, h});
+  }
+  pieces_.swap(next_);
+}
+
+bool common_outside(const Circle3& c, const std::vector<Sphere>& spheres, std::span<const std::uint32_t> a,
+                    std::span<const std::uint32_t> b, std::vector<TrigConstraint>& out) {
+  ArcClipper clip;
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (a[i] < b[j]) ++i;
+    else if (b[j] < a[i]) ++j;
+    else {
+      out.push_back(outside_ball(c, spheres[a[i]], int(a[i])));
+      clip.add(out.back());
+      if (clip.empty()) return false;
+      ++i;
+      ++j;
+    }
+  }
+  return true;
+}
+
 }  // namespace qsphere::arcs

@@ -4,7 +4,12 @@
 // a Circle3, radians. Used inside geometry/ only. Thread-safety: pure functions.
 #pragma once
 
+#include <cstdint>
+#include <span>
+#include <utility>
 #include <vector>
+
+#include "geometry/sphere_intersection.hpp"
 
 namespace qsphere::arcs {
 
@@ -34,5 +39,34 @@ std::vector<KeptArc> kept_arcs(const std::vector<TrigConstraint>& cons);
 /// The first `lead` constraints are decided alone first: when they hold nowhere, nothing else is
 /// computed. Constraints that reject most of the circle are best placed first.
 bool any_kept(const std::vector<TrigConstraint>& cons, std::size_t lead = 0);
+
+/// Outside ball s along circle c: |q(t) − X|² − r² ≥ 0, named `id`.
+TrigConstraint outside_ball(const Circle3& c, const Sphere& s, int id);
+
+/// Whether g fails all round the circle by a margin rounding cannot cross (C exceeds √(A² + B²)
+/// by 1e-12 relative): kept_arcs and any_kept of any set that holds g are then empty.
+bool fails_everywhere(const TrigConstraint& g);
+
+/// A conservative running intersection of constraints along one circle, for an early exit: after
+/// add(g) for each g of a set, empty() implies that kept_arcs of that set is empty (each kept
+/// interval is widened by 1e-6 rad, beyond the rounding of its ends, so nothing kept_arcs keeps is
+/// ever lost). Cost O(intervals) per constraint; a few random constraints empty a buried crease.
+class ArcClipper {
+ public:
+  void add(const TrigConstraint& g);
+  bool empty() const { return pieces_.empty(); }
+
+ private:
+  void intersect(double lo, double hi);  // with [lo, hi], 0 ≤ lo < hi ≤ 2π
+  std::vector<std::pair<double, double>> pieces_{{0.0, 6.283185307179586}}, next_;
+};
+
+/// Appends to `out` the outside_ball constraints of circle c for the balls `spheres[i]`, i in both
+/// ascending lists `a` and `b` (the common neighbours of a crease's two subspheres). Returns false
+/// as soon as one of them fails everywhere: the circle lies inside that ball, no part of it is
+/// outside every ball, and `out` is incomplete. This early exit is what keeps heavily overlapping
+/// particles (most creases buried) near O(pairs) rather than O(pairs × neighbours).
+bool common_outside(const Circle3& c, const std::vector<Sphere>& spheres, std::span<const std::uint32_t> a,
+                    std::span<const std::uint32_t> b, std::vector<TrigConstraint>& out);
 
 }  // namespace qsphere::arcs

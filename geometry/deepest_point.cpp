@@ -2,6 +2,7 @@
 // Thread-safety: pure function.
 #include "geometry/deepest_point.hpp"
 
+#include "geometry/circle_constraints.hpp"
 #include "geometry/sphere_intersection.hpp"
 #include "geometry/sphere_neighbours.hpp"
 
@@ -57,22 +58,23 @@ DeepestPoint deepest_point(const RayCaster& caster) {
                  {k, kNoSphere, kNoSphere});
   }
   const auto adj = surface_neighbours(s, buried_spheres(s));
+  std::vector<arcs::TrigConstraint> cons;
   for (std::uint32_t a = 0; a < s.size(); ++a) {
     for (std::uint32_t b : adj[a]) {
       if (b <= a) continue;
+      const auto circle = crease_circle(s[a], s[b]);
+      if (!circle) continue;
+      // Only the parts of the crease outside every other subsphere lie on the surface: a crease
+      // inside a common neighbour (most of them, when many subspheres overlap heavily) has no
+      // candidate, and a corner is a candidate only where a kept arc ends on a third sphere.
+      cons.clear();
+      if (!arcs::common_outside(*circle, s, adj[a], adj[b], cons)) continue;
+      const std::vector<arcs::KeptArc> kept = arcs::kept_arcs(cons);
+      if (kept.empty()) continue;
       crease_candidate(s[a], s[b], {a, b, kNoSphere}, cand);
-      // third spheres adjacent to both, above b: each triple once
-      auto ia = std::upper_bound(adj[a].begin(), adj[a].end(), b);
-      auto ib = std::upper_bound(adj[b].begin(), adj[b].end(), b);
-      while (ia != adj[a].end() && ib != adj[b].end()) {
-        if (*ia < *ib) ++ia;
-        else if (*ib < *ia) ++ib;
-        else {
-          corner_candidates(s[a], s[b], s[*ia], {a, b, *ia}, cand);
-          ++ia;
-          ++ib;
-        }
-      }
+      for (const arcs::KeptArc& k : kept)
+        for (const int id : {k.id0, k.id1})
+          if (id >= 0 && std::uint32_t(id) > b) corner_candidates(s[a], s[b], s[id], {a, b, std::uint32_t(id)}, cand);
     }
   }
   DeepestPoint best;

@@ -24,7 +24,10 @@ struct DeepestPoint {
 /// at a corner where three subsphere surfaces meet, at the point of a crease circle nearest O,
 /// or at −X̂_k inside the patch of a subsphere that contains O. Every such candidate of every
 /// intersecting pair and triple is evaluated with the exact caster (so each value is a true z),
-/// and the largest is returned. Holes are skipped. Cost ~ O(N log N + pairs + triples).
+/// and the largest is returned. Holes are skipped. Only creases with a part outside every other
+/// subsphere give candidates, and only their arcs' ends give corners: cost ~ O(N log N + pairs ×
+/// the common neighbours scanned before one is found that holds the crease whole) plus the
+/// exposed creases' kept arcs.
 /// Exact when the outer boundary is a radial graph (every subsphere's silhouette seen from O is
 /// hidden, as for all the paper's particles); where a silhouette is exposed (an overhang) the
 /// supremum of z lies at the foot of that cliff, which is not a candidate, and the result is only

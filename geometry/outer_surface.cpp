@@ -25,13 +25,8 @@ using arcs::kept_arcs;
 using arcs::KeptArc;
 using arcs::kNoBreak;
 using arcs::TrigConstraint;
+using arcs::outside_ball;
 
-// Outside ball (X, r) along the circle: |q(t) − X|² − r² ≥ 0.
-TrigConstraint outside_ball(const Circle3& c, const Sphere& s, int id) {
-  const Eigen::Vector3d w = c.centre - s.centre;
-  return {2 * c.radius * w.dot(c.e1), 2 * c.radius * w.dot(c.e2),
-          -(w.squaredNorm() + c.radius * c.radius - s.radius * s.radius), id};
-}
 
 // Inside ball s along the circle (the complement of outside_ball; boundary points count for both).
 TrigConstraint inside_ball(const Circle3& c, const Sphere& s) {
@@ -147,18 +142,8 @@ class Builder {
     if (!circle) return;
     const Circle3& c = *circle;
     std::vector<TrigConstraint> cons;
-    const auto& nk = s_.neighbours[k];
-    const auto& nj = s_.neighbours[j];
-    std::size_t a = 0, b = 0;
-    while (a < nk.size() && b < nj.size()) {  // common neighbours
-      if (nk[a] < nj[b]) ++a;
-      else if (nj[b] < nk[a]) ++b;
-      else {
-        cons.push_back(outside_ball(c, sp[nk[a]], int(nk[a])));
-        ++a;
-        ++b;
-      }
-    }
+    // Hidden by the common neighbours: no arc, no fold (kept_arcs would keep nothing of either).
+    if (!arcs::common_outside(c, sp, s_.neighbours[k], s_.neighbours[j], cons)) return;
     s_.overhang_crease_arcs += folded_pieces(c, sp[k], sp[j], cons);
     if (has_silhouette(k)) cons.push_back(front_facing(c, sp[k].centre, -1));
     if (has_silhouette(j)) cons.push_back(front_facing(c, sp[j].centre, -2));
@@ -186,7 +171,12 @@ class Builder {
     const auto& sp = s_.particle.spheres;
     const Circle3 c = *silhouette_circle(sp[k]);  // called only for spheres with a silhouette
     std::vector<TrigConstraint> cons;
-    for (std::uint32_t l : s_.neighbours[k]) cons.push_back(outside_ball(c, sp[l], int(l)));
+    arcs::ArcClipper clip;
+    for (std::uint32_t l : s_.neighbours[k]) {
+      cons.push_back(outside_ball(c, sp[l], int(l)));
+      clip.add(cons.back());
+      if (clip.empty()) return;  // hidden whole: kept_arcs would keep nothing
+    }
     for (const KeptArc& ka : kept_arcs(cons)) {
       add_arc(c, ka, k, kNoSphere, ArcKind::Silhouette,
               ka.id0 == kNoBreak ? -1 : silhouette_vertex(k, std::uint32_t(ka.id0), c.at(ka.t0)),
