@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <numbers>
 #include <fstream>
+#include <locale>
 #include <map>
 #include <set>
 #include <sstream>
@@ -420,29 +421,43 @@ Scene load_scene(const std::string& path) {
   return parse_scene(ss.str(), path);
 }
 
-std::vector<Eigen::Quaterniond> read_orientations(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path, "", "cannot read the orientation file");
+std::vector<Eigen::Quaterniond> parse_orientations(std::string_view text, const std::string& source) {
   std::vector<Eigen::Quaterniond> q;
-  std::string line;
-  for (std::size_t no = 1; std::getline(f, line); ++no) {
+  std::size_t pos = 0;
+  for (std::size_t no = 1; pos < text.size(); ++no) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string line(text.substr(pos, end - pos));
+    pos = end + 1;
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     if (q.empty() && line.compare(first, 2, "qw") == 0) continue;  // the header
+    const std::string entry = "line " + std::to_string(no);
     double v[4];
     std::istringstream is(line);
+    is.imbue(std::locale::classic());
     for (int i = 0; i < 4; ++i) {
-      if (!(is >> v[i])) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz");
-      if (i < 3 && !(is.peek() == ',' && is.get())) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz");
+      if (!(is >> v[i])) throw InputError(source, entry, "expected qw,qx,qy,qz");
+      if (i < 3 && !(is.peek() == ',' && is.get())) throw InputError(source, entry, "expected qw,qx,qy,qz");
     }
     std::string rest;
-    if (is >> rest) throw InputError(path, "line " + std::to_string(no), "expected qw,qx,qy,qz and nothing after");
+    if (is >> rest) throw InputError(source, entry, "expected qw,qx,qy,qz and nothing after");
     const Eigen::Quaterniond qq(v[0], v[1], v[2], v[3]);
-    if (!qq.coeffs().allFinite() || qq.norm() < 1e-12) throw InputError(path, "line " + std::to_string(no), "quaternion must be finite and non-zero");
-    q.push_back(qq.normalized());
+    // Scaled by the largest component first: 1e300 or 1e-200 components normalise without overflow.
+    const double big = qq.coeffs().cwiseAbs().maxCoeff();
+    if (!qq.coeffs().allFinite() || !(big > 0.0)) throw InputError(source, entry, "quaternion must be finite and non-zero");
+    q.push_back(Eigen::Quaterniond(qq.coeffs() / big).normalized());
   }
-  if (q.empty()) throw InputError(path, "", "no orientations");
+  if (q.empty()) throw InputError(source, "", "no orientations");
   return q;
+}
+
+std::vector<Eigen::Quaterniond> read_orientations(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(path, "", "cannot read the orientation file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_orientations(ss.str(), path);
 }
 
 }  // namespace qsphere::dem

@@ -92,9 +92,12 @@ ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::stri
 /// `count` samples under `seed`.
 std::vector<Eigen::Quaterniond> impact_orientations(const Scene& s, std::uint64_t count, std::uint64_t seed);
 
-/// Reads orientations, one `qw,qx,qy,qz` per line (a first line starting `qw` and # comments
-/// allowed);
-/// each is normalised; a zero or non-finite quaternion is an InputError naming the line.
+/// Orientations (body to world), one `qw,qx,qy,qz` per line (a first line starting `qw`, blank
+/// lines and # comments allowed); each is normalised; a malformed line or a zero or non-finite
+/// quaternion is an InputError naming `source` and the line.
+std::vector<Eigen::Quaterniond> parse_orientations(std::string_view text, const std::string& source);
+
+/// parse_orientations of the file at `path`.
 std::vector<Eigen::Quaterniond> read_orientations(const std::string& path);
 
 }  // namespace qsphere::dem
