@@ -16,6 +16,7 @@
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "optimize/heuristic_random.hpp"
+#include "optimize/shape_checkpoint.hpp"
 #include "optimize/shape_problem.hpp"
 
 namespace qsphere::optimize {
@@ -68,12 +69,6 @@ struct ShapeOptimizeOptions {
 std::shared_ptr<const ContactMatch> contact_match(const dem::Scene& scene, const Particle& reference,
                                                   const ReferenceHistogram& h, const ShapeOptions& shape, Match match,
                                                   double weight, std::uint64_t directions = 100000);
-
-/// Where an interrupted optimisation stands: the seed of the chain that continues and its state.
-struct ShapeCheckpoint {
-  std::uint64_t run_seed = 0;
-  HroState state;
-};
 
 struct ShapeOptimizeResult {
   bool interrupted = false;  ///< stopped by `stop`: only `checkpoint` is meaningful

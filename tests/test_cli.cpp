@@ -17,6 +17,7 @@
 #include <string>
 
 #include "geometry/particle_io.hpp"
+#include "geometry/version.hpp"
 #include "geometry/radial_depth.hpp"
 #include "test_support.hpp"
 
@@ -184,6 +185,56 @@ TEST_F(Cli, WriteFailuresAreReportedNotSwallowed) {
   EXPECT_EQ(files_in_dir(), 1u);
 }
 
+// A full disk, simulated by a file-size limit of zero (RLIMIT_FSIZE; SIGXFSZ ignored, so write()
+// fails with EFBIG as it would with ENOSPC): every command that writes ends with exit 2 and a
+// message naming the file, and leaves no file and no temporary behind.
+TEST_F(Cli, EveryWriterReportsAFullDiskAndLeavesNoFile) {
+  ASSERT_EQ(run("generate regular --seed 1 -o ref.json").code, 0);
+  std::ofstream(dir_ / "dirs.txt") << "0 0 1\n";
+  const std::string data = QSPHERE_DATA_DIR;
+  const std::vector<std::pair<std::string, std::string>> writers = {
+      {"generate regular --seed 1 -o out.json", "out.json"},
+      {"rho ref.json --directions dirs.txt -o out.txt", "out.txt"},
+      {"profile ref.json --rays 1000 -o out.txt", "out.txt"},
+      {"profile ref.json --exact --tol 1e-6 -o out.txt", "out.txt"},
+      {"props ref.json -o out.txt", "out.txt"},
+      {"mesh ref.json --tolerance 0.05 -o out.off", "out.off"},
+      {"export ref.json --format yade -o out.py", "out.py"},
+      {"support ref.json --scene " + data + "/scenes/paper.toml -o out.txt", "out.txt"},
+      {"render ref.json --size 32 -o out.png", "out.png"},
+      {"table1 ref.json -o out.md", "out.md"},
+      {"table1 ref.json --csv out.csv", "out.csv"},
+      {"impact " + data + "/scenes/paper.toml --particle ref.json --count 20 -o out", "out/impacts.csv"},
+      {"optimize --reference ref.json --n 40 --max-evals 50 --rays 2000 -o out.json", "out.json"},
+      {"bench dem " + data + "/scenes/sphere.toml --count 2 --timing 2 -o out.txt", "out.txt"},
+  };
+  // The limit holds for the command alone; its messages go through a pipe to a process without it.
+  const fs::path script = fs::temp_directory_path() / ("qsphere_full_disk_" + std::to_string(getpid()) + ".sh");
+  const fs::path err = fs::temp_directory_path() / ("qsphere_full_disk_" + std::to_string(getpid()) + ".log");
+  for (const auto& [args, file] : writers) {
+    std::ofstream(script) << "cd '" << dir_.string() << "' || exit 99\n"
+                          << "(trap '' XFSZ; ulimit -f 0; exec '" QSPHERE_BIN "' --quiet " << args
+                          << " 2>&1 >/dev/null) | cat > '" << err.string() << "'\nexit ${PIPESTATUS[0]}\n";
+    const int status = std::system(("bash '" + script.string() + "'").c_str());
+    const std::string msg = slurp(err);
+    fs::remove(err);
+    EXPECT_TRUE(WIFEXITED(status)) << args;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << args << ": " << msg;
+    EXPECT_NE(msg.find(file), std::string::npos) << args << ": " << msg;
+    EXPECT_NE(msg.find("write failed"), std::string::npos) << args << ": " << msg;
+    EXPECT_EQ(files_in_dir(), 2u) << args << ": only ref.json and dirs.txt may be there";
+  }
+  fs::remove(script);
+  // Results printed to a full stdout: the same, naming <stdout>.
+  for (const std::string args : {"props ref.json", "profile ref.json --rays 1000", "table1 ref.json"}) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" QSPHERE_BIN "' --quiet " + args + " > /dev/full 2> err.log";
+    const int status = std::system(cmd.c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 2) << args;
+    EXPECT_NE(slurp(dir_ / "err.log").find("<stdout>: write failed"), std::string::npos) << args;
+    fs::remove(dir_ / "err.log");
+  }
+}
+
 TEST_F(Cli, FailedWriteLeavesPreviousFileIntact) {
   ASSERT_EQ(run("generate regular --seed 1 -o ref.json").code, 0);
   const std::string before = slurp(dir_ / "ref.json");
@@ -312,6 +363,7 @@ TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   EXPECT_FALSE(fs::exists(dir_ / "out.json")) << "no half-written particle";
   const auto ck = nlohmann::json::parse(slurp(dir_ / "ck.json"));
   const std::uint64_t done = ck["state"]["evals"];
+  fs::copy_file(dir_ / "ck.json", dir_ / "saved.json");
   // Resume with an evaluation budget just above what was done: it continues, then finishes,
   // writes the particle and removes the checkpoint.
   const Outcome r = run("optimize --reference ref.json --n 40 --seed 2 --rays 20000 --max-seconds 30 --checkpoint ck.json "
@@ -319,12 +371,39 @@ TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "ck.json"));
   EXPECT_EQ(qsphere::read_particle((dir_ / "out.json").string()).meta["evaluations"], done + 100);
-  // A checkpoint of another run is refused, and nothing is written.
-  std::ofstream(dir_ / "other.json") << R"({"format": "qsphere-checkpoint/1", "parameters": {}, "seed": 9, "run_seed": 9, "state": {}})";
-  const Outcome o = run("optimize --reference ref.json --n 40 --seed 2 --rays 20000 --max-evals 10 --checkpoint other.json -o x.json");
-  EXPECT_EQ(o.code, 2);
-  EXPECT_NE(o.err.find("different run"), std::string::npos) << o.err;
-  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+  // A checkpoint of another run is refused with the reason; nothing is written and the
+  // checkpoint is left as it was.
+  ASSERT_EQ(run("generate regular --seed 3 -o ref3.json").code, 0);
+  const std::string same = "--n 40 --seed 2 --rays 20000 --max-evals 10 --checkpoint other.json -o x.json";
+  auto edited = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "saved.json"));
+    edit(j);
+    std::ofstream(dir_ / "other.json") << j.dump();
+  };
+  auto refused = [&](const std::string& args, const std::string& reason) {
+    const std::string before = slurp(dir_ / "other.json");
+    const Outcome o = run("optimize " + args);
+    EXPECT_EQ(o.code, 2) << args;
+    EXPECT_NE(o.err.find("other.json"), std::string::npos) << o.err;
+    EXPECT_NE(o.err.find(reason), std::string::npos) << o.err;
+    EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+    EXPECT_EQ(slurp(dir_ / "other.json"), before);
+  };
+  edited([](nlohmann::json&) {});
+  refused("--reference ref3.json " + same, "another reference particle");
+  refused("--reference ref.json --match contact --scene " + std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml " + same,
+          "another goal (match)");
+  refused("--reference ref.json --bins 10 " + same, "other options (bins)");
+  refused("--reference ref.json " + std::string("--n 40 --seed 5 --rays 20000 --max-evals 10 --checkpoint other.json -o x.json"),
+          "seed 2, this run has 5");
+  edited([](nlohmann::json& j) { j["version"] = "0.0.1"; });
+  refused("--reference ref.json " + same, "qsphere 0.0.1, this is " + std::string(qsphere::kVersion));
+  edited([](nlohmann::json& j) { j["format"] = "qsphere-checkpoint/1"; });
+  refused("--reference ref.json " + same, "earlier qsphere");
+  edited([](nlohmann::json& j) { j["state"]["sigma"].erase(0); });
+  refused("--reference ref.json " + same, "state.sigma: must have as many entries as state.x");
+  edited([](nlohmann::json& j) { j["state"]["colour"] = 1; });
+  refused("--reference ref.json " + same, "state.colour: not a key of a checkpoint");
 }
 
 // The particle file without the fields a run may not reproduce (its wall time, the reference's

@@ -81,10 +81,55 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
 }
 
+void write_files_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool created = fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir, "", "cannot create the directory: " + ec.message());
+  std::vector<std::pair<std::string, std::string>> staged;  // temporary → target
+  auto discard = [&] {
+    for (const auto& [tmp, target] : staged) ::unlink(tmp.c_str());
+    if (created) fs::remove(dir, ec);  // only if still empty: nothing of ours is left in it
+  };
+  try {
+    for (const auto& [name, content] : files) {
+      const std::string path = (fs::path(dir) / name).string();
+      std::string tmpl = (fs::path(dir) / ("." + name + ".tmp.XXXXXX")).string();
+      const int fd = ::mkstemp(tmpl.data());
+      if (fd < 0) throw InputError(path, "", "cannot create a temporary file in " + dir + ": " + std::strerror(errno));
+      staged.push_back({tmpl, path});
+      try {
+        write_all(fd, content, path);
+        const mode_t mask = ::umask(0);
+        ::umask(mask);
+        if (::fchmod(fd, 0666 & ~mask) != 0 || ::fsync(fd) != 0)
+          throw InputError(path, "", std::string("cannot finish the file: ") + std::strerror(errno));
+      } catch (...) {
+        ::close(fd);
+        throw;
+      }
+      if (::close(fd) != 0) throw InputError(path, "", std::string("cannot finish the file: ") + std::strerror(errno));
+    }
+  } catch (...) {
+    discard();
+    throw;
+  }
+  for (const auto& [tmp, target] : staged)
+    if (std::rename(tmp.c_str(), target.c_str()) != 0) {
+      discard();
+      throw InputError(target, "", "cannot move the finished file into place");
+    }
+}
+
 void write_stdout(const std::string& content) {
   if (std::fwrite(content.data(), 1, content.size(), stdout) != content.size() ||
       std::fflush(stdout) != 0 || std::ferror(stdout))
-    throw std::runtime_error(std::string("cannot write to standard output: ") + std::strerror(errno));
+    throw InputError("<stdout>", "", std::string("write failed: ") + std::strerror(errno));
+}
+
+void write_result(const std::string& content, const std::string& output) {
+  if (output.empty()) write_stdout(content);
+  else write_file_atomic(output, content);
 }
 
 std::string read_text(const std::string& path) {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace qsphere::cli {
@@ -24,9 +25,18 @@ struct GlobalOptions {
 /// InputError naming `path` when it cannot be written.
 void write_file_atomic(const std::string& path, const std::string& content);
 
-/// Writes to stdout and flushes; throws std::runtime_error when the stream fails (disk full,
-/// closed pipe), so a truncated output never exits 0.
+/// Writes the files (name, content) into `dir` all or none: each goes to a temporary file first,
+/// and only when every one is complete are they renamed into place; on failure the temporaries
+/// are removed, and `dir` too if this call created it. Throws InputError naming the file.
+void write_files_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files);
+
+/// Writes to stdout and flushes; throws InputError ("<stdout>") when the stream fails (disk
+/// full, closed pipe), so a truncated output never exits 0.
 void write_stdout(const std::string& content);
+
+/// The printed result of a command: to `output` (atomically, write_file_atomic) when it is given,
+/// else to stdout (write_stdout).
+void write_result(const std::string& content, const std::string& output);
 
 /// Reads a whole file ("-" for stdin). Throws InputError naming `path` when it cannot be read.
 std::string read_text(const std::string& path);

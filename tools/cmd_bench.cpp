@@ -54,11 +54,12 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
       "histogram is 30 bins over [0, z_max] under the solid-angle measure (L1 distance; mesh methods\n"
       "bin their quadrature points). Also prints the observed order p of err ~ n^-p.");
   struct Args {
-    std::string particle, csv;
+    std::string particle, csv, output;
   };
   auto a = std::make_shared<Args>();
   acc->add_option("particle", a->particle, "particle file (JSON)")->required();
   acc->add_option("--csv", a->csv, "also write the table as CSV");
+  acc->add_option("-o,--output", a->output, "write the table to this file (atomically) instead of stdout");
   acc->callback([a, &g, &action] {
     action = [a, &g] {
       const Particle p = read_particle(a->particle).particle;
@@ -139,8 +140,8 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
         else std::snprintf(buf, sizeof buf, "  %-20s p = %.2f   (vs time: %.2f)\n", m, p_n, p_t);
         out << buf;
       }
-      write_stdout(out.str());
       if (!a->csv.empty()) write_file_atomic(a->csv, csv.str());
+      write_result(out.str(), a->output);
       return 0;
     };
   });

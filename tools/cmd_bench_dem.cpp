@@ -25,7 +25,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
       "the scene's endpoint correction and (plain) without it.\n"
       "Time per impact is the wall time of --timing impacts divided by their number, on all threads.");
   struct Args {
-    std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", particle, csv;
+    std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", particle, csv, output;
     std::uint64_t count = 100, timing = 10000;
   };
   auto a = std::make_shared<Args>();
@@ -34,6 +34,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
   cmd->add_option("--count", a->count, "orientations compared with the converged run")->capture_default_str()->check(in_range(1, 100000));
   cmd->add_option("--timing", a->timing, "impacts timed per step size")->capture_default_str()->check(in_range(1, 10000000));
   cmd->add_option("--csv", a->csv, "also write the table as CSV");
+  cmd->add_option("-o,--output", a->output, "write the table to this file (atomically) instead of stdout");
   cmd->callback([a, &g, &action] {
     action = [a, &g] {
       const dem::Scene s = dem::load_scene(a->scene);
@@ -94,7 +95,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
         bar.update(++done, dts.size() + 1);
       }
       if (!a->csv.empty()) write_file_atomic(a->csv, csv.str());
-      write_stdout(out.str());
+      write_result(out.str(), a->output);
       return 0;
     };
   });

@@ -77,8 +77,7 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
       const MassProperties m = mass_properties(geometry);
       const MassProperties e = enveloping_sphere_properties(geometry.enveloping_radius());
       auto emit = [&](const std::string& text) {
-        if (a->output.empty()) write_stdout(text);
-        else write_file_atomic(a->output, text);
+        write_result(text, a->output);
       };
       nlohmann::json solid = props_json(m, a->scale, a->density), env = props_json(e, a->scale, a->density);
       if (a->json) {

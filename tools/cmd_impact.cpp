@@ -200,7 +200,8 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const std::uint64_t seed = a->seed_given ? a->seed : s.seed;
       const std::uint64_t count = a->count ? a->count : (s.orientation_file.empty() ? s.count : 0);
       const auto q = dem::impact_orientations(s, count, seed);
-      std::filesystem::create_directories(a->out);
+      if (std::filesystem::exists(a->out) && !std::filesystem::is_directory(a->out))
+        throw InputError(a->out, "", "exists and is not a directory");  // before the run, not after
       Progress bar("impact", g);
       const auto t0 = std::chrono::steady_clock::now();
       const auto r = dem::run_ensemble(engine, q, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
@@ -209,8 +210,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
       summary["run"] = {{"wall_time_s", wall}, {"threads", threads},
                         {"impacts_per_s", double(r.size()) / wall}};
-      write_file_atomic(a->out + "/impacts.csv", dem::impacts_csv(q, r));
-      write_file_atomic(a->out + "/summary.json", summary.dump(2) + "\n");
+      write_files_atomic(a->out, {{"impacts.csv", dem::impacts_csv(q, r)}, {"summary.json", summary.dump(2) + "\n"}});
       const auto& st = summary["statistics"];
       std::fprintf(stderr, "impact: %zu impacts in %.2f s (%.0f /s, %d threads); F_max %.4g ± %.2g N, T_c %.5g ± %.2g us, contacts %.3g\n",
                    r.size(), wall, double(r.size()) / wall, threads,

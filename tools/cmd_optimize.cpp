@@ -19,6 +19,7 @@
 #include "geometry/version.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "optimize/heuristic_random.hpp"
+#include "optimize/shape_checkpoint.hpp"
 #include "optimize/shape_optimizer.hpp"
 #include "tools/commands.hpp"
 
@@ -36,44 +37,6 @@ struct OptimizeArgs {
   double max_seconds = 10, target = 0, r_min = 0, r_max = 0, sink_max = 0, threshold = 5e-4;
   bool free_directions = false;
 };
-
-nlohmann::json state_json(const optimize::HroState& s) {
-  return {{"x", s.x}, {"sigma", s.sigma}, {"goal", s.goal}, {"evals", s.evals}, {"accepted", s.accepted},
-          {"last_improvement", s.last_improvement}, {"seconds", s.seconds},
-          {"refresh_progress", s.refresh_progress}, {"rng_state", s.rng_state}};
-}
-
-// The checkpoint at `path`, refused (InputError naming the file) when malformed or written by
-// another run: other parameters, reference or seed.
-optimize::ShapeCheckpoint read_checkpoint(const std::string& path, const nlohmann::json& params, std::uint64_t seed) {
-  nlohmann::json cj;
-  try {
-    cj = nlohmann::json::parse(read_text(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, "", std::string("malformed checkpoint: ") + e.what());
-  }
-  if (!cj.is_object() || !cj.contains("run_seed") || !cj["run_seed"].is_number_unsigned())
-    throw InputError(path, "run_seed", "checkpoint was written by a different run (no run seed)");
-  if (cj.value("format", "") != "qsphere-checkpoint/1" || cj["parameters"] != params || cj["seed"] != seed)
-    throw InputError(path, "", "checkpoint was written by a different run (reference, options or seed)");
-  optimize::ShapeCheckpoint c;
-  c.run_seed = cj["run_seed"].get<std::uint64_t>();
-  try {
-    const nlohmann::json& j = cj.at("state");
-    c.state.x = j.at("x").get<std::vector<double>>();
-    c.state.sigma = j.at("sigma").get<std::vector<double>>();
-    c.state.goal = j.at("goal");
-    c.state.evals = j.at("evals");
-    c.state.accepted = j.at("accepted");
-    c.state.last_improvement = j.at("last_improvement");
-    c.state.seconds = j.at("seconds");
-    c.state.refresh_progress = j.at("refresh_progress");
-    c.state.rng_state = j.at("rng_state");
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, "state", std::string("malformed checkpoint state: ") + e.what());
-  }
-  return c;
-}
 
 }  // namespace
 
@@ -191,7 +154,12 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
         params["contact_directions"] = a->contact_directions;
       }
       std::optional<optimize::ShapeCheckpoint> resume;
-      if (!a->checkpoint.empty() && std::filesystem::exists(a->checkpoint)) resume = read_checkpoint(a->checkpoint, params, a->seed);
+      const optimize::CheckpointIdentity identity{params, a->seed, kVersion};
+      if (!a->checkpoint.empty() && std::filesystem::exists(a->checkpoint)) {
+        const optimize::CheckpointFile saved = optimize::parse_checkpoint(read_text(a->checkpoint), a->checkpoint);
+        optimize::require_same_run(saved, identity, a->checkpoint);
+        resume = saved.checkpoint;
+      }
       Progress bar("optimize N=" + std::to_string(a->n), g);
       o.progress = [&bar](double f) { bar.update(std::uint64_t(1000 * f), 1000); };
       o.stop = &stop.flag();
@@ -200,10 +168,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
         if (a->checkpoint.empty()) {
           std::fprintf(stderr, "qsphere: interrupted; nothing written (use --checkpoint to resume)\n");
         } else {
-          const nlohmann::json ck = {{"format", "qsphere-checkpoint/1"}, {"parameters", params}, {"seed", a->seed},
-                                     {"run_seed", r.checkpoint.run_seed},
-                                     {"state", state_json(r.checkpoint.state)}};
-          write_file_atomic(a->checkpoint, ck.dump() + "\n");
+          write_file_atomic(a->checkpoint, optimize::checkpoint_json({identity, r.checkpoint}));
           std::fprintf(stderr, "qsphere: interrupted after %llu evaluations; state saved to %s\n",
                        (unsigned long long)r.checkpoint.state.evals, a->checkpoint.c_str());
         }
@@ -295,7 +260,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
       "printed beside ours.");
   struct Args {
     std::vector<std::string> files;
-    std::string format = "md", paper = std::string(QSPHERE_DATA_DIR) + "/paper/table1.csv", csv, names;
+    std::string format = "md", paper = std::string(QSPHERE_DATA_DIR) + "/paper/table1.csv", csv, names, output;
     int bins = 0;
   };
   auto a = std::make_shared<Args>();
@@ -304,6 +269,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("--bins", a->bins, "histogram bins (default: the optimiser's, else 20)");
   cmd->add_option("--paper", a->paper, "published values (CSV)")->capture_default_str();
   cmd->add_option("--csv", a->csv, "also write the table as CSV to this file (one exact computation for both)");
+  cmd->add_option("-o,--output", a->output, "write the table to this file (atomically) instead of stdout");
   cmd->add_option("--names", a->names, "comma-separated row names, one per file (default: reference, a, b, ...)");
   cmd->callback([a, &action] {
     action = [a] {
@@ -368,7 +334,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
         csv << buf;
       }
       if (!a->csv.empty()) write_file_atomic(a->csv, csv.str());
-      write_stdout(a->format == "md" ? md.str() : csv.str());
+      write_result(a->format == "md" ? md.str() : csv.str(), a->output);
       return 0;
     };
   });

@@ -195,8 +195,7 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
         const ExactProfile e = exact_profile(geometry, eo);
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::string text = a->json ? render_exact_json(*a, e, secs) : render_exact_text(*a, e, secs);
-        if (a->output.empty()) write_stdout(text);
-        else write_file_atomic(a->output, text);
+        write_result(text, a->output);
         return 0;
       }
       Progress bar("profile", g);
@@ -204,8 +203,7 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
       const DepthProfile r = depth_profile(geometry, a->o);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::string text = a->json ? render_json(*a, r, secs) : render_text(*a, r, secs);
-      if (a->output.empty()) write_stdout(text);
-      else write_file_atomic(a->output, text);
+      write_result(text, a->output);
       return 0;
     };
   });

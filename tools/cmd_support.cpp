@@ -174,8 +174,7 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
         out << buf;
         text = out.str();
       }
-      if (a->output.empty()) write_stdout(text);
-      else write_file_atomic(a->output, text);
+      write_result(text, a->output);
       return 0;
     };
   });
