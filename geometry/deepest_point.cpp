@@ -57,6 +57,7 @@ DeepestPoint deepest_point(const RayCaster& caster) {
       push_point(cand, c > 0.0 ? Eigen::Vector3d(-s[k].centre) : Eigen::Vector3d::UnitZ(),
                  {k, kNoSphere, kNoSphere});
   }
+  require_overlap_bound(s, "particle");
   const auto adj = surface_neighbours(s, buried_spheres(s));
   std::vector<arcs::TrigConstraint> cons;
   for (std::uint32_t a = 0; a < s.size(); ++a) {

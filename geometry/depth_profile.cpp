@@ -122,7 +122,13 @@ DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& o) {
   return r;
 }
 
-DepthProfile depth_profile(const ParticleGeometry& g, const ProfileOptions& o) { return depth_profile(g.caster(), o); }
+DepthProfile depth_profile(const ParticleGeometry& g, const ProfileOptions& o) {
+  try {
+    return depth_profile(g.caster(), o);
+  } catch (const GeometryError& e) {  // the deepest point knows no file: name this particle's
+    throw GeometryError(g.source(), e.rule());
+  }
+}
 
 DepthProfile depth_profile(const Particle& p, const ProfileOptions& o) {
   return depth_profile(RayCaster(p), o);

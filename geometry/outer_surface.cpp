@@ -84,6 +84,7 @@ class Builder {
   explicit Builder(const Particle& p) {
     s_.particle = p;
     const auto& sp = p.spheres;
+    require_overlap_bound(sp, "particle");
     buried_ = buried_spheres(sp);
     s_.neighbours = surface_neighbours(sp, buried_);
     s_.patches.resize(sp.size());

@@ -54,7 +54,13 @@ const RayCaster& ParticleGeometry::normalised_caster() const {
 }
 
 const OuterSurface& ParticleGeometry::surface() const {
-  tbb::collaborative_call_once(s_->surface_once, [&] { s_->surface.emplace(outer_surface(s_->unit())); });
+  tbb::collaborative_call_once(s_->surface_once, [&] {
+    try {
+      s_->surface.emplace(outer_surface(s_->unit()));
+    } catch (const GeometryError& e) {  // the builder knows no file: name this particle's
+      throw GeometryError(s_->source, e.rule());
+    }
+  });
   return *s_->surface;
 }
 

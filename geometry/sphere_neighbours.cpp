@@ -5,10 +5,13 @@
 #include <cmath>
 #include <numeric>
 
+#include "geometry/error.hpp"
+
 namespace qsphere {
 
 namespace {
-// Calls f(i, j) for every pair of balls that overlap or touch (d ≤ R_i + R_j), i ≠ j, once.
+// Calls f(i, j) for every pair of balls that overlap or touch (d ≤ R_i + R_j), i ≠ j, once;
+// stops early when f returns false.
 template <class F>
 void for_overlapping_pairs(const std::vector<Sphere>& s, F f) {
   const std::size_t n = s.size();
@@ -24,11 +27,21 @@ void for_overlapping_pairs(const std::vector<Sphere>& s, F f) {
     for (std::size_t jj = ii + 1; jj < n; ++jj) {
       const std::uint32_t j = order[jj];
       if (s[j].centre.x() - s[j].radius > hi) break;
-      if ((s[i].centre - s[j].centre).norm() <= s[i].radius + s[j].radius) f(i, j);
+      if ((s[i].centre - s[j].centre).norm() <= s[i].radius + s[j].radius && !f(i, j)) return;
     }
   }
 }
 }  // namespace
+
+void require_overlap_bound(const std::vector<Sphere>& s, const std::string& source) {
+  std::size_t pairs = 0;
+  for_overlapping_pairs(s, [&](std::uint32_t, std::uint32_t) { return ++pairs <= kMaxOverlappingPairs; });
+  if (pairs > kMaxOverlappingPairs)
+    throw GeometryError(source, "more than " + std::to_string(kMaxOverlappingPairs) + " pairs of its " +
+                                    std::to_string(s.size()) +
+                                    " subspheres overlap: beyond the bound of the exact arrangement and deepest point "
+                                    "(8 bytes a pair); sampled values (profile --rays, rho) still work");
+}
 
 std::vector<bool> buried_spheres(const std::vector<Sphere>& s) {
   std::vector<bool> buried(s.size(), false);
@@ -40,10 +53,11 @@ std::vector<bool> buried_spheres(const std::vector<Sphere>& s) {
     const bool same = d <= tol && std::abs(s[i].radius - s[j].radius) <= tol;
     if (same) {
       buried[std::max(i, j)] = true;
-      return;
+      return true;
     }
     if (d + s[i].radius <= s[j].radius) buried[i] = true;
     if (d + s[j].radius <= s[i].radius) buried[j] = true;
+    return true;
   });
   return buried;
 }
@@ -52,12 +66,13 @@ std::vector<std::vector<std::uint32_t>> surface_neighbours(const std::vector<Sph
                                                            const std::vector<bool>& buried) {
   std::vector<std::vector<std::uint32_t>> adj(s.size());
   for_overlapping_pairs(s, [&](std::uint32_t i, std::uint32_t j) {
-    if (buried[i] || buried[j]) return;
+    if (buried[i] || buried[j]) return true;
     const double d = (s[i].centre - s[j].centre).norm();
     if (d < s[i].radius + s[j].radius && d > std::abs(s[i].radius - s[j].radius)) {
       adj[i].push_back(j);
       adj[j].push_back(i);
     }
+    return true;
   });
   for (auto& a : adj) std::sort(a.begin(), a.end());
   return adj;

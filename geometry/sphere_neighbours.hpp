@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "geometry/particle.hpp"
@@ -11,6 +12,15 @@ namespace qsphere {
 
 /// Relative distance below which two subspheres count as the same one.
 inline constexpr double kNearDuplicate = 1e-8;
+
+/// The most pairs of overlapping subspheres the exact arrangement and the deepest point take on:
+/// their neighbour lists hold 8 bytes a pair (2.5e7 pairs: 200 MB), and heavily overlapping
+/// particles beyond it (10⁴ subspheres all meeting all) would exhaust memory and time.
+inline constexpr std::size_t kMaxOverlappingPairs = 25'000'000;
+
+/// Throws GeometryError(source, …) naming the bound when more than kMaxOverlappingPairs pairs of
+/// subspheres overlap. Cost O(N log N + min(pairs, bound)): it stops counting at the bound.
+void require_overlap_bound(const std::vector<Sphere>& s, const std::string& source);
 
 /// buried[k]: ball k lies inside another ball (|X_j − X_k| + R_k ≤ R_j), or equals an earlier one
 /// to within kNearDuplicate of its radius (centre and radius).

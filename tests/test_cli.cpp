@@ -6,12 +6,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -233,6 +235,36 @@ TEST_F(Cli, EveryWriterReportsAFullDiskAndLeavesNoFile) {
     EXPECT_NE(slurp(dir_ / "err.log").find("<stdout>: write failed"), std::string::npos) << args;
     fs::remove(dir_ / "err.log");
   }
+}
+
+// 10⁵ subspheres of radius 0.998 R within 1e-3 R of O (5·10⁹ overlapping pairs): the exact
+// commands refuse at once, naming the file and the bound, and write nothing; ρ along given
+// directions still answers (sampling needs no pairs).
+TEST_F(Cli, HundredThousandHeavilyOverlappingSubspheresAreRefusedAtOnce) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::ostringstream f;
+  f << R"({"format": "qsphere-particle/1", "enveloping_radius": 1, "spheres": [)";
+  for (int k = 0; k < 100000;) {
+    const double x = u(rng), y = u(rng), z = u(rng);
+    if (x * x + y * y + z * z > 1) continue;
+    f << (k ? ",\n" : "") << "[" << 1e-3 * x << ", " << 1e-3 * y << ", " << 1e-3 * z << ", 0.998]";
+    ++k;
+  }
+  f << "]}";
+  std::ofstream(dir_ / "big.json") << f.str();
+  for (const std::string args : {"props big.json -o out.txt", "profile big.json --rays 100 -o out.txt",
+                                 "profile big.json --exact -o out.txt", "mesh big.json -o out.off"}) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.code, 2) << args;
+    EXPECT_NE(o.err.find("big.json: outer surface: more than 25000000 pairs of its 100000 subspheres overlap"), std::string::npos)
+        << args << ": " << o.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out.txt"));
+    EXPECT_FALSE(fs::exists(dir_ / "out.off"));
+  }
+  const Outcome r = run("rho big.json", "0 0 1\n1 0 0\n");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2);
 }
 
 TEST_F(Cli, FailedWriteLeavesPreviousFileIntact) {
@@ -836,13 +868,17 @@ TEST_F(Cli, ReproduceSmallStudyWritesEverythingAndRerunsNothing) {
 }
 
 TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) {
-  // Two runs of the same small study in two directories: one thread and one step at a time,
-  // against two steps at once with two threads each (--threads 4 --jobs 2, and --realisations 1, the default). Every file is compared byte for byte, JSON
-  // files without their wall-time fields (wall_time_s, time_s, run); the manifests are not outputs.
+  // Runs of the same small study in three directories: one thread and one step at a time,
+  // against two steps at once with two threads each (--threads 4 --jobs 2, and --realisations 1,
+  // the default), and against a run killed three times and rerun. Every file is compared byte for
+  // byte, JSON files without their wall-time fields (wall_time_s, time_s, run); the manifests are
+  // not outputs.
   fs::create_directories(dir_ / "one");
   fs::create_directories(dir_ / "many");
   const std::string study = "reproduce --impacts 40 --optimize-evals 400 --rays 20000 -o study";
+  const auto t0 = std::chrono::steady_clock::now();
   const Outcome a = run("--threads 1 " + study + " --jobs 1");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(a.code, 0) << a.err;
   fs::rename(dir_ / "study", dir_ / "one/study");
   const Outcome b = run("--threads 4 " + study + " --jobs 2 --realisations 1");
@@ -856,20 +892,55 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
       for (auto& v : j) strip(v);
     }
   };
-  std::size_t compared = 0;
   const fs::path one = dir_ / "one/study", many = dir_ / "many/study";
+  // SIGKILL at random moments (a seeded draw in [0.1 s, half the uninterrupted run's time]), each time
+  // after the steps it had started are gone, then a rerun: the same bytes as uninterrupted.
+  const fs::path killed_dir = dir_ / "killed";
+  fs::create_directories(killed_dir);
+  {
+    std::mt19937_64 rng(20261219);
+    std::uniform_real_distribution<double> moment(0.1, std::max(0.2, 0.5 * wall));  // mid-run: the killed run is faster
+    const std::string cmd = "cd '" + killed_dir.string() + "' && exec '" QSPHERE_BIN "' --quiet --threads 2 " + study +
+                            " --jobs 2 > /dev/null 2>&1";
+    for (int k = 0; k < 3; ++k) {
+      const pid_t child = spawn_shell(cmd);
+      ASSERT_GT(child, 0);
+      usleep(useconds_t(1e6 * moment(rng)));
+      kill(child, SIGKILL);
+      int status = 0;
+      waitpid(child, &status, 0);
+      // The killed run's steps die with it (each asked for SIGTERM on its parent's death); wait
+      // until no process works in the study's directory any more.
+      for (int i = 0; i < 3000; ++i) {
+        bool busy = false;
+        for (const auto& e : fs::directory_iterator("/proc")) {
+          std::error_code ec;
+          if (fs::read_symlink(e.path() / "cwd", ec) == killed_dir && fs::read_symlink(e.path() / "exe", ec).filename() == "qsphere")
+            busy = true;
+        }
+        if (!busy) break;
+        usleep(10000);
+      }
+    }
+    const std::string rerun = "cd '" + killed_dir.string() + "' && '" QSPHERE_BIN "' --quiet --threads 2 " + study +
+                              " --jobs 2 > /dev/null 2>&1";
+    ASSERT_EQ(std::system(rerun.c_str()), 0);
+  }
+  std::size_t compared = 0;
   for (const auto& e : fs::recursive_directory_iterator(one)) {
     if (!e.is_regular_file() || e.path().string().find("/.steps/") != std::string::npos) continue;
-    const fs::path rel = fs::relative(e.path(), one), other = many / rel;
-    ASSERT_TRUE(fs::exists(other)) << rel;
-    std::string x = slurp(e.path()), y = slurp(other);
-    if (rel.extension() == ".json") {
-      auto jx = nlohmann::json::parse(x), jy = nlohmann::json::parse(y);
-      strip(jx);
-      strip(jy);
-      EXPECT_EQ(jx, jy) << rel;
-    } else {
-      EXPECT_TRUE(x == y) << rel << " differs";
+    const fs::path rel = fs::relative(e.path(), one);
+    for (const fs::path& other : {many / rel, killed_dir / "study" / rel}) {
+      ASSERT_TRUE(fs::exists(other)) << other;
+      std::string x = slurp(e.path()), y = slurp(other);
+      if (rel.extension() == ".json") {
+        auto jx = nlohmann::json::parse(x), jy = nlohmann::json::parse(y);
+        strip(jx);
+        strip(jy);
+        EXPECT_EQ(jx, jy) << other;
+      } else {
+        EXPECT_TRUE(x == y) << other << " differs";
+      }
     }
     ++compared;
   }

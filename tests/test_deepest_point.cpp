@@ -3,8 +3,11 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "geometry/deepest_point.hpp"
+#include "geometry/error.hpp"
+#include "geometry/sphere_intersection.hpp"
 #include "geometry/regular_particle.hpp"
 #include "test_support.hpp"
 
@@ -87,5 +90,85 @@ TEST(DeepestPoint, RandomStarShapedClumpsNeverBelowSampling) {
     }
     const RayCaster c(p);
     EXPECT_GE(deepest_point(c).z, sampled_max_depth(c, 200000)) << seed;
+  }
+}
+
+namespace {
+// N balls of radius r with centres uniform in the ball of radius `spread` about O (seeded).
+Particle concentric(std::size_t n, double r, double spread, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Particle p;
+  p.enveloping_radius = 1;
+  while (p.spheres.size() < n) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    if (x.norm() <= 1) p.spheres.push_back({spread * x, r});
+  }
+  return p;
+}
+
+// The search before pruning: the point nearest O of every crease circle and both corners of every
+// triple of mutually intersecting surfaces, each cast exactly; the largest z.
+double all_candidates_max(const RayCaster& c) {
+  const auto& s = c.particle().spheres;
+  std::vector<Eigen::Vector3d> dirs;
+  auto push = [&](const Eigen::Vector3d& p) {
+    if (p.norm() > 0) dirs.push_back(p.normalized());
+  };
+  for (std::size_t k = 0; k < s.size(); ++k)
+    if (s[k].centre.norm() < s[k].radius) push(s[k].centre.norm() > 0 ? Eigen::Vector3d(-s[k].centre) : Eigen::Vector3d::UnitZ());
+  for (std::size_t a = 0; a < s.size(); ++a)
+    for (std::size_t b = a + 1; b < s.size(); ++b) {
+      const auto circle = crease_circle(s[a], s[b]);
+      if (!circle) continue;
+      Eigen::Vector3d w = -circle->centre + circle->centre.dot(circle->axis) * circle->axis;
+      if (w.norm() <= 1e-15 * (circle->centre.norm() + circle->radius)) w = circle->e1;
+      push(circle->centre + circle->radius * w.normalized());
+      for (std::size_t k = b + 1; k < s.size(); ++k) {
+        Eigen::Vector3d pts[2];
+        if (triple_points(s[a], s[b], s[k], pts) == 0) continue;
+        push(pts[0]);
+        push(pts[1]);
+      }
+    }
+  std::vector<double> rho(dirs.size());
+  c.cast(dirs, rho);
+  double z = -INFINITY;
+  for (double r : rho)
+    if (!std::isnan(r)) z = std::max(z, c.particle().enveloping_radius - r);
+  return z;
+}
+}  // namespace
+
+// 60 balls of radius 0.998 within 1e-3 of O: every pair meets and nearly every crease is hidden
+// inside the union (by several balls, never by one), the case that made the search O(N³·⁸).
+// Dropping hidden creases and taking corners only at kept arcs' ends must not change the answer:
+// the same double as all 34,220 triples and 1,770 creases cast one by one.
+TEST(DeepestPoint, HeavilyOverlappingBallsGiveTheValueOfTheFullCandidateSearch) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const RayCaster c(concentric(60, 0.998, 1e-3, seed));
+    const DeepestPoint d = deepest_point(c);
+    EXPECT_EQ(d.z, all_candidates_max(c)) << seed;
+    EXPECT_LT(d.candidates, 2000u) << "hidden creases must not give candidates";
+  }
+}
+
+// The same kind of particle at N = 1000 answers in about a second (it took 111 s): bounded time,
+// and never below dense sampling (10⁵ rays; the exact maximum bounds every sample).
+TEST(DeepestPoint, ThousandHeavilyOverlappingBallsNeverBelowSampling) {
+  const RayCaster c(concentric(1000, 0.998, 1e-3, 7));
+  const DeepestPoint d = deepest_point(c);
+  EXPECT_GE(d.z, sampled_max_depth(c, 100000));
+  EXPECT_LT(d.z, 0.01);  // every ray leaves some ball beyond 0.997 - 1e-3
+}
+
+// Beyond kMaxOverlappingPairs the search is refused before any list is built, naming the rule.
+TEST(DeepestPoint, TooManyOverlappingPairsAreRefusedNamingTheBound) {
+  const RayCaster c(concentric(8000, 0.998, 1e-3, 3));  // 3.2e7 pairs
+  try {
+    (void)deepest_point(c);
+    FAIL() << "not refused";
+  } catch (const GeometryError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 25000000 pairs of its 8000 subspheres overlap"), std::string::npos) << e.what();
   }
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "geometry/depth_profile.hpp"
 #include "geometry/exact_statistics.hpp"
@@ -240,4 +241,25 @@ TEST(ExactStatistics, MassPropertiesAgreeWithMonteCarlo) {
     const double mean = s[j] / M, se = std::sqrt((s2[j] / M - mean * mean) / M);
     EXPECT_NEAR(exact[j], mean, 5 * se) << "estimator " << j;  // 5σ: chance failure < 1e-6
   }
+}
+
+// 300 balls of radius 0.998 within 1e-3 of O: every pair meets and almost every crease is hidden
+// by several balls at once (the case the early clipping exists for). The exact mean depth agrees
+// with 10⁶ random rays within 5 standard errors (σ/√n with the sampled σ, about 1e-7 here).
+TEST(ExactStatistics, HeavilyOverlappingBallsMatchSampling) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Particle p;
+  p.enveloping_radius = 1;
+  while (p.spheres.size() < 300) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    if (x.norm() <= 1) p.spheres.push_back({1e-3 * x, 0.998});
+  }
+  const ExactProfile e = exact_profile(p);
+  ProfileOptions o;
+  o.random = true;
+  o.seed = 5;
+  const DepthProfile d = depth_profile(p, o);
+  EXPECT_NEAR(e.solid_angle.z_mean, d.z_mean, 5 * d.z_std / 1e3);
+  EXPECT_GT(e.z_max, d.z_max_sampled - 1e-15);
 }
