@@ -2,6 +2,8 @@
 // output through stb_image_write. Normalised units. Thread-safety: see the header.
 #include "geometry/render.hpp"
 
+#include "geometry/sphere_neighbours.hpp"
+
 #include <embree3/rtcore.h>
 #include <Eigen/Geometry>
 #include <stb_image_write.h>
@@ -74,7 +76,14 @@ Image render_particle(const ParticleGeometry& pg, const RenderOptions& o) {
   require(o.size >= 16 && o.size <= 8192, "RenderOptions", "size", "must be in [16, 8192]");
   require(o.view.norm() > 0 && o.view.allFinite(), "RenderOptions", "view", "must be a finite non-zero direction");
   require(o.supersample >= 1 && o.supersample <= 8, "RenderOptions", "supersample", "must be in [1, 8]");
-  Scene scene{pg.normalised().spheres};
+  // Only subspheres with a part on the union's boundary can be hit first from outside: dropping
+  // the hidden ones changes no pixel and keeps rays from visiting every ball of a heavily
+  // overlapping particle (1000 balls within 1e-3 R of O: all of them lie along every ray).
+  const std::vector<Sphere>& all = pg.normalised().spheres;
+  Scene scene;
+  const std::vector<bool> on = union_boundary_spheres(all);
+  for (std::size_t k = 0; k < all.size(); ++k)
+    if (on[k]) scene.spheres.push_back(all[k]);
   const auto device = static_cast<RTCDevice>(pg.device().handle());
   std::unique_ptr<RTCSceneTy, void (*)(RTCScene)> rs(rtcNewScene(device), rtcReleaseScene);
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
@@ -93,7 +102,7 @@ Image render_particle(const ParticleGeometry& pg, const RenderOptions& o) {
   const Eigen::Vector3d right = up0.cross(back).normalized(), up = back.cross(right);
   const Eigen::Vector3d light = (0.6 * right + 0.7 * up + 0.4 * back).normalized();
   double rmin = INFINITY, rmax = 0;
-  for (const auto& s : scene.spheres) rmin = std::min(rmin, s.radius), rmax = std::max(rmax, s.radius);
+  for (const auto& s : all) rmin = std::min(rmin, s.radius), rmax = std::max(rmax, s.radius);
   const double half = 1.08;  // the enveloping sphere with a margin
   Image img{o.size, o.size, std::vector<std::uint8_t>(std::size_t(o.size) * o.size * 3)};
   const int ss = o.supersample;

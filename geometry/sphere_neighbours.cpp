@@ -5,7 +5,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "geometry/circle_constraints.hpp"
 #include "geometry/error.hpp"
+#include "geometry/sphere_intersection.hpp"
 
 namespace qsphere {
 
@@ -41,6 +43,31 @@ void require_overlap_bound(const std::vector<Sphere>& s, const std::string& sour
                                     std::to_string(s.size()) +
                                     " subspheres overlap: beyond the bound of the exact arrangement and deepest point "
                                     "(8 bytes a pair); sampled values (profile --rays, rho) still work");
+}
+
+std::vector<bool> union_boundary_spheres(const std::vector<Sphere>& s) {
+  std::size_t pairs = 0;
+  for_overlapping_pairs(s, [&](std::uint32_t, std::uint32_t) { return ++pairs <= kMaxOverlappingPairs; });
+  if (pairs > kMaxOverlappingPairs) return std::vector<bool>(s.size(), true);
+  const std::vector<bool> buried = buried_spheres(s);
+  const auto adj = surface_neighbours(s, buried);
+  std::vector<bool> on(s.size(), false);
+  std::vector<arcs::TrigConstraint> cons;
+  for (std::uint32_t a = 0; a < s.size(); ++a) {
+    if (buried[a]) continue;
+    // No crossing surface: the whole sphere is boundary. Otherwise some part is boundary iff the
+    // boundary of that part, made of crease arcs, exists: a crease with a kept arc.
+    if (adj[a].empty()) on[a] = true;
+    for (std::uint32_t b : adj[a]) {
+      if (on[a] && on[b]) continue;
+      const auto circle = crease_circle(s[a], s[b]);
+      if (!circle) continue;
+      cons.clear();
+      if (!arcs::common_outside(*circle, s, adj[a], adj[b], cons) || arcs::kept_arcs(cons).empty()) continue;
+      on[a] = on[b] = true;
+    }
+  }
+  return on;
 }
 
 std::vector<bool> buried_spheres(const std::vector<Sphere>& s) {

@@ -26,6 +26,13 @@ void require_overlap_bound(const std::vector<Sphere>& s, const std::string& sour
 /// to within kNearDuplicate of its radius (centre and radius).
 std::vector<bool> buried_spheres(const std::vector<Sphere>& s);
 
+/// on_boundary[k]: some part of subsphere k's surface lies outside every other subsphere (it is
+/// part of the union's boundary, outer or cavity). False for buried ones and for those whose every
+/// crease is hidden inside the union. What a ray from outside can hit first. O(N log N + pairs ×
+/// the neighbours scanned per crease); decided with the same conservative clipping as the
+/// deepest point, then the exact kept arcs. Beyond kMaxOverlappingPairs all are reported true.
+std::vector<bool> union_boundary_spheres(const std::vector<Sphere>& s);
+
 /// For each subsphere, the unburied subspheres whose surfaces cross its own (|R_i − R_j| < d <
 /// R_i + R_j), ascending; empty for buried ones. Sweep along x: O(N log N + overlapping pairs).
 std::vector<std::vector<std::uint32_t>> surface_neighbours(const std::vector<Sphere>& s,

@@ -8,6 +8,7 @@
 #include "geometry/deepest_point.hpp"
 #include "geometry/error.hpp"
 #include "geometry/sphere_intersection.hpp"
+#include "geometry/sphere_neighbours.hpp"
 #include "geometry/regular_particle.hpp"
 #include "test_support.hpp"
 
@@ -170,5 +171,51 @@ TEST(DeepestPoint, TooManyOverlappingPairsAreRefusedNamingTheBound) {
     FAIL() << "not refused";
   } catch (const GeometryError& e) {
     EXPECT_NE(std::string(e.what()).find("more than 25000000 pairs of its 8000 subspheres overlap"), std::string::npos) << e.what();
+  }
+}
+
+// union_boundary_spheres (what render keeps) against sampling each sphere's surface: a sphere
+// with a sampled point outside every other ball must be kept, and a kept one must show such a
+// point among 20,000 samples, or 10⁶ more where its exposed part is small (seen: 2 of 90 spheres
+// needed them). 40 balls of radii 0.2–0.5 within 0.5 of O, and 50 heavily overlapping ones,
+// where many are hidden.
+TEST(UnionBoundary, KeptSpheresAreThoseWithSurfaceOutsideEveryOtherBall) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1), rad(0.2, 0.5);
+  std::normal_distribution<double> g;
+  std::vector<std::vector<Sphere>> cases{concentric(50, 0.998, 1e-3, 9).spheres, {}};
+  while (cases[1].size() < 40) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    if (x.norm() <= 1) cases[1].push_back({0.5 * x, rad(rng)});
+  }
+  for (const auto& s : cases) {
+    const std::vector<bool> on = union_boundary_spheres(s);
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      bool outside = false;
+      for (int i = 0; i < 20000 && !outside; ++i) {
+        const Eigen::Vector3d d = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+        const Eigen::Vector3d p = s[k].centre + s[k].radius * d;
+        bool inside_other = false;
+        for (std::size_t j = 0; j < s.size() && !inside_other; ++j)
+          inside_other = j != k && (p - s[j].centre).norm() < s[j].radius;
+        outside = !inside_other;
+      }
+      // A kept sphere whose exposed part the 20,000 samples missed gets 10⁶ more.
+      for (int i = 0; i < 1000000 && on[k] && !outside; ++i) {
+        const Eigen::Vector3d d = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+        const Eigen::Vector3d p = s[k].centre + s[k].radius * d;
+        bool inside_other = false;
+        for (std::size_t j = 0; j < s.size() && !inside_other; ++j)
+          inside_other = j != k && (p - s[j].centre).norm() < s[j].radius;
+        outside = !inside_other;
+      }
+      EXPECT_EQ(bool(on[k]), outside) << "sphere " << k << " of " << s.size();
+      kept += on[k];
+    }
+    EXPECT_GT(kept, 0u);
+    if (s.size() == 50) {
+      EXPECT_LT(kept, 40u) << "many of the overlapping balls are hidden";
+    }
   }
 }

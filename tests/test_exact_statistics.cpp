@@ -11,6 +11,7 @@
 #include "geometry/depth_profile.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/outer_surface.hpp"
+#include "geometry/particle_geometry.hpp"
 #include "geometry/regular_particle.hpp"
 #include "test_support.hpp"
 
@@ -262,4 +263,20 @@ TEST(ExactStatistics, HeavilyOverlappingBallsMatchSampling) {
   const DepthProfile d = depth_profile(p, o);
   EXPECT_NEAR(e.solid_angle.z_mean, d.z_mean, 5 * d.z_std / 1e3);
   EXPECT_GT(e.z_max, d.z_max_sampled - 1e-15);
+}
+
+// Tangencies and coincidences, each against its closed form: a ball internally tangent to the
+// centred one is buried (the surface is the centred ball's: z = 0.1 everywhere); an exact
+// duplicate changes nothing; a ball externally tangent to the one holding O exposes its
+// silhouette, so the boundary is no radial graph and is reported as such.
+TEST(ExactStatistics, TangentAndCoincidentSubspheresKeepTheirClosedForms) {
+  const ExactProfile inner = exact_profile(make_particle({{0, 0, 0, 0.9}, {0.4, 0, 0, 0.5}}));
+  EXPECT_NEAR(inner.solid_angle.z_mean, 0.1, 1e-15);
+  EXPECT_NEAR(inner.z_max, 0.1, 1e-15);
+  const ExactProfile one = exact_profile(make_particle({{0, 0.3, 0, 0.7}}));
+  const ExactProfile two = exact_profile(make_particle({{0, 0.3, 0, 0.7}, {0, 0.3, 0, 0.7}}));
+  EXPECT_NEAR(two.solid_angle.z_mean, one.solid_angle.z_mean, 1e-15);
+  EXPECT_NEAR(two.z_max, one.z_max, 1e-15);
+  const ParticleGeometry touching(make_particle({{0, 0, 0, 0.6}, {0.9, 0, 0, 0.3}}), "touching");
+  EXPECT_FALSE(touching.radial_graph().radial_graph);
 }
