@@ -16,14 +16,19 @@ using namespace qsphere;
 using test::make_particle;
 
 namespace {
-double sampled_max_depth(const RayCaster& c, std::uint64_t rays) {
-  const DirectionSampler s{rays, Measure::SolidAngle, false, 0};
-  std::vector<double> rho(rays);
-  c.cast(s, 0, rho);
+// The largest R − ρ among cast values (holes skipped).
+double max_depth(const RayCaster& c, const std::vector<double>& rho) {
   double zmax = -INFINITY;
   for (double r : rho)
     if (!std::isnan(r)) zmax = std::max(zmax, c.particle().enveloping_radius - r);
   return zmax;
+}
+
+double sampled_max_depth(const RayCaster& c, std::uint64_t rays) {
+  const DirectionSampler s{rays, Measure::SolidAngle, false, 0};
+  std::vector<double> rho(rays);
+  c.cast(s, 0, rho);
+  return max_depth(c, rho);
 }
 }  // namespace
 
@@ -134,10 +139,7 @@ double all_candidates_max(const RayCaster& c) {
     }
   std::vector<double> rho(dirs.size());
   c.cast(dirs, rho);
-  double z = -INFINITY;
-  for (double r : rho)
-    if (!std::isnan(r)) z = std::max(z, c.particle().enveloping_radius - r);
-  return z;
+  return max_depth(c, rho);
 }
 }  // namespace
 
@@ -192,24 +194,19 @@ TEST(UnionBoundary, KeptSpheresAreThoseWithSurfaceOutsideEveryOtherBall) {
     const std::vector<bool> on = union_boundary_spheres(s);
     std::size_t kept = 0;
     for (std::size_t k = 0; k < s.size(); ++k) {
-      bool outside = false;
-      for (int i = 0; i < 20000 && !outside; ++i) {
-        const Eigen::Vector3d d = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-        const Eigen::Vector3d p = s[k].centre + s[k].radius * d;
-        bool inside_other = false;
-        for (std::size_t j = 0; j < s.size() && !inside_other; ++j)
-          inside_other = j != k && (p - s[j].centre).norm() < s[j].radius;
-        outside = !inside_other;
-      }
+      // Whether one of `samples` random points of sphere k lies outside every other ball.
+      auto sampled_outside = [&](int samples) {
+        for (int i = 0; i < samples; ++i) {
+          const Eigen::Vector3d p = s[k].centre + s[k].radius * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+          bool inside_other = false;
+          for (std::size_t j = 0; j < s.size() && !inside_other; ++j)
+            inside_other = j != k && (p - s[j].centre).norm() < s[j].radius;
+          if (!inside_other) return true;
+        }
+        return false;
+      };
       // A kept sphere whose exposed part the 20,000 samples missed gets 10⁶ more.
-      for (int i = 0; i < 1000000 && on[k] && !outside; ++i) {
-        const Eigen::Vector3d d = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-        const Eigen::Vector3d p = s[k].centre + s[k].radius * d;
-        bool inside_other = false;
-        for (std::size_t j = 0; j < s.size() && !inside_other; ++j)
-          inside_other = j != k && (p - s[j].centre).norm() < s[j].radius;
-        outside = !inside_other;
-      }
+      const bool outside = sampled_outside(20000) || (on[k] && sampled_outside(1000000));
       EXPECT_EQ(bool(on[k]), outside) << "sphere " << k << " of " << s.size();
       kept += on[k];
     }

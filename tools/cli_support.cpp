@@ -34,6 +34,13 @@ void write_all(int fd, const std::string& content, const std::string& path) {
     left -= static_cast<std::size_t>(w);
   }
 }
+// Mode 0666 less the umask, then fsync: a temporary file made complete before it is renamed.
+void finish_file(int fd, const std::string& path) {
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  if (::fchmod(fd, 0666 & ~mask) != 0 || ::fsync(fd) != 0)
+    throw InputError(path, "", std::string("cannot finish the file: ") + std::strerror(errno));
+}
 }  // namespace
 
 void write_file_atomic(const std::string& path, const std::string& content) {
@@ -66,10 +73,7 @@ void write_file_atomic(const std::string& path, const std::string& content) {
                                    std::strerror(errno));
   try {
     write_all(fd, content, path);
-    const mode_t mask = ::umask(0);
-    ::umask(mask);
-    if (::fchmod(fd, 0666 & ~mask) != 0 || ::fsync(fd) != 0)
-      throw InputError(path, "", std::string("cannot finish the file: ") + std::strerror(errno));
+    finish_file(fd, path);
   } catch (...) {
     ::close(fd);
     ::unlink(tmpl.c_str());
@@ -100,10 +104,7 @@ void write_files_atomic(const std::string& dir, const std::vector<std::pair<std:
       staged.push_back({tmpl, path});
       try {
         write_all(fd, content, path);
-        const mode_t mask = ::umask(0);
-        ::umask(mask);
-        if (::fchmod(fd, 0666 & ~mask) != 0 || ::fsync(fd) != 0)
-          throw InputError(path, "", std::string("cannot finish the file: ") + std::strerror(errno));
+        finish_file(fd, path);
       } catch (...) {
         ::close(fd);
         throw;
