@@ -135,10 +135,11 @@ void ArcClipper::add(const TrigConstraint& g) {
   if (pieces_.empty()) return;
   constexpr double kMargin = 1e-6;  // rad: ≫ the ≤ ~3e-8 rad error of acos near ±1 in double
   const double R = std::hypot(g.A, g.B);
-  if (!(R > 0.0) || g.C <= -R) {  // holds everywhere (or is constant)
-    if (!(R > 0.0) && g.C > 0.0) pieces_.clear();
+  if (R == 0.0) {  // constant: −C everywhere
+    if (g.C > 0.0) pieces_.clear();
     return;
   }
+  if (!(R > 0.0) || g.C <= -R) return;  // holds everywhere, or NaN (kept_arcs rejects nothing for it)
   if (fails_everywhere(g)) {
     pieces_.clear();
     return;

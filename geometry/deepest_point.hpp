@@ -22,10 +22,11 @@ struct DeepestPoint {
 
 /// On a radial-graph surface z = R − max_k ρ_k(u) has its maxima only where ρ is locally minimal:
 /// at a corner where three subsphere surfaces meet, at the point of a crease circle nearest O,
-/// or at −X̂_k inside the patch of a subsphere that contains O. Every such candidate of every
-/// intersecting pair and triple is evaluated with the exact caster (so each value is a true z),
-/// and the largest is returned. Holes are skipped. Only creases with a part outside every other
-/// subsphere give candidates, and only their arcs' ends give corners: cost ~ O(N log N + pairs ×
+/// or at −X̂_k inside the patch of a subsphere that contains O. Each such candidate on the surface
+/// is evaluated with the exact caster (so each value is a true z), and the largest is returned.
+/// Holes are skipped. Only creases with a part outside every other subsphere give candidates, and
+/// only their kept arcs' ends give corners (a surface corner ends a kept arc of the crease of its
+/// two lowest-indexed spheres): cost ~ O(N log N + pairs ×
 /// the common neighbours scanned before one is found that holds the crease whole) plus the
 /// exposed creases' kept arcs.
 /// Exact when the outer boundary is a radial graph (every subsphere's silhouette seen from O is

@@ -8,6 +8,7 @@
 
 #include "geometry/deepest_point.hpp"
 #include "geometry/error.hpp"
+#include "geometry/sphere_neighbours.hpp"
 
 namespace qsphere {
 
@@ -35,6 +36,8 @@ DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& o) {
     require(std::isfinite(o.range->first) && std::isfinite(o.range->second) && o.range->first < o.range->second,
             "ProfileOptions", "range", "must be finite with lo < hi");
   const Particle& part = caster.particle();
+  // The exact deepest point below refuses past this bound: say so before casting any ray.
+  require_overlap_bound(part.spheres, "particle");
   const double R = part.enveloping_radius;
   const DirectionSampler sampler{o.rays, o.measure, o.random, o.seed};
 
@@ -71,7 +74,7 @@ DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& o) {
   r.z_mean = sum.value() / double(valid);
   r.z_max_sampled = zmax_s;
   r.deepest_direction = sampler(zmax_i);
-  const DeepestPoint dp = deepest_point(caster);
+  const DeepestPoint dp = deepest_point(caster);  // refuses beyond kMaxOverlappingPairs (checked before the rays too)
   r.z_max = zmax_s;
   if (dp.z / R > zmax_s) {
     r.z_max = dp.z / R;

@@ -42,7 +42,7 @@ void require_overlap_bound(const std::vector<Sphere>& s, const std::string& sour
     throw GeometryError(source, "more than " + std::to_string(kMaxOverlappingPairs) + " pairs of its " +
                                     std::to_string(s.size()) +
                                     " subspheres overlap: beyond the bound of the exact arrangement and deepest point "
-                                    "(8 bytes a pair); sampled values (profile --rays, rho) still work");
+                                    "(8 bytes a pair); rho along given directions still works");
 }
 
 std::vector<bool> union_boundary_spheres(const std::vector<Sphere>& s) {

@@ -19,7 +19,8 @@ inline constexpr double kNearDuplicate = 1e-8;
 inline constexpr std::size_t kMaxOverlappingPairs = 25'000'000;
 
 /// Throws GeometryError(source, …) naming the bound when more than kMaxOverlappingPairs pairs of
-/// subspheres overlap. Cost O(N log N + min(pairs, bound)): it stops counting at the bound.
+/// subspheres overlap. It stops counting at the bound; the sweep along x still visits every pair
+/// whose x-intervals overlap (O(N²) for balls spread in one plane x = const).
 void require_overlap_bound(const std::vector<Sphere>& s, const std::string& source);
 
 /// buried[k]: ball k lies inside another ball (|X_j − X_k| + R_k ≤ R_j), or equals an earlier one

@@ -201,7 +201,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const std::uint64_t count = a->count ? a->count : (s.orientation_file.empty() ? s.count : 0);
       const auto q = dem::impact_orientations(s, count, seed);
       if (std::filesystem::exists(a->out) && !std::filesystem::is_directory(a->out))
-        throw InputError(a->out, "", "exists and is not a directory");  // before the run, not after
+        throw InputError(a->out, "", "exists and is not a directory");  // this much before the run
       Progress bar("impact", g);
       const auto t0 = std::chrono::steady_clock::now();
       const auto r = dem::run_ensemble(engine, q, [&](std::size_t done, std::size_t total) { bar.update(done, total); });

@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const CheckpointFile g = parse_checkpoint(checkpoint_json(f), "round-trip.json");
   const HroState &a = f.checkpoint.state, &b = g.checkpoint.state;
-  if (a.x != b.x || a.sigma != b.sigma || a.goal != b.goal || a.evals != b.evals || a.rng_state != b.rng_state ||
+  if (a.x != b.x || a.sigma != b.sigma || a.goal != b.goal || a.evals != b.evals || a.accepted != b.accepted ||
+      a.last_improvement != b.last_improvement || a.rng_state != b.rng_state ||
       a.seconds != b.seconds || a.refresh_progress != b.refresh_progress || g.identity.parameters != f.identity.parameters ||
       g.checkpoint.run_seed != f.checkpoint.run_seed)
     __builtin_trap();
