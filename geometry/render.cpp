@@ -80,6 +80,9 @@ Image render_particle(const ParticleGeometry& pg, const RenderOptions& o) {
   // the hidden ones changes no pixel and keeps rays from visiting every ball of a heavily
   // overlapping particle (1000 balls within 1e-3 R of O: all of them lie along every ray).
   const std::vector<Sphere>& all = pg.normalised().spheres;
+  // Past the pair bound every ball would be kept and every ray would visit all of them (10⁵
+  // overlapping balls: hours): refused instead, naming the file.
+  require_overlap_bound(all, pg.source());
   Scene scene;
   const std::vector<bool> on = union_boundary_spheres(all);
   for (std::size_t k = 0; k < all.size(); ++k)

@@ -254,7 +254,8 @@ TEST_F(Cli, HundredThousandHeavilyOverlappingSubspheresAreRefusedAtOnce) {
   f << "]}";
   std::ofstream(dir_ / "big.json") << f.str();
   for (const std::string args : {"props big.json -o out.txt", "profile big.json --rays 100 -o out.txt",
-                                 "profile big.json --exact -o out.txt", "mesh big.json -o out.off"}) {
+                                 "profile big.json --exact -o out.txt", "mesh big.json -o out.off",
+                                 "render big.json -o out.off"}) {
     const Outcome o = run(args);
     EXPECT_EQ(o.code, 2) << args;
     EXPECT_NE(o.err.find("big.json: outer surface: more than 25000000 pairs of its 100000 subspheres overlap"), std::string::npos)

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "geometry/error.hpp"
+#include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/render.hpp"
 #include "tools/commands.hpp"
@@ -35,7 +36,7 @@ void add_render(CLI::App& app, const GlobalOptions&, Action& action) {
       o.view = Eigen::Vector3d(a->view[0], a->view[1], a->view[2]);
       if (!(o.view.norm() > 0)) throw InputError("--view", "", "the view direction must be non-zero");
       o.colour = a->colour == "radius" ? RenderColour::radius : a->colour == "depth" ? RenderColour::depth : RenderColour::plain;
-      write_file_atomic(a->output, png_bytes(render_particle(pf.particle, o)));
+      write_file_atomic(a->output, png_bytes(render_particle(ParticleGeometry(pf.particle, a->particle), o)));
       return 0;
     };
   });
