@@ -460,4 +460,33 @@ std::vector<Eigen::Quaterniond> read_orientations(const std::string& path) {
   return parse_orientations(ss.str(), path);
 }
 
+void apply_overrides(Scene& s, const SceneOverrides& o, const std::string& prefix) {
+  auto unknown = [&](const std::string& flag, const std::string& value, const char* allowed) {
+    return InputError(flag, "", "unknown value '" + value + "' (" + allowed + ")");
+  };
+  if (!o.orientation.empty()) {
+    const std::string flag = prefix + "orientation";
+    const auto v = from_name<OrientationSampling>(o.orientation);
+    if (!v) throw unknown(flag, o.orientation, "uniform or paper-angles");
+    if (!s.orientation_file.empty()) throw InputError(flag, "", "the scene reads its orientations from a file");
+    s.orientation = *v;
+    s.override_by("impacts.orientation", flag);
+  }
+  if (!o.mass.empty()) {
+    const std::string flag = prefix + "mass";
+    const auto v = from_name<MassModel>(o.mass);
+    if (!v || *v == MassModel::given) throw unknown(flag, o.mass, "enveloping-sphere or solid");
+    if (s.mass_model == MassModel::given) throw InputError(flag, "", "the scene gives its own mass properties");
+    s.mass_model = *v;
+    s.override_by("particle.mass", flag);
+  }
+  if (!o.rotation.empty()) {
+    const std::string flag = prefix + "rotation";
+    const auto v = from_name<Rotation>(o.rotation);
+    if (!v) throw unknown(flag, o.rotation, "none, isotropic or full");
+    s.effects.rotation = *v;
+    s.override_by("effects.rotation", flag);
+  }
+}
+
 }  // namespace qsphere::dem

@@ -63,6 +63,18 @@ const char* name(OrientationSampling o);
 template <class E>
 std::optional<E> from_name(std::string_view text);
 
+/// Replacements of a scene's choices (empty: keep the scene's), spelt as the scene spells them:
+/// orientation "uniform" | "paper-angles", mass "enveloping-sphere" | "solid", rotation "none" |
+/// "isotropic" | "full". `qsphere impact` takes them as flags, Python as keywords.
+struct SceneOverrides {
+  std::string orientation, mass, rotation;
+};
+
+/// Applies `o` to `s`, recording each replaced key as set by `prefix + name` ("--mass"). InputError
+/// naming that flag for an unknown value, an orientation for a scene that reads its orientations
+/// from a file, or a mass model for a scene that gives its own mass properties.
+void apply_overrides(Scene& s, const SceneOverrides& o, const std::string& prefix = "--");
+
 /// Parses and checks a scene. Every error is an InputError naming the file, the key with its
 /// line, and the rule: unknown keys, missing required keys, wrong types, values out of range,
 /// and combinations that make no sense (e.g. a restitution without viscoelastic damping).

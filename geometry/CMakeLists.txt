@@ -28,6 +28,7 @@ add_library(qsphere_geometry
   mesh_integrals.cpp
   clump_export.cpp
   render.cpp
+  statistics_json.cpp
 )
 add_library(qsphere::geometry ALIAS qsphere_geometry)
 target_include_directories(qsphere_geometry PUBLIC
@@ -42,7 +43,7 @@ set_source_files_properties(surface_mesh_cgal.cpp surface_mesh_build.cpp mesh_in
   PROPERTIES UNITY_GROUP meshing)
 set_source_files_properties(particle.cpp particle_io.cpp sphere_grid.cpp sphere_grid_hull.cpp regular_particle.cpp
   deepest_point.cpp direction_lines.cpp depth_profile.cpp sphere_neighbours.cpp sphere_intersection.cpp circle_constraints.cpp outer_surface.cpp
-  patch_integral.cpp particle_geometry.cpp exact_statistics.cpp support.cpp render.cpp PROPERTIES UNITY_GROUP surface)
+  patch_integral.cpp particle_geometry.cpp exact_statistics.cpp support.cpp render.cpp statistics_json.cpp PROPERTIES UNITY_GROUP surface)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
 # file (-Wsubobject-linkage); it compiles alone (3.5 s).
 set_source_files_properties(radial_depth.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -10,6 +10,13 @@
 
 namespace qsphere {
 
+std::optional<Eigen::Vector3d> unit_direction(Eigen::Vector3d u) {
+  const double big = u.cwiseAbs().maxCoeff();  // scale first: |u| of 1e300 or 1e-200 stays finite
+  if (!(big > 0.0) || !std::isfinite(big)) return std::nullopt;
+  u /= big;
+  return u / u.norm();
+}
+
 std::vector<Eigen::Vector3d> parse_direction_lines(std::string_view text, const std::string& source, bool angles) {
   const int want = angles ? 2 : 3;
   const char* expected = angles ? "expected 2 numbers 'phi psi'" : "expected 3 numbers 'x y z'";
@@ -46,10 +53,9 @@ std::vector<Eigen::Vector3d> parse_direction_lines(std::string_view text, const 
     }
     if (n != want) throw InputError(source, entry, expected);
     Eigen::Vector3d u = angles ? DirectionSampler::angles_to_direction(v[0], v[1]) : Eigen::Vector3d(v[0], v[1], v[2]);
-    const double big = u.cwiseAbs().maxCoeff();  // scale first: |u| of 1e300 or 1e-200 stays finite
-    if (!(big > 0.0) || !std::isfinite(big)) throw InputError(source, entry, "direction must be a finite non-zero vector");
-    u /= big;
-    dirs.push_back(u / u.norm());
+    const auto unit = unit_direction(u);
+    if (!unit) throw InputError(source, entry, "direction must be a finite non-zero vector");
+    dirs.push_back(*unit);
   }
   return dirs;
 }

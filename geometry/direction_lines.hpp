@@ -3,11 +3,17 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace qsphere {
+
+/// u scaled to unit length the way the direction readers do (by its largest component first, so
+/// 1e300 and 1e-200 stay finite); nullopt for a zero or non-finite vector. Any reader of
+/// directions (a file, a numpy array) gives the same unit vector, hence the same ρ, bit for bit.
+std::optional<Eigen::Vector3d> unit_direction(Eigen::Vector3d u);
 
 /// Lines of 3 numbers 'x y z' (or, with `angles`, 2 numbers 'phi psi', radians, u = (sin φ cos ψ,
 /// sin φ sin ψ, cos φ)) separated by blanks, tabs or commas; blank lines and lines starting with

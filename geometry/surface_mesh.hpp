@@ -65,6 +65,11 @@ MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g);
 /// One-off form.
 MeshReport check_mesh(const TriangleMesh& m, const Particle& p);
 
+/// The crease edges of `m`: each mesh edge whose two triangles lie on different subspheres, as a
+/// vertex pair (lower index first), in ascending order. For a closed mesh they form the crease
+/// circles' arcs between corners.
+std::vector<std::array<int, 2>> crease_edges(const TriangleMesh& m);
+
 /// File formats by extension: off, obj, ply (ASCII), stl (ASCII) through CGAL; vtp (VTK XML
 /// PolyData, ASCII) written here. Coordinates with 17 significant digits. Returns the file text.
 /// Throws InputError for an unknown extension.

@@ -10,6 +10,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <list>
 #include <numbers>
@@ -301,6 +302,24 @@ TriangleMesh radial_icosphere_mesh(const Particle& p, int level) {
   m.triangles = g.triangles;
   m.triangle_sphere.assign(g.triangles.size(), kNoSphere);
   return m;
+}
+
+std::vector<std::array<int, 2>> crease_edges(const TriangleMesh& m) {
+  // Each undirected edge with the subsphere of the first triangle seen on it; a second triangle
+  // on another subsphere makes it a crease edge.
+  std::unordered_map<std::uint64_t, std::uint32_t> first_sphere;
+  first_sphere.reserve(3 * m.triangles.size());
+  std::vector<std::array<int, 2>> out;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      int a = m.triangles[t][k], b = m.triangles[t][(k + 1) % 3];
+      if (a > b) std::swap(a, b);
+      const std::uint64_t key = (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+      const auto [it, fresh] = first_sphere.emplace(key, m.triangle_sphere[t]);
+      if (!fresh && it->second != m.triangle_sphere[t]) out.push_back({a, b});
+    }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace qsphere

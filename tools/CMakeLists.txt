@@ -5,7 +5,7 @@ target_include_directories(qsphere_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere_cli_support PUBLIC nlohmann_json::nlohmann_json TBB::tbb)
 
 add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp
-  cmd_impact.cpp impact_setup.cpp cmd_bench_dem.cpp cmd_support.cpp
+  cmd_impact.cpp cmd_bench_dem.cpp cmd_support.cpp
   cmd_render.cpp cmd_reproduce.cpp cmd_pareto.cpp impact_comparison.cpp study_report.cpp study_realisations.cpp)
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_include_directories(qsphere PRIVATE ${PROJECT_SOURCE_DIR})

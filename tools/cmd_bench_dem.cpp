@@ -13,7 +13,7 @@
 #include "dem/ensemble.hpp"
 #include "dem/scene.hpp"
 #include "tools/commands.hpp"
-#include "tools/impact_setup.hpp"
+#include "optimize/scene_impact.hpp"
 
 namespace qsphere::cli {
 
@@ -38,7 +38,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
   cmd->callback([a, &g, &action] {
     action = [a, &g] {
       const dem::Scene s = dem::load_scene(a->scene);
-      dem::ImpactOptions base = scene_impact_options(s, a->particle);
+      dem::ImpactOptions base = optimize::scene_impact_options(s, a->particle);
       const auto q = dem::impact_orientations(s, s.orientation_file.empty() ? std::max(a->count, a->timing) : 0, s.seed);
       const std::vector<Eigen::Quaterniond> qc(q.begin(), q.begin() + std::min<std::size_t>(a->count, q.size()));
       const std::vector<Eigen::Quaterniond> qt(q.begin(), q.begin() + std::min<std::size_t>(a->timing, q.size()));

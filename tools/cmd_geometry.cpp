@@ -14,6 +14,7 @@
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
+#include "geometry/statistics_json.hpp"
 #include "geometry/surface_mesh.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
@@ -21,24 +22,6 @@
 namespace qsphere::cli {
 
 namespace {
-
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-nlohmann::json mat(const Eigen::Matrix3d& m) {
-  return {{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}, {m(2, 0), m(2, 1), m(2, 2)}};
-}
-
-// Mass properties in output units: lengths × scale, masses × density (1 if not given).
-nlohmann::json props_json(const MassProperties& m, double L, double rho) {
-  const double L2 = L * L, L3 = L2 * L, L5 = L3 * L2;
-  nlohmann::json j = {{"volume", m.volume * L3},
-                      {"area", m.area * L2},
-                      {"mass", m.volume * L3 * rho},
-                      {"centroid", vec(m.centroid * L)},
-                      {"inertia", mat(m.inertia * L5 * rho)},
-                      {"principal_moments", vec(m.principal_moments * L5 * rho)},
-                      {"axes", mat(m.axes)}};
-  return j;
-}
 
 std::string extension_of(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
@@ -79,17 +62,10 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
       auto emit = [&](const std::string& text) {
         write_result(text, a->output);
       };
-      nlohmann::json solid = props_json(m, a->scale, a->density), env = props_json(e, a->scale, a->density);
+      nlohmann::json solid = mass_properties_json(m, a->scale, a->density), env = mass_properties_json(e, a->scale, a->density);
       if (a->json) {
-        nlohmann::json j = solid;
-        j["format"] = "qsphere-props/1";
-        j["version"] = kVersion;
+        nlohmann::json j = props_json(m, e, a->scale, a->density);
         j["particle"] = a->particle;
-        j["scale"] = a->scale;
-        j["density"] = a->density;
-        j["volume_error"] = m.volume_error * a->scale * a->scale * a->scale;
-        j["radial_graph"] = m.graph.radial_graph;
-        j["enveloping_sphere"] = env;
         emit(j.dump(2) + "\n");
         return 0;
       }

@@ -11,6 +11,7 @@
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
+#include "geometry/statistics_json.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
 
@@ -26,33 +27,9 @@ struct ProfileArgs {
   ProfileOptions o;
 };
 
-nlohmann::json iso_json(const Iso25178& i);
-
-nlohmann::json measure_json(const MeasureStatistics& m) {
-  return {{"total", m.total},      {"z_mean", m.z_mean}, {"z_mean_error", m.z_mean_error},
-          {"z_median", m.z_median}, {"z_std", m.z_std},   {"p", m.p},
-          {"iso25178", iso_json(m.iso)}};
-}
-
 std::string render_exact_json(const ProfileArgs& a, const ExactProfile& e, double secs) {
-  nlohmann::json j;
-  j["format"] = "qsphere-exact-profile/1";
-  j["version"] = kVersion;
+  nlohmann::json j = exact_profile_json(e, a.tol);
   j["particle"] = a.particle;
-  j["tol"] = a.tol;
-  j["radial_graph"] = e.graph.radial_graph;
-  j["radial_graph_report"] = e.graph.summary();
-  j["hole_fraction"] = e.hole_fraction;
-  j["z_min"] = e.z_min;
-  j["z_max"] = e.z_max;
-  j["deepest_direction"] = {e.deepest_direction.x(), e.deepest_direction.y(), e.deepest_direction.z()};
-  j["histogram_edges"] = e.edges;
-  j["solid_angle"] = measure_json(e.solid_angle);
-  j["surface"] = measure_json(e.surface);
-  j["patches"] = e.patches;
-  j["arcs"] = e.arcs;
-  j["vertices"] = e.vertices;
-  j["units"] = "depths normalised by the enveloping radius R; surface total /R^2";
   j["wall_time_s"] = secs;
   return j.dump(2) + "\n";
 }
@@ -83,37 +60,9 @@ std::string render_exact_text(const ProfileArgs& a, const ExactProfile& e, doubl
   return o.str();
 }
 
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
-nlohmann::json iso_json(const Iso25178& i) {
-  return {{"Sa", num(i.Sa)}, {"Sq", num(i.Sq)}, {"Ssk", num(i.Ssk)}, {"Sku", num(i.Sku)},
-          {"Sp", num(i.Sp)}, {"Sv", num(i.Sv)}, {"Sz", num(i.Sz)}};
-}
-
 std::string render_json(const ProfileArgs& a, const DepthProfile& r, double secs) {
-  nlohmann::json j;
-  j["format"] = "qsphere-profile/1";
-  j["version"] = kVersion;
+  nlohmann::json j = profile_json(r, a.o);
   j["particle"] = a.particle;
-  j["measure"] = to_string(a.o.measure);
-  j["directions"] = a.o.random ? "random" : (a.o.measure == Measure::SolidAngle ? "fibonacci" : "angle-lattice");
-  if (a.o.random) {
-    j["seed"] = a.o.seed;
-    j["rng"] = kCounterRngName;
-  }
-  j["rays"] = r.rays;
-  j["holes"] = r.holes;
-  j["hole_fraction"] = r.hole_fraction;
-  j["z_mean"] = num(r.z_mean);
-  j["z_median"] = num(r.z_median);
-  j["z_std"] = num(r.z_std);
-  j["z_min"] = num(r.z_min);
-  j["z_max"] = num(r.z_max);
-  j["z_max_sampled"] = num(r.z_max_sampled);
-  j["deepest_direction"] = {r.deepest_direction.x(), r.deepest_direction.y(), r.deepest_direction.z()};
-  j["histogram"] = {{"edges", r.edges}, {"p", r.p}, {"outside_range", r.outside_range}};
-  j["iso25178"] = iso_json(r.iso);
-  j["units"] = "depths normalised by the enveloping radius R";
   j["wall_time_s"] = secs;
   return j.dump(2) + "\n";
 }

@@ -15,19 +15,12 @@
 #include "geometry/particle_io.hpp"
 #include "geometry/support.hpp"
 #include "geometry/version.hpp"
-#include "optimize/contact_statistics.hpp"
+#include "optimize/support_report.hpp"
 #include "tools/commands.hpp"
-#include "tools/impact_setup.hpp"
+#include "optimize/scene_impact.hpp"
 
 namespace qsphere::cli {
 
-namespace {
-
-nlohmann::json histogram(const std::vector<double>& edges, const std::vector<double>& p) {
-  return {{"edges", edges}, {"p", p}};
-}
-
-}  // namespace
 
 void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
   auto* cmd = app.add_subcommand("support", "where a wall meets the particle: support-function statistics and predicted single contacts");
@@ -77,81 +70,23 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       const auto t0 = std::chrono::steady_clock::now();
       const dem::Scene scene = dem::load_scene(a->scene);
       const Particle p = normalised(read_particle(a->particle).particle);
-      const dem::ImpactOptions engine = scene_impact_options(scene, p, a->particle);
-      const bool paper = a->measure.empty() ? scene.orientation == dem::OrientationSampling::paper_angles : a->measure == "paper-angles";
-      optimize::ContactStatisticsOptions o;
-      o.measure = paper ? Measure::PaperAngles : Measure::SolidAngle;
+      optimize::SupportReportOptions o;
+      o.measure = a->measure;
+      o.normals = a->normals;
+      o.random = a->random;
+      o.seed = a->seed;
       o.bins = a->bins;
       o.tol = a->tol;
       o.multi_contact_directions = a->multi;
-      const bool sampled = a->normals > 0;
-      SupportRegions regions;
-      optimize::ContactStatistics c;
-      if (sampled) {
-        if (a->random) c = optimize::sampled_contact_statistics(p, engine, o, a->normals, a->seed);
-        else c = optimize::sampled_contact_statistics(p, engine, o, a->normals);
-      } else {
-        regions = support_regions(p);
-        c = optimize::contact_statistics(regions, engine, o);
-      }
+      const optimize::SupportReport report = optimize::support_report(p, a->particle, scene, o);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const bool sampled = report.sampled, paper = report.paper;
+      const optimize::ContactStatistics& c = report.contact;
       const SupportStatistics& s = c.support;
-      const dem::ContactBody body = dem::contact_body(engine);
       std::string text;
       if (a->json) {
-        nlohmann::json owners = nlohmann::json::array();
-        for (const auto& w : s.owners)
-          owners.push_back({{"index", w.index}, {"radius", w.radius}, {"solid_angle", sampled && paper ? nlohmann::json() : nlohmann::json(w.solid_angle)},
-                            {"probability", w.probability}});
-        const auto& I = engine.mass.inertia;
-        nlohmann::json j = {
-            {"format", "qsphere-support/1"},
-            {"version", kVersion},
-            {"particle", a->particle},
-            {"measure", paper ? "paper-angles" : "uniform"},
-            {"method", sampled ? "sampled" : "exact"},
-            {"hull_subspheres", s.owners.size()},
-            {"owners", owners},
-            {"support_depth",
-             {{"mean", s.depth_mean}, {"median", s.depth_median}, {"min", s.depth_min}, {"max", s.depth_max},
-              {"histogram", histogram(s.depth_edges, s.depth_p)}}},
-            {"contact_radius", {{"mean", s.radius_mean}, {"histogram", histogram(c.radius_edges, c.radius_p)}}},
-            {"predicted",
-             {{"model", "elastic frictionless Hertz impact through the owner subsphere, effective mass of the rotation model"},
-              {"f_max_mean", c.f_max_mean},
-              {"f_max_std", c.f_max_std},
-              {"t_contact_mean", c.t_contact_mean},
-              {"t_contact_std", c.t_contact_std},
-              {"f_max_histogram", {{"edges", c.f_max_edges}, {"p", c.f_max_p}, {"exact", c.f_max_histogram_exact}}},
-              {"multi_contact_probability", c.multi_contact_probability},
-              {"multi_contact_method", "first-order reach criterion on " + std::to_string(c.multi_contact_directions) +
-                                           " directions of the measure's lattice"}}},
-            {"scene",
-             {{"file", a->scene},
-              {"scale_m", scene.scale},
-              {"mass_model", dem::name(scene.mass_model)},
-              {"rotation", dem::name(scene.effects.rotation)},
-              {"mass_kg", engine.mass.mass},
-              {"inertia_kg_m2", std::vector<double>{I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)}},
-              {"effective_modulus_Pa", body.E_eff},
-              {"v0", engine.v0}}},
-            {"units", "geometry /R; forces N; times s; solid angles sr"},
-            {"wall_time_s", secs}};
-        if (sampled) {
-          j["normals"] = a->normals;
-          j["directions"] = a->random ? "random" : "lattice";
-          if (a->random) {
-            j["seed"] = a->seed;
-            j["rng"] = kCounterRngName;
-          }
-        }
-        else {
-          j["tol"] = a->tol;
-          j["error"] = s.error;
-          j["arcs"] = s.arcs;
-          j["vertices"] = s.vertices;
-          j["dominated_subspheres"] = regions.dominated;
-        }
+        nlohmann::json j = report.json;
+        j["wall_time_s"] = secs;
         text = j.dump(2) + "\n";
       } else {
         std::ostringstream out;

@@ -1,13 +1,13 @@
 // Scene-to-engine wiring: the particle file and its solid (geometry) handed to dem/. SI units.
 // Thread-safety: pure functions.
-#include "tools/impact_setup.hpp"
+#include "optimize/scene_impact.hpp"
 
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
 
-namespace qsphere::cli {
+namespace qsphere::optimize {
 
 dem::ImpactOptions scene_impact_options(const dem::Scene& s, const std::string& particle_path) {
   const std::string path = particle_path.empty() ? s.particle_file : particle_path;
@@ -26,4 +26,4 @@ dem::ImpactOptions scene_impact_options(const dem::Scene& s, const Particle& p, 
   return dem::impact_options(s, spheres, &solid);
 }
 
-}  // namespace qsphere::cli
+}  // namespace qsphere::optimize

@@ -1,0 +1,30 @@
+// The JSON records of the depth statistics and mass properties: what `qsphere profile --json`,
+// `profile --exact --json` and `props --json` print and the Python module returns as dicts, from
+// one place. Depths /R; mass properties in the caller's units (lengths × scale, masses × density).
+// Thread-safety: pure functions.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "geometry/depth_profile.hpp"
+#include "geometry/exact_statistics.hpp"
+
+namespace qsphere {
+
+/// qsphere-profile/1 of a sampled profile made with options `o`, without "particle" and
+/// "wall_time_s" (the caller's). Non-finite values are null.
+nlohmann::json profile_json(const DepthProfile& r, const ProfileOptions& o);
+
+/// qsphere-exact-profile/1 of an exact profile made with tolerance `tol`, without "particle" and
+/// "wall_time_s".
+nlohmann::json exact_profile_json(const ExactProfile& e, double tol);
+
+/// Volume, area, mass, centroid, inertia (3×3, about the centroid), principal moments and axes
+/// (columns) of `m` with lengths × `scale` and masses × `density`.
+nlohmann::json mass_properties_json(const MassProperties& m, double scale, double density);
+
+/// qsphere-props/1: the solid `m` and the enveloping sphere `envelope` in those units, without
+/// "particle".
+nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density);
+
+}  // namespace qsphere
