@@ -17,6 +17,9 @@ endif()
 
 option(QSPHERE_BUILD_TESTS "Build the tests" ON)
 option(QSPHERE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(QSPHERE_BUILD_PYTHON "Build the Python module qsphere (build/python/)" ON)
+# The libraries are static and also linked into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # No FMA contraction: the exact ray caster and the brute-force reference evaluate the same
 # expressions and must round identically wherever the compiler inlines them.
@@ -35,6 +38,14 @@ add_subdirectory(geometry)
 add_subdirectory(optimize)
 add_subdirectory(dem)
 add_subdirectory(tools)
+if(QSPHERE_BUILD_PYTHON)
+  # Debian's /usr/bin/python3 (the python3 first on PATH may be another build, without numpy).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  add_subdirectory(tools/python)
+endif()
 
 if(QSPHERE_BUILD_TESTS)
   enable_testing()

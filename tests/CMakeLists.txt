@@ -37,3 +37,16 @@ gtest_discover_tests(qsphere_tests DISCOVERY_TIMEOUT 60)
 if(QSPHERE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The Python module's tests (pytest from Debian), one ctest per file so that -j2 runs two at once.
+# They run the qsphere command beside the module on the same inputs.
+if(QSPHERE_BUILD_PYTHON)
+  file(GLOB qsphere_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(t ${qsphere_python_tests})
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME Python.${name}
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+    set_tests_properties(Python.${name} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;QSPHERE_EXE=$<TARGET_FILE:qsphere>;QSPHERE_DATA=${PROJECT_SOURCE_DIR}/data;QSPHERE_EXAMPLES=${PROJECT_SOURCE_DIR}/tools/examples;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

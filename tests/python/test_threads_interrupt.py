@@ -1,0 +1,119 @@
+# Heavy calls release the GIL (other Python threads run meanwhile, several calls run at once) and
+# stop on Ctrl-C with KeyboardInterrupt.
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
+
+import qsphere
+
+
+def test_other_python_threads_run_while_a_call_computes(reference):
+    d = np.random.default_rng(1).normal(size=(2_000_000, 3))
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    time.sleep(0.01)
+    start = time.monotonic()
+    qsphere.rho(reference, d, threads=1)
+    end = time.monotonic()
+    stop.set()
+    t.join()
+    # Had the call held the GIL, the counter could not have ticked between its start and end.
+    inside = [x for x in ticks if start < x < end]
+    assert len(inside) >= 2, (len(inside), end - start)
+
+
+def test_concurrent_calls_from_two_threads_give_the_serial_results(reference):
+    d = np.random.default_rng(2).normal(size=(300_000, 3))
+    serial = qsphere.rho(reference, d)
+    results = [None, None]
+
+    def run(i):
+        results[i] = qsphere.rho(reference, d, threads=1)
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(np.array_equal(r, serial) for r in results)
+
+
+def interrupt(code, data):
+    """Starts `code` in a fresh interpreter, sends SIGINT once it prints 'started', and returns
+    (returncode, stdout, stderr)."""
+    env = dict(os.environ, QSPHERE_DATA=data)
+    p = subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, env=env)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    return p.returncode, out, err
+
+
+def test_ctrl_c_interrupts_an_impact_ensemble(data):
+    # 10⁶ impacts take minutes here; the interrupt ends the call within one chunk of 2048.
+    code, out, err = interrupt(
+        """
+        import os, qsphere
+        scene = qsphere.Scene.load(os.path.join(os.environ["QSPHERE_DATA"], "scenes", "paper.toml"))
+        print("started", flush=True)
+        try:
+            qsphere.impacts(scene, count=1_000_000)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted")
+        """,
+        data,
+    )
+    assert out.strip().endswith("interrupted"), (out, err)
+
+
+def test_ctrl_c_interrupts_rho(data):
+    code, out, err = interrupt(
+        """
+        import os, numpy as np, qsphere
+        p = qsphere.Particle(os.path.join(os.environ["QSPHERE_DATA"], "particles", "reference.json"))
+        d = np.random.default_rng(0).normal(size=(10_000_000, 3))
+        print("started", flush=True)
+        try:
+            for _ in range(60):  # minutes of work in all
+                qsphere.rho(p, d)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted")
+        """,
+        data,
+    )
+    assert out.strip().endswith("interrupted"), (out, err)
+
+
+def test_ctrl_c_interrupts_the_optimiser(data):
+    code, out, err = interrupt(
+        """
+        import os, qsphere
+        p = qsphere.Particle(os.path.join(os.environ["QSPHERE_DATA"], "particles", "reference.json"))
+        print("started", flush=True)
+        try:
+            qsphere.optimize(p, n=40, max_seconds=600)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted")
+        """,
+        data,
+    )
+    assert out.strip().endswith("interrupted"), (out, err)

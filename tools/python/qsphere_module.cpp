@@ -1,0 +1,682 @@
+// qsphere's Python module (pybind11): particles, exact ρ, depth statistics, mass properties,
+// meshes, exports, support statistics, the optimiser and impact ensembles, with numpy arrays in
+// and out. It calls the library code the CLI calls (never the CLI). Units as the library's:
+// geometry in the particle's length unit (depths /R), DEM in SI; quaternions map body to world.
+// Thread-safety: every heavy call releases the GIL and computes on a TBB arena of `threads`
+// (0: all cores); particles and scenes are immutable, so calls from several Python threads may
+// run at once.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "dem/ensemble.hpp"
+#include "dem/impact_summary.hpp"
+#include "dem/impact_table.hpp"
+#include "dem/scene.hpp"
+#include "geometry/clump_export.hpp"
+#include "geometry/counter_rng.hpp"
+#include "geometry/direction_lines.hpp"
+#include "geometry/direction_sampler.hpp"
+#include "geometry/error.hpp"
+#include "geometry/exact_statistics.hpp"
+#include "geometry/particle_geometry.hpp"
+#include "geometry/particle_io.hpp"
+#include "geometry/regular_particle.hpp"
+#include "geometry/statistics_json.hpp"
+#include "geometry/surface_mesh.hpp"
+#include "geometry/version.hpp"
+#include "optimize/particle_optimize.hpp"
+#include "optimize/scene_impact.hpp"
+#include "optimize/support_report.hpp"
+#include "tools/cli_support.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace qsphere::python {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// JSON records → Python: objects as dicts, numbers as int/float, and arrays of numbers (or of
+// equal-length arrays of numbers) as numpy arrays, float64 unless every entry is an integer.
+
+bool numeric(const nlohmann::json& j) { return j.is_number(); }
+
+py::object to_python(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_python(it.value());
+      return d;
+    }
+    case nlohmann::json::value_t::array: {
+      const bool flat = !j.empty() && std::all_of(j.begin(), j.end(), numeric);
+      const bool table = !j.empty() && j[0].is_array() && !j[0].empty() &&
+                         std::all_of(j.begin(), j.end(), [&](const nlohmann::json& row) {
+                           return row.is_array() && row.size() == j[0].size() && std::all_of(row.begin(), row.end(), numeric);
+                         });
+      if (flat || table) {
+        bool integers = true;
+        const auto check = [&](const nlohmann::json& v) { integers = integers && !v.is_number_float(); };
+        std::vector<ssize_t> shape{ssize_t(j.size())};
+        if (table) shape.push_back(ssize_t(j[0].size()));
+        if (flat) for (const auto& v : j) check(v);
+        else for (const auto& row : j) for (const auto& v : row) check(v);
+        if (integers) {
+          py::array_t<std::int64_t> a(shape);
+          auto* out = a.mutable_data();
+          if (flat) for (const auto& v : j) *out++ = v.get<std::int64_t>();
+          else for (const auto& row : j) for (const auto& v : row) *out++ = v.get<std::int64_t>();
+          return a;
+        }
+        py::array_t<double> a(shape);
+        auto* out = a.mutable_data();
+        if (flat) for (const auto& v : j) *out++ = v.get<double>();
+        else for (const auto& row : j) for (const auto& v : row) *out++ = v.get<double>();
+        return a;
+      }
+      py::list l;
+      for (const auto& v : j) l.append(to_python(v));
+      return l;
+    }
+    default: return py::none();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Heavy work off the Python thread: `work` runs on a thread of its own inside a TBB arena of
+// `threads`, while this thread waits with the GIL released, waking every 50 ms to run Python's
+// signal handlers (Ctrl-C) and the progress callable. A KeyboardInterrupt, or an exception the
+// progress callable raises, sets `stop`; work that checks it ends early (the others run to their
+// bounded end), then the Python exception is raised here. Library exceptions are re-raised.
+
+struct Control {
+  std::atomic<bool> stop{false};
+  std::atomic<double> fraction{0};
+  /// Throws qsphere::Interrupted once stop is set (for work that can stop between chunks).
+  void check() const {
+    if (stop.load(std::memory_order_relaxed)) throw Interrupted("interrupted");
+  }
+};
+
+int arena_threads(int threads) {
+  if (threads < 0) throw InputError("threads", std::to_string(threads), "must be >= 0 (0: all cores)");
+  return threads > 0 ? threads : tbb::task_arena::automatic;
+}
+
+template <class F>
+auto run_interruptible(int threads, Control& control, const py::object& progress, F&& work) {
+  using R = decltype(work());
+  const int concurrency = arena_threads(threads);
+  std::optional<R> result;
+  std::exception_ptr error;
+  std::mutex m;
+  std::condition_variable cv;
+  bool done = false;
+  std::optional<py::error_already_set> python_error;
+  {
+    std::thread worker([&] {
+      try {
+        tbb::task_arena arena(concurrency);
+        arena.execute([&] { result.emplace(work()); });
+      } catch (...) {
+        error = std::current_exception();
+      }
+      {
+        std::lock_guard<std::mutex> l(m);
+        done = true;
+      }
+      cv.notify_all();
+    });
+    for (;;) {
+      {
+        py::gil_scoped_release nogil;
+        std::unique_lock<std::mutex> l(m);
+        if (cv.wait_for(l, std::chrono::milliseconds(50), [&] { return done; })) break;
+      }
+      if (python_error) continue;  // stopping: wait for the worker
+      if (PyErr_CheckSignals() != 0) {
+        python_error.emplace();
+        control.stop = true;
+      } else if (!progress.is_none()) {
+        try {
+          progress(control.fraction.load());
+        } catch (py::error_already_set& e) {
+          python_error.emplace(std::move(e));
+          control.stop = true;
+        }
+      }
+    }
+    worker.join();
+  }
+  if (python_error) throw std::move(*python_error);
+  if (error) std::rethrow_exception(error);
+  if (!progress.is_none()) progress(1.0);
+  return std::move(*result);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Particles.
+
+/// A particle with its record (meta), where it came from, and its geometry built on first use.
+class PyParticle {
+ public:
+  PyParticle(ParticleFile f, std::string source) : file_(std::move(f)), source_(std::move(source)) {}
+  const ParticleFile& file() const { return file_; }
+  const Particle& particle() const { return file_.particle; }
+  const std::string& source() const { return source_; }
+  /// The reusable geometry (Embree scene, outer surface), built once.
+  const ParticleGeometry& geometry() const {
+    std::call_once(once_, [&] { geometry_ = std::make_unique<ParticleGeometry>(file_.particle, source_); });
+    return *geometry_;
+  }
+
+ private:
+  ParticleFile file_;
+  std::string source_;
+  mutable std::once_flag once_;
+  mutable std::unique_ptr<ParticleGeometry> geometry_;
+};
+
+using ParticlePtr = std::shared_ptr<PyParticle>;
+
+static_assert(sizeof(Sphere) == 4 * sizeof(double), "Sphere is x, y, z, r: the N×4 view relies on it");
+
+ParticlePtr particle_from_array(py::array_t<double, py::array::c_style | py::array::forcecast> spheres,
+                                double enveloping_radius, const py::object& meta) {
+  if (spheres.ndim() != 2 || spheres.shape(1) != 4)
+    throw InputError("spheres", "", "must be an N×4 array of x, y, z, r (got " + std::to_string(spheres.ndim()) + " dimensions)");
+  ParticleFile f;
+  f.particle.enveloping_radius = enveloping_radius;
+  const auto s = spheres.unchecked<2>();
+  f.particle.spheres.resize(std::size_t(s.shape(0)));
+  for (ssize_t i = 0; i < s.shape(0); ++i)
+    f.particle.spheres[std::size_t(i)] = {Eigen::Vector3d(s(i, 0), s(i, 1), s(i, 2)), s(i, 3)};
+  validate_particle(f.particle, "spheres");
+  if (!meta.is_none()) {
+    const std::string text = py::module_::import("json").attr("dumps")(meta).cast<std::string>();
+    f.meta = nlohmann::json::parse(text);
+    if (!f.meta.is_object()) throw InputError("meta", "", "must be a dict");
+  }
+  return std::make_shared<PyParticle>(std::move(f), "<array>");
+}
+
+/// A Particle argument: a Particle or a path.
+ParticlePtr as_particle(const py::object& o) {
+  if (py::isinstance<PyParticle>(o)) return o.cast<ParticlePtr>();
+  if (py::isinstance<py::str>(o) || py::hasattr(o, "__fspath__")) {
+    const std::string path = py::str(py::module_::import("os").attr("fspath")(o));
+    return std::make_shared<PyParticle>(read_particle(path), path);
+  }
+  throw py::type_error("expected a qsphere.Particle or a path");
+}
+
+std::string as_path(const py::object& o) { return py::str(py::module_::import("os").attr("fspath")(o)); }
+
+py::array spheres_view(const py::object& self) {
+  const auto& p = self.cast<const PyParticle&>().particle();
+  py::array_t<double> a({ssize_t(p.spheres.size()), ssize_t(4)}, {ssize_t(sizeof(Sphere)), ssize_t(sizeof(double))},
+                        p.spheres.empty() ? nullptr : p.spheres.front().centre.data(), self);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// ---------------------------------------------------------------------------------------------
+// ρ: directions in chunks, so that a Ctrl-C is seen within one chunk (~0.05 s).
+
+py::array_t<double> rho(const py::object& particle, py::array_t<double, py::array::c_style | py::array::forcecast> dirs,
+                        bool angles, int threads) {
+  const ParticlePtr p = as_particle(particle);
+  const std::size_t cols = angles ? 2 : 3;
+  if (dirs.ndim() != 2 || std::size_t(dirs.shape(1)) != cols)
+    throw InputError("directions", "", angles ? "must be an M×2 array of phi, psi (radians)" : "must be an M×3 array of x, y, z");
+  const std::size_t m = std::size_t(dirs.shape(0));
+  auto out = py::array_t<double>(ssize_t(m));
+  const double* in = dirs.data();
+  double* rho_out = out.mutable_data();
+  const RayCaster& caster = p->geometry().caster();
+  Control control;
+  run_interruptible(threads, control, py::none(), [&] {
+    constexpr std::size_t kChunk = 1 << 18;
+    std::vector<Eigen::Vector3d> unit(std::min(m, kChunk));
+    for (std::size_t first = 0; first < m; first += kChunk) {
+      control.check();
+      const std::size_t n = std::min(kChunk, m - first);
+      // Normalised in parallel, a chunk at a time (6 MB of unit vectors, not 24 bytes per
+      // direction at once); the first bad row (lowest index) is reported at any thread count.
+      std::atomic<std::size_t> bad{m};
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i) {
+          const double* v = in + (first + i) * cols;
+          const Eigen::Vector3d d = angles ? DirectionSampler::angles_to_direction(v[0], v[1]) : Eigen::Vector3d(v[0], v[1], v[2]);
+          const auto u = unit_direction(d);
+          if (u) {
+            unit[i] = *u;
+            continue;
+          }
+          std::size_t seen = bad.load();
+          while (first + i < seen && !bad.compare_exchange_weak(seen, first + i)) {
+          }
+        }
+      });
+      if (bad.load() < m)
+        throw InputError("directions", "row " + std::to_string(bad.load()), "direction must be a finite non-zero vector");
+      caster.cast(std::span<const Eigen::Vector3d>(unit.data(), n), std::span<double>(rho_out + first, n));
+    }
+    return 0;
+  });
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+py::dict profile(const py::object& particle, std::uint64_t rays, int bins, const std::string& measure, bool random,
+                 std::uint64_t seed, const std::optional<std::pair<double, double>>& range, bool exact, double tol,
+                 bool force, int threads, const py::object& progress) {
+  const ParticlePtr p = as_particle(particle);
+  if (measure != "solid-angle" && measure != "paper-angles")
+    throw InputError("measure", measure, "must be solid-angle or paper-angles");
+  if (rays < 1 || rays > kMaxProfileRays) throw InputError("rays", std::to_string(rays), "must be an integer from 1 to 1e9");
+  if (bins < 1 || bins > 100000) throw InputError("bins", std::to_string(bins), "must be an integer from 1 to 100000");
+  const ParticleGeometry& g = p->geometry();
+  Control control;
+  const auto t0 = std::chrono::steady_clock::now();
+  nlohmann::json j;
+  if (exact) {
+    if (!(tol > 0)) throw InputError("tol", "", "must be a number > 0");
+    ExactOptions eo;
+    eo.tol = tol;
+    eo.bins = bins;
+    eo.range = range;
+    j = run_interruptible(threads, control, progress, [&] {
+      if (!force) g.require_radial_graph("exact values need a closed radial graph (force=True gives them anyway)");
+      return exact_profile_json(exact_profile(g, eo), tol);
+    });
+  } else {
+    ProfileOptions o;
+    o.rays = rays;
+    o.bins = bins;
+    o.measure = measure == "paper-angles" ? Measure::PaperAngles : Measure::SolidAngle;
+    o.random = random;
+    o.seed = seed;
+    o.range = range;
+    o.progress = [&](std::uint64_t done, std::uint64_t total) {
+      control.fraction = double(done) / double(total);
+      control.check();
+    };
+    j = run_interruptible(threads, control, progress, [&] { return profile_json(depth_profile(g, o), o); });
+  }
+  j["particle"] = p->source();
+  j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return to_python(j);
+}
+
+py::dict props(const py::object& particle, double density, double scale, bool force, int threads) {
+  const ParticlePtr p = as_particle(particle);
+  if (!(density > 0)) throw InputError("density", "", "must be a number > 0");
+  if (!(scale > 0)) throw InputError("scale", "", "must be a number > 0");
+  const ParticleGeometry& g = p->geometry();
+  Control control;
+  nlohmann::json j = run_interruptible(threads, control, py::none(), [&] {
+    if (!force) g.require_radial_graph("exact values need a closed radial graph (force=True gives them anyway)");
+    return props_json(mass_properties(g), enveloping_sphere_properties(g.enveloping_radius()), scale, density);
+  });
+  j["particle"] = p->source();
+  return to_python(j);
+}
+
+py::tuple mesh(const py::object& particle, double tolerance, const py::object& path, int threads) {
+  const ParticlePtr p = as_particle(particle);
+  if (!(tolerance >= 1e-5 && tolerance <= 0.1)) throw InputError("tolerance", "", "must be a number from 1e-05 to 0.1");
+  std::string ext, out_path;
+  if (!path.is_none()) {
+    out_path = as_path(path);
+    ext = std::filesystem::path(out_path).extension().string();
+    if (!ext.empty()) ext.erase(0, 1);
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl" && ext != "vtp")
+      throw InputError(out_path, "", "unknown mesh extension (use .off, .obj, .ply, .stl or .vtp)");
+  }
+  const ParticleGeometry& g = p->geometry();
+  Control control;
+  const TriangleMesh m = run_interruptible(threads, control, py::none(), [&] { return mesh_outer_surface(g, {tolerance}); });
+  if (!out_path.empty()) cli::write_file_atomic(out_path, mesh_to_string(m, ext));
+  py::array_t<double> V({ssize_t(m.vertices.size()), ssize_t(3)});
+  auto v = V.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    for (int k = 0; k < 3; ++k) v(ssize_t(i), k) = m.vertices[i][k];
+  py::array_t<std::int64_t> F({ssize_t(m.triangles.size()), ssize_t(3)});
+  auto f = F.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < m.triangles.size(); ++i)
+    for (int k = 0; k < 3; ++k) f(ssize_t(i), k) = m.triangles[i][k];
+  const auto creases = crease_edges(m);
+  py::array_t<std::int64_t> C({ssize_t(creases.size()), ssize_t(2)});
+  auto c = C.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < creases.size(); ++i)
+    for (int k = 0; k < 2; ++k) c(ssize_t(i), k) = creases[i][k];
+  return py::make_tuple(V, F, C);
+}
+
+py::list export_clump_files(const py::object& particle, const std::string& format, const py::object& path, double scale,
+                            double density, bool force, int threads) {
+  const ParticlePtr p = as_particle(particle);
+  const std::string out = as_path(path);
+  if (!(scale > 0)) throw InputError("scale", "", "must be a number > 0");
+  if (!(density > 0)) throw InputError("density", "", "must be a number > 0");
+  ExportOptions o;
+  o.format = parse_clump_format(format);
+  o.scale = scale;
+  o.density = density;
+  const bool needs_mass = o.format == ClumpFormat::LammpsMolecule || o.format == ClumpFormat::DemeCsv;
+  const ParticleGeometry& g = p->geometry();
+  Control control;
+  const MassProperties m = run_interruptible(threads, control, py::none(), [&] {
+    if (needs_mass && !force) g.require_radial_graph("its mass properties are not exact (force=True writes them anyway)");
+    return needs_mass ? mass_properties(g) : MassProperties{};
+  });
+  py::list written;
+  for (const auto& f : export_clump(g.particle(), m, o)) {
+    cli::write_file_atomic(out + f.suffix, f.content);
+    written.append(out + f.suffix);
+  }
+  return written;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenes and impacts.
+
+struct PyScene {
+  dem::Scene scene;
+};
+
+PyScene load_scene(const py::object& path, const std::string& orientation, const std::string& mass, const std::string& rotation) {
+  PyScene s{dem::load_scene(as_path(path))};
+  dem::apply_overrides(s.scene, {orientation, mass, rotation}, "");
+  return s;
+}
+
+PyScene parse_scene(const std::string& text, const std::string& source, const std::string& orientation,
+                    const std::string& mass, const std::string& rotation) {
+  PyScene s{dem::parse_scene(text, source)};
+  dem::apply_overrides(s.scene, {orientation, mass, rotation}, "");
+  return s;
+}
+
+py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<std::uint64_t> count,
+                  std::optional<std::uint64_t> seed, int threads, const py::object& progress) {
+  const dem::Scene& s = ps.scene;
+  ParticlePtr p;
+  std::string source = s.particle_file;
+  if (!particle.is_none()) {
+    p = as_particle(particle);
+    source = p->source();
+  }
+  if (count && (*count < 1 || *count > 100'000'000)) throw InputError("count", std::to_string(*count), "must be an integer from 1 to 100000000");
+  const dem::ImpactOptions o = p ? optimize::scene_impact_options(s, normalised(p->particle()), source)
+                                 : optimize::scene_impact_options(s, std::string());
+  const dem::ImpactEngine engine = dem::make_engine(s, o, source);
+  if (seed && !s.orientation_file.empty())
+    throw InputError("seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
+  const std::uint64_t the_seed = seed ? *seed : s.seed;
+  const std::uint64_t n = count ? *count : (s.orientation_file.empty() ? s.count : 0);
+  const auto q = dem::impact_orientations(s, n, the_seed);
+  Control control;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = run_interruptible(threads, control, progress, [&] {
+    return dem::run_ensemble(engine, q, [&](std::size_t done, std::size_t total) {
+      control.fraction = double(done) / double(total);
+      control.check();
+    });
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json summary = dem::impact_summary(s, o, engine, source, the_seed, r, kVersion);
+  const int used = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
+  summary["run"] = {{"wall_time_s", wall}, {"threads", used}, {"impacts_per_s", double(r.size()) / wall}};
+  py::dict columns;
+  for (std::size_t c = 0; c < dem::kImpactColumns.size(); ++c) {
+    const std::string name(dem::kImpactColumns[c]);
+    if (name == "complete" || name == "multi_contact_predicted") {
+      py::array_t<bool> a(ssize_t(r.size()));
+      for (std::size_t i = 0; i < r.size(); ++i) a.mutable_data()[i] = dem::impact_value(c, i, q[i], r[i]) != 0;
+      columns[py::str(name)] = a;
+    } else if (dem::kImpactIntegerColumns[c]) {
+      py::array_t<std::int64_t> a(ssize_t(r.size()));
+      for (std::size_t i = 0; i < r.size(); ++i) a.mutable_data()[i] = std::int64_t(dem::impact_value(c, i, q[i], r[i]));
+      columns[py::str(name)] = a;
+    } else {
+      py::array_t<double> a(ssize_t(r.size()));
+      for (std::size_t i = 0; i < r.size(); ++i) a.mutable_data()[i] = dem::impact_value(c, i, q[i], r[i]);
+      columns[py::str(name)] = a;
+    }
+  }
+  return py::make_tuple(columns, to_python(summary));
+}
+
+py::dict support(const py::object& particle, const PyScene& ps, const std::string& measure, std::uint64_t normals,
+                 bool random, std::uint64_t seed, int bins, double tol, std::uint64_t multi_contact_directions, int threads) {
+  const ParticlePtr p = as_particle(particle);
+  optimize::SupportReportOptions o;
+  o.measure = measure;
+  o.normals = normals;
+  o.random = random;
+  o.seed = seed;
+  o.bins = bins;
+  o.tol = tol;
+  o.multi_contact_directions = multi_contact_directions;
+  Control control;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Particle np = normalised(p->particle());
+  nlohmann::json j = run_interruptible(threads, control, py::none(), [&] {
+    return optimize::support_report(np, p->source(), ps.scene, o).json;
+  });
+  j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return to_python(j);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ParticlePtr optimize_particle(const py::object& reference, std::size_t n, std::uint64_t seed, double max_seconds,
+                              std::uint64_t max_evals, const py::object& progress, int threads, py::kwargs kw) {
+  const ParticlePtr ref = as_particle(reference);
+  optimize::ParticleOptimizeOptions o;
+  o.flag_prefix = "";
+  o.n = n;
+  o.seed = seed;
+  o.max_seconds = max_seconds;
+  o.max_evals = max_evals;
+  for (auto [key, value] : kw) {
+    const std::string k = py::str(key);
+    if (k == "bins") o.bins = value.cast<int>();
+    else if (k == "rays") o.rays = value.cast<std::uint64_t>();
+    else if (k == "rays_start") o.rays_start = value.cast<std::uint64_t>();
+    else if (k == "threshold") o.threshold = value.cast<double>();
+    else if (k == "target") o.target = value.cast<double>();
+    else if (k == "stall") o.stall = value.cast<std::uint64_t>();
+    else if (k == "refresh") o.refresh = value.cast<std::uint64_t>();
+    else if (k == "r_min") o.r_min = value.cast<double>();
+    else if (k == "r_max") o.r_max = value.cast<double>();
+    else if (k == "sink_max") o.sink_max = value.cast<double>();
+    else if (k == "free_directions") o.free_directions = value.cast<bool>();
+    else if (k == "starts") o.starts = value.cast<std::uint64_t>();
+    else if (k == "match") o.match = value.cast<std::string>();
+    else if (k == "scene") o.scene = as_path(py::reinterpret_borrow<py::object>(value));
+    else if (k == "contact_weight") o.contact_weight = value.cast<double>();
+    else if (k == "contact_directions") o.contact_directions = value.cast<std::uint64_t>();
+    else throw py::type_error("optimize() got an unexpected keyword argument '" + k + "'");
+  }
+  Control control;
+  o.stop = &control.stop;
+  o.progress = [&](double f) { control.fraction = f; };
+  const EmbreeDevice& device = ref->geometry().device();
+  const optimize::ParticleOptimizeResult r = run_interruptible(
+      threads, control, progress, [&] { return optimize::optimize_particle(ref->file(), ref->source(), o, device); });
+  if (r.interrupted) throw Interrupted("optimize: interrupted");  // stop was set without a Python error
+  return std::make_shared<PyParticle>(r.particle, "<optimize>");
+}
+
+}  // namespace
+
+}  // namespace qsphere::python
+
+PYBIND11_MODULE(qsphere, m) {
+  using namespace qsphere;
+  using namespace qsphere::python;
+  m.doc() =
+      "qsphere: randomly shaped quasi-spherical multi-sphere particles: exact geometry, depth statistics, "
+      "mass properties, meshes, the optimiser and wall-impact ensembles.\n\n"
+      "Units: geometry in the particle's length unit (normalised particles: R = 1; depths /R), DEM in SI "
+      "(m, kg, s, N); quaternions (qw, qx, qy, qz) map body to world. Heavy calls release the GIL, run on "
+      "`threads` cores (0: all) and stop on Ctrl-C with KeyboardInterrupt. Input that breaks a rule raises "
+      "ValueError with the message the qsphere command prints.";
+  m.attr("__version__") = kVersion;
+
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const qsphere::InputError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const qsphere::Interrupted& e) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    } catch (const qsphere::Error& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+  });
+
+  py::class_<PyParticle, ParticlePtr>(m, "Particle",
+                                      "A multi-sphere particle: the enveloping sphere (centre O, radius R) and N subspheres "
+                                      "in the particle frame, with the record of how it was made (meta).")
+      .def(py::init([](const py::object& source, double enveloping_radius, const py::object& meta) {
+             if (py::isinstance<py::str>(source) || py::hasattr(source, "__fspath__")) {
+               if (!meta.is_none()) throw py::type_error("meta is only for a particle made from an array");
+               return as_particle(source);
+             }
+             if (!py::isinstance<py::array>(source) && !py::isinstance<py::sequence>(source))
+               throw py::type_error("Particle: expected a path or an N×4 array of x, y, z, r");
+             return particle_from_array(source.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>(),
+                                        enveloping_radius, meta);
+           }),
+           "source"_a, "enveloping_radius"_a = 1.0, "meta"_a = py::none(),
+           "Particle(path) reads a particle file (qsphere-particle/1 JSON); Particle(spheres, enveloping_radius=1, "
+           "meta=None) takes an N×4 array of x, y, z, r (the particle's unit) and R, checked as files are "
+           "(|X_k| + R_k <= R (1 + 1e-12), r > 0, finite). ValueError names the file or `spheres` and the entry.")
+      .def_property_readonly("spheres", &spheres_view, "N×4 read-only view (x, y, z, r) of the subspheres, no copy")
+      .def_property_readonly("enveloping_radius", [](const PyParticle& p) { return p.particle().enveloping_radius; },
+                             "R, in the particle's unit")
+      .def_property_readonly("meta", [](const PyParticle& p) { return to_python(p.file().meta); },
+                             "the record: generator, parameters, seed, version (a dict)")
+      .def_property_readonly("source", &PyParticle::source, "the file it was read from, or <array>, <optimize>, <generate>")
+      .def("__len__", [](const PyParticle& p) { return p.particle().spheres.size(); })
+      .def("__repr__",
+           [](const PyParticle& p) {
+             return "qsphere.Particle(N=" + std::to_string(p.particle().spheres.size()) +
+                    ", R=" + format_double(p.particle().enveloping_radius) + ", source='" + p.source() + "')";
+           })
+      .def("to_json", [](const PyParticle& p) { return particle_to_json(p.file()); },
+           "The file text (17 significant digits: a round trip is bit-exact).")
+      .def("save", [](const PyParticle& p, const py::object& path) { cli::write_file_atomic(as_path(path), particle_to_json(p.file())); },
+           "path"_a, "Writes the particle file atomically (a temporary file renamed when complete).");
+
+  m.def(
+      "generate_regular",
+      [](std::size_t n, double radius, double depth, std::uint64_t seed, const std::string& grid) {
+        if (grid != "fibonacci" && grid != "icosphere") throw InputError("grid", grid, "must be fibonacci or icosphere");
+        if (n < 1 || n > 10000000) throw InputError("n", std::to_string(n), "must be an integer from 1 to 10000000");
+        RegularParticleOptions o;
+        o.n = n;
+        o.radius = radius;
+        o.depth = depth;
+        o.seed = seed;
+        o.grid = grid == "icosphere" ? GridKind::Icosphere : GridKind::Fibonacci;
+        return std::make_shared<PyParticle>(generate_regular_particle(o), "<generate>");
+      },
+      "n"_a = 300, "radius"_a = 0.2, "depth"_a = 0.05, "seed"_a = 1, "grid"_a = "fibonacci",
+      "The paper's regular (reference) particle: N subspheres of radius `radius`·R on the rays through a grid "
+      "(fibonacci, any N; icosphere, N = 10·4^L + 2), |X_k| = R − R_k − depth·R·U_k with U_k from `seed`. "
+      "Identical to `qsphere generate regular`.");
+
+  m.def("rho", &rho, "particle"_a, "directions"_a, "angles"_a = false, "threads"_a = 0,
+        "Exact ρ (particle length unit) along each direction: an M×3 array of x, y, z (any non-zero length; "
+        "normalised as `qsphere rho` does) or, with angles=True, M×2 of phi, psi in radians. Returns M "
+        "float64, NaN where the ray meets no subsphere. Bit-identical to `qsphere rho`.");
+
+  m.def("profile", &profile, "particle"_a, "rays"_a = 1'000'000, "bins"_a = 30, "measure"_a = "solid-angle",
+        "random"_a = false, "seed"_a = 0, "range"_a = py::none(), "exact"_a = false, "tol"_a = 1e-10, "force"_a = false,
+        "threads"_a = 0, "progress"_a = py::none(),
+        "Depth statistics z = R − ρ (/R): the dict `qsphere profile --json` prints (qsphere-profile/1; with "
+        "exact=True, qsphere-exact-profile/1 of `profile --exact --json`), arrays as numpy arrays. "
+        "measure: solid-angle | paper-angles; range: (lo, hi) of the histogram instead of [0, z_max]; "
+        "progress: called with the fraction done.");
+
+  m.def("props", &props, "particle"_a, "density"_a = 1.0, "scale"_a = 1.0, "force"_a = false, "threads"_a = 0,
+        "Exact mass properties of the particle solid and of its enveloping sphere: the dict of `qsphere props --json` "
+        "(lengths × scale, masses × density; inertia 3×3 about the centroid, axes as columns).");
+
+  m.def("mesh", &mesh, "particle"_a, "tolerance"_a = 1e-3, "path"_a = py::none(), "threads"_a = 0,
+        "Crease-conforming closed mesh of the outer surface: (V, F, C) with V the vertices (nv×3, particle "
+        "unit, on the true surface), F the triangles (nf×3, counter-clockwise from outside) and C the crease "
+        "edges (nc×2 vertex indices: edges between triangles on different subspheres). tolerance: chord error "
+        "bound /R. With `path` (.off .obj .ply .stl .vtp) also writes the file `qsphere mesh` writes.");
+
+  m.def("export", &export_clump_files, "particle"_a, "format"_a, "path"_a, "scale"_a = 1.0, "density"_a = 2200.0,
+        "force"_a = false, "threads"_a = 0,
+        "Writes the subspheres in a DEM code's clump format (xyzr, liggghts, yade, lammps, deme, vtp) as "
+        "`qsphere export` does; returns the paths written.");
+
+  py::class_<PyScene>(m, "Scene", "An impact scene (TOML): particle, scale, mass model, materials, impacts, effects, integrator.")
+      .def_static("load", &load_scene, "path"_a, "orientation"_a = "", "mass"_a = "", "rotation"_a = "",
+                  "Reads and checks a scene file; orientation (uniform | paper-angles), mass (enveloping-sphere | "
+                  "solid) and rotation (none | isotropic | full) override the file's, as `qsphere impact` flags do.")
+      .def_static("parse", &parse_scene, "text"_a, "source"_a = "<string>", "orientation"_a = "", "mass"_a = "",
+                  "rotation"_a = "", "A scene from TOML text; `source` names it in errors.")
+      .def_property_readonly("source", [](const PyScene& s) { return s.scene.source; })
+      .def_property_readonly("particle_file", [](const PyScene& s) { return s.scene.particle_file; })
+      .def_property_readonly("scale", [](const PyScene& s) { return s.scene.scale; }, "R in m")
+      .def_property_readonly("v0", [](const PyScene& s) { return s.scene.v0; }, "approach speed, m/s")
+      .def_property_readonly("count", [](const PyScene& s) { return s.scene.count; })
+      .def_property_readonly("seed", [](const PyScene& s) { return s.scene.seed; })
+      .def_property_readonly("mass_model", [](const PyScene& s) { return std::string(dem::name(s.scene.mass_model)); })
+      .def_property_readonly("orientation", [](const PyScene& s) { return std::string(dem::name(s.scene.orientation)); })
+      .def_property_readonly("rotation", [](const PyScene& s) { return std::string(dem::name(s.scene.effects.rotation)); })
+      .def("__repr__", [](const PyScene& s) { return "qsphere.Scene('" + s.scene.source + "')"; });
+
+  m.def("impacts", &impacts, "scene"_a, "particle"_a = py::none(), "count"_a = py::none(), "seed"_a = py::none(),
+        "threads"_a = 0, "progress"_a = py::none(),
+        "An impact ensemble of the scene (of `particle` instead of the scene's particle.file): returns "
+        "(columns, summary): a dict of numpy arrays named as the columns of impacts.csv, one entry per impact "
+        "(SI units), and summary.json as a dict. The same seed gives the same values at any thread count, "
+        "and the same as `qsphere impact`.");
+
+  m.def("support", &support, "particle"_a, "scene"_a, "measure"_a = "", "normals"_a = 0, "random"_a = false,
+        "seed"_a = 0, "bins"_a = 40, "tol"_a = 1e-10, "multi_contact_directions"_a = 200000, "threads"_a = 0,
+        "Where a wall meets the particle: the dict of `qsphere support --json` (owner regions, support depth /R, "
+        "contact radius, the single-contact impacts the scene predicts, N and s). normals > 0 samples that many "
+        "directions instead of the exact integrals.");
+
+  m.def("optimize", &optimize_particle, "reference"_a, "n"_a = 160, "seed"_a = 1, "max_seconds"_a = 10.0,
+        "max_evals"_a = 0, "progress"_a = py::none(), "threads"_a = 0,
+        "A statistically similar N-subsphere particle (the paper's section 3), as `qsphere optimize`: keywords "
+        "bins, rays, rays_start, threshold, target, stall, refresh, r_min, r_max, sink_max, free_directions, "
+        "starts, match (depth | contact | both), scene, contact_weight, contact_directions as its flags. "
+        "Returns the Particle with its record in meta. With max_seconds=0 and max_evals set the result is "
+        "the same at any thread count; progress is called with the fraction of the budget done.");
+}
