@@ -71,10 +71,11 @@ def main():
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(6, 4))
-        edges = np.linspace(0, 1.05 * columns["f_max"].max(), 41)
-        counts, _ = np.histogram(columns["f_max"], bins=edges)
+        f, f_sphere = columns["f_max"], sphere_columns["f_max"][0]
+        edges = np.linspace(0.95 * min(f.min(), f_sphere), 1.05 * max(f.max(), f_sphere), 41)
+        counts, _ = np.histogram(f, bins=edges)
         ax.bar(edges[:-1], counts / counts.sum(), width=np.diff(edges), align="edge", label="reference (N = 300)")
-        ax.axvline(sphere_columns["f_max"][0], color="k", ls="--", label="sphere (p = 1)")
+        ax.axvline(f_sphere, color="k", ls="--", label="sphere (p = 1)")
         ax.set_xlabel("F_max (N)")
         ax.set_ylabel("probability")
         ax.set_title(f"Fig. 6: maximum contact force, {summary['count']} impacts")
