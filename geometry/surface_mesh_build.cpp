@@ -319,6 +319,7 @@ std::vector<std::array<int, 2>> crease_edges(const TriangleMesh& m) {
       if (!fresh && it->second != m.triangle_sphere[t]) out.push_back({a, b});
     }
   std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());  // an edge of three or more triangles
   return out;
 }
 

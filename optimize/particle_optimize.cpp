@@ -21,23 +21,23 @@ namespace {
 
 std::string read_scene_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot read the file");
+  if (!in) throw InputError(path, "", "cannot read the scene file");
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
 }
 
+// "--max-evals" as a flag, "max_evals" as a keyword.
+std::string flag_name(const ParticleOptimizeOptions& a, std::string name) {
+  if (!a.flag_prefix.empty()) return a.flag_prefix + name;
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+
 }  // namespace
 
-ParticleOptimizeResult optimize_particle(const ParticleFile& rf, const std::string& reference_source,
-                                         const ParticleOptimizeOptions& a, const EmbreeDevice& device,
-                                         const CheckpointFile* saved, const std::string& resume_source) {
-  // "--max-evals" as a flag, "max_evals" as a keyword.
-  const auto flag = [&](std::string name) {
-    if (!a.flag_prefix.empty()) return a.flag_prefix + name;
-    std::replace(name.begin(), name.end(), '-', '_');
-    return name;
-  };
+void check_options(const ParticleOptimizeOptions& a) {
+  const auto flag = [&](const char* name) { return flag_name(a, name); };
   const auto require_in = [&](bool ok, const char* name, const std::string& rule) {
     if (!ok) throw InputError(flag(name), "", rule);
   };
@@ -53,11 +53,21 @@ ParticleOptimizeResult optimize_particle(const ParticleFile& rf, const std::stri
   require_in(a.max_evals != 0 || a.max_seconds > 0 || a.stall != 0 || a.target > 0, "max-evals",
              "give at least one stopping rule (evaluations, seconds, stall or target)");
   const bool contact = a.match != "depth";
-  require_in(!contact || !a.scene.empty(), "scene", "--match " + a.match + " needs an impact scene");
-  require_in(contact || a.scene.empty(), "scene", "only with --match contact or both");
-  require_in(a.match == "both" || a.contact_weight == 1, "contact-weight", "only with --match both");
+  require_in(!contact || !a.scene.empty(), "scene", flag("match") + " " + a.match + " needs an impact scene");
+  require_in(contact || a.scene.empty(), "scene", "only with " + flag("match") + " contact or both");
+  require_in(a.match == "both" || a.contact_weight == 1, "contact-weight", "only with " + flag("match") + " both");
   require_in(a.contact_weight >= 0 && std::isfinite(a.contact_weight), "contact-weight", "must be finite and >= 0");
+}
 
+ParticleOptimizeResult optimize_particle(const ParticleFile& rf, const std::string& reference_source,
+                                         const ParticleOptimizeOptions& a, const EmbreeDevice& device,
+                                         const CheckpointFile* saved, const std::string& resume_source) {
+  check_options(a);
+  const bool contact = a.match != "depth";
+  const auto flag = [&](const char* name) { return flag_name(a, name); };
+  const auto require_in = [&](bool ok, const char* name, const std::string& rule) {
+    if (!ok) throw InputError(flag(name), "", rule);
+  };
   const ParticleGeometry ref(normalised(rf.particle), device, reference_source);
   ShapeOptimizeOptions o;
   o.shape.n = a.n;
@@ -65,7 +75,7 @@ ParticleOptimizeResult optimize_particle(const ParticleFile& rf, const std::stri
   require_in(o.shape.rays >= 1000, "rays", "at least 1000 training directions");
   o.shape.rays_start = a.rays_start ? a.rays_start : std::min(o.shape.rays, default_start_rays(a.n));
   require_in(o.shape.rays_start >= 1000, "rays-start", "at least 1000 training directions");
-  require_in(o.shape.rays_start <= o.shape.rays, "rays-start", "must not exceed --rays");
+  require_in(o.shape.rays_start <= o.shape.rays, "rays-start", "must not exceed " + flag("rays"));
   o.shape.r_min = a.r_min;
   o.shape.r_max = a.r_max;
   o.shape.sink_max = a.sink_max;

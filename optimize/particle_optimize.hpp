@@ -43,6 +43,11 @@ struct ParticleOptimizeResult {
   std::optional<ContactReference> contact_reference;  ///< contact goal only
 };
 
+/// The rules of `o` that need no file (ranges, a stopping rule, the contact options' pairing):
+/// InputError naming the option, as optimize_particle raises them. Callers that read files check
+/// these first.
+void check_options(const ParticleOptimizeOptions& o);
+
 /// Optimises an N-subsphere particle whose depth histogram (or contact statistics) match the
 /// particle `reference` read from `reference_source` (a path; meta.reference). `resume`, when
 /// given, continues an interrupted run and must belong to the same run (require_same_run, naming

@@ -46,7 +46,7 @@ if(QSPHERE_BUILD_PYTHON)
     get_filename_component(name ${t} NAME_WE)
     add_test(NAME Python.${name}
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
-    set_tests_properties(Python.${name} PROPERTIES
+    set_tests_properties(Python.${name} PROPERTIES TIMEOUT 600
       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;QSPHERE_EXE=$<TARGET_FILE:qsphere>;QSPHERE_DATA=${PROJECT_SOURCE_DIR}/data;QSPHERE_EXAMPLES=${PROJECT_SOURCE_DIR}/tools/examples;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()

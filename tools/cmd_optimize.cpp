@@ -96,6 +96,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       // set-up stops the search before its first evaluation, so the command always ends with a
       // clean code (130 and a checkpoint if asked for), never by the signal.
       const StopOnSignal stop;
+      optimize::check_options(a->o);  // before any file is read, as always
       const EmbreeDevice device;
       const ParticleFile rf = read_particle(a->reference);
       std::optional<optimize::CheckpointFile> saved;

@@ -1,5 +1,6 @@
-# The examples under tools/examples/ run: study.py (Table 2's reference row and Fig. 6 from
-# Python) and, where Yade is installed, yade_clump.py (one wall impact of a qsphere clump in Yade).
+# The examples under tools/examples/ run: tour.py (the README's), study.py (Table 2's reference
+# row and Fig. 6 from Python; matplotlib comes with tools/setup) and, where Yade is installed,
+# yade_clump.py (one wall impact of a qsphere clump in Yade).
 import os
 import re
 import shutil
@@ -13,7 +14,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(EXAMPLES)))
 
 
 def test_study_prints_the_reference_row_and_draws_fig6(tmp_path):
-    pytest.importorskip("matplotlib")
     figure = tmp_path / "fig6.png"
     r = subprocess.run([sys.executable, os.path.join(EXAMPLES, "study.py"), "--count", "400", "--figure", str(figure)],
                        capture_output=True, text=True, cwd=tmp_path)

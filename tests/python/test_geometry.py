@@ -79,13 +79,28 @@ def test_mesh_writes_the_cli_file_and_returns_its_arrays(reference, reference_pa
     # Closed and 2-manifold: every undirected edge in exactly two triangles, once in each direction.
     directed = {(int(a), int(b)) for t in F for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
     assert len(directed) == 3 * len(F) and all((b, a) in directed for a, b in directed)
-    # Crease edges: independent check, both ends on (at least) two subspheres to 1e-12 R.
+    # Crease edges, checked independently: a triangle whose three vertices lie on exactly one
+    # subsphere (to 1e-12 R; vertices are on the surface to ~1e-15 R) is on that subsphere; an
+    # edge between two such triangles is a crease edge exactly when their subspheres differ.
     s = reference.spheres
-    dist = np.abs(np.linalg.norm(V[:, None, :] - s[None, :, :3], axis=2) - s[None, :, 3])
-    on_two = np.sort(dist, axis=1)[:, 1] < 1e-12
-    assert len(C) > 0 and C.shape[1] == 2
-    assert on_two[C[:, 0]].all() and on_two[C[:, 1]].all()
-    assert all((int(a), int(b)) in directed or (int(b), int(a)) in directed for a, b in C)
+    on = np.abs(np.linalg.norm(V[:, None, :] - s[None, :, :3], axis=2) - s[None, :, 3]) < 1e-12
+    common = on[F[:, 0]] & on[F[:, 1]] & on[F[:, 2]]
+    sphere_of = np.where(common.sum(axis=1) == 1, common.argmax(axis=1), -1)
+    assert (common.sum(axis=1) >= 1).all()  # every triangle lies on a subsphere
+    creases = {(int(a), int(b)) for a, b in C}
+    assert all(a < b for a, b in creases) and len(creases) == len(C)
+    triangles_of = {}
+    for t, (a, b, c) in enumerate(F):
+        for e in ((a, b), (b, c), (c, a)):
+            triangles_of.setdefault((int(min(e)), int(max(e))), []).append(t)
+    checked = 0
+    for e, ts in triangles_of.items():
+        assert len(ts) == 2
+        k0, k1 = sphere_of[ts[0]], sphere_of[ts[1]]
+        if k0 >= 0 and k1 >= 0:
+            checked += 1
+            assert (e in creases) == (k0 != k1), e
+    assert checked > 0.9 * len(triangles_of) and len(creases) > 0
     with pytest.raises(ValueError, match="unknown mesh extension"):
         qsphere.mesh(reference, path=tmp_path / "m.xyz")
 

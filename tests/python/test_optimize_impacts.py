@@ -93,8 +93,10 @@ def test_optimize_equals_qsphere_optimize_under_an_evaluation_budget(reference_p
 
 def test_optimize_calls_progress_and_stops_on_its_exception(reference):
     seen = []
-    qsphere.optimize(reference, n=20, max_seconds=0, max_evals=30, rays=1000, rays_start=1000, progress=seen.append)
-    assert seen and seen[-1] == 1.0 and all(0 <= f <= 1 for f in seen)
+    # A second or so of evaluations: the callable is called about every 50 ms, then with 1.0.
+    qsphere.optimize(reference, n=20, max_seconds=0, max_evals=3000, rays=1000, rays_start=1000, progress=seen.append)
+    assert seen[-1] == 1.0 and any(0 < f < 1 for f in seen) and all(0 <= f <= 1 for f in seen)
+    assert seen == sorted(seen)
 
     class Enough(Exception):
         pass
@@ -111,7 +113,7 @@ def test_optimize_rejects_bad_options_by_keyword(reference):
         qsphere.optimize(reference, max_seconds=0)
     with pytest.raises(ValueError, match="^n: must be an integer from 4"):
         qsphere.optimize(reference, n=2, max_evals=1)
-    with pytest.raises(ValueError, match="^scene: --match contact needs an impact scene"):
+    with pytest.raises(ValueError, match="^scene: match contact needs an impact scene"):
         qsphere.optimize(reference, max_evals=1, match="contact")
     with pytest.raises(TypeError, match="colour"):
         qsphere.optimize(reference, max_evals=1, colour=1)

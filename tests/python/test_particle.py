@@ -1,6 +1,7 @@
 # Particles from files, arrays and the generator; the N×4 view; save; errors as ValueError.
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -45,6 +46,17 @@ def test_particle_from_array_round_trips_through_save(tmp_path):
     assert not list(tmp_path.glob("*.tmp*"))  # the temporary file was renamed
 
 
+def test_meta_round_trips_with_its_arrays_and_refuses_nan(reference):
+    # A particle's own meta holds numpy arrays (the optimiser's bin edges): they go back as lists.
+    meta = dict(reference.meta, edges=np.array([0.0, 0.5, 1.0]))
+    p = qsphere.Particle(reference.spheres, meta=meta)
+    assert np.array_equal(p.meta["edges"], [0.0, 0.5, 1.0]) and p.meta["seed"] == reference.meta["seed"]
+    with pytest.raises(ValueError, match="^meta: must be a JSON-serialisable dict"):
+        qsphere.Particle(reference.spheres, meta={"x": float("nan")})
+    with pytest.raises(ValueError, match="^meta: must be a JSON-serialisable dict"):
+        qsphere.Particle(reference.spheres, meta={"x": object()})
+
+
 def test_a_non_contiguous_or_float32_array_is_converted():
     base = np.zeros((2, 8))
     base[:, ::2] = [[0.1, 0, 0, 0.8], [-0.2, 0.1, 0, 0.7]]
@@ -61,11 +73,11 @@ def test_a_non_contiguous_or_float32_array_is_converted():
         (np.array([[0, 0, 0, -0.1]]), "spheres: spheres[0]"),        # negative radius
         (np.array([[np.nan, 0, 0, 0.1]]), "spheres: spheres[0]"),    # not finite
         (np.zeros((0, 4)), "spheres"),                               # no subsphere
-        (np.zeros((3, 3)), "spheres: must be an N×4 array"),
+        (np.zeros((3, 3)), "spheres: must be an N×4 array of x, y, z, r (got shape (3, 3))"),
     ],
 )
 def test_invalid_spheres_raise_value_error_naming_the_entry(spheres, message):
-    with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(ValueError, match=re.escape(message)):
         qsphere.Particle(spheres)
 
 

@@ -1,6 +1,7 @@
 # Heavy calls release the GIL (other Python threads run meanwhile, several calls run at once) and
 # stop on Ctrl-C with KeyboardInterrupt.
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -31,9 +32,10 @@ def test_other_python_threads_run_while_a_call_computes(reference):
     end = time.monotonic()
     stop.set()
     t.join()
-    # Had the call held the GIL, the counter could not have ticked between its start and end.
+    # Had the call held the GIL, the counter could not have ticked between its start and end (at
+    # most one tick races the boundaries); released, it ticks about once a millisecond.
     inside = [x for x in ticks if start < x < end]
-    assert len(inside) >= 2, (len(inside), end - start)
+    assert len(inside) >= 10, (len(inside), end - start)
 
 
 def test_concurrent_calls_from_two_threads_give_the_serial_results(reference):
@@ -53,16 +55,24 @@ def test_concurrent_calls_from_two_threads_give_the_serial_results(reference):
 
 
 def interrupt(code, data):
-    """Starts `code` in a fresh interpreter, sends SIGINT once it prints 'started', and returns
-    (returncode, stdout, stderr)."""
+    """Starts `code` in a fresh interpreter, sends SIGINT half a second after it prints 'started',
+    and returns (returncode, stdout, stderr). The child is killed if it does not start within
+    60 s or end within 120 s after the signal (a failure, never a hang)."""
     env = dict(os.environ, QSPHERE_DATA=data)
     p = subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True, env=env)
-    assert p.stdout.readline().strip() == "started"
-    time.sleep(0.5)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
-    return p.returncode, out, err
+    try:
+        ready, _, _ = select.select([p.stdout], [], [], 60)
+        assert ready, "the child did not start"
+        assert p.stdout.readline().strip() == "started"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=120)
+        return p.returncode, out, err
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
 
 
 def test_ctrl_c_interrupts_an_impact_ensemble(data):
@@ -84,22 +94,29 @@ def test_ctrl_c_interrupts_an_impact_ensemble(data):
 
 
 def test_ctrl_c_interrupts_rho(data):
+    # One call of 4·10⁷ directions (about 5 s here); the child first measures its rate on 10⁶, so
+    # "stopped early" is judged against this machine's own speed: a call that ignored the signal
+    # would run to its end, one that stops does so within a chunk of 2¹⁸ directions.
     code, out, err = interrupt(
         """
-        import os, numpy as np, qsphere
+        import os, time, numpy as np, qsphere
         p = qsphere.Particle(os.path.join(os.environ["QSPHERE_DATA"], "particles", "reference.json"))
-        d = np.random.default_rng(0).normal(size=(10_000_000, 3))
+        d = np.random.default_rng(0).normal(size=(40_000_000, 3))
+        t = time.monotonic(); qsphere.rho(p, d[:1_000_000]); rate = 1_000_000 / (time.monotonic() - t)
         print("started", flush=True)
+        t = time.monotonic()
         try:
-            for _ in range(60):  # minutes of work in all
-                qsphere.rho(p, d)
+            qsphere.rho(p, d)
             print("finished")
         except KeyboardInterrupt:
-            print("interrupted")
+            print("interrupted", time.monotonic() - t, len(d) / rate)
         """,
         data,
     )
-    assert out.strip().endswith("interrupted"), (out, err)
+    words = out.split()
+    assert words[-3] == "interrupted", (out, err)
+    elapsed, whole = float(words[-2]), float(words[-1])
+    assert elapsed < 0.6 * whole, (elapsed, whole)
 
 
 def test_ctrl_c_interrupts_the_optimiser(data):

@@ -4,7 +4,8 @@
 // geometry in the particle's length unit (depths /R), DEM in SI; quaternions map body to world.
 // Thread-safety: every heavy call releases the GIL and computes on a TBB arena of `threads`
 // (0: all cores); particles and scenes are immutable, so calls from several Python threads may
-// run at once.
+// run at once. Ctrl-C stops rho, the sampled profile, optimize and impacts early; the exact
+// calls finish first (bounded), then raise KeyboardInterrupt.
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -148,26 +149,37 @@ auto run_interruptible(int threads, Control& control, const py::object& progress
       }
       cv.notify_all();
     });
-    for (;;) {
-      {
-        py::gil_scoped_release nogil;
-        std::unique_lock<std::mutex> l(m);
-        if (cv.wait_for(l, std::chrono::milliseconds(50), [&] { return done; })) break;
-      }
-      if (python_error) continue;  // stopping: wait for the worker
-      if (PyErr_CheckSignals() != 0) {
-        python_error.emplace();
-        control.stop = true;
-      } else if (!progress.is_none()) {
-        try {
-          progress(control.fraction.load());
-        } catch (py::error_already_set& e) {
-          python_error.emplace(std::move(e));
+    // The worker is joined on every path out (it holds references to this frame).
+    const auto wait_for_worker = [&] {
+      py::gil_scoped_release nogil;
+      worker.join();
+    };
+    try {
+      for (;;) {
+        {
+          py::gil_scoped_release nogil;
+          std::unique_lock<std::mutex> l(m);
+          if (cv.wait_for(l, std::chrono::milliseconds(50), [&] { return done; })) break;
+        }
+        if (python_error) continue;  // stopping: wait for the worker (a second Ctrl-C is ignored)
+        if (PyErr_CheckSignals() != 0) {
+          python_error.emplace();
           control.stop = true;
+        } else if (!progress.is_none()) {
+          try {
+            progress(control.fraction.load());
+          } catch (py::error_already_set& e) {
+            python_error.emplace(std::move(e));
+            control.stop = true;
+          }
         }
       }
+    } catch (...) {
+      control.stop = true;
+      wait_for_worker();
+      throw;
     }
-    worker.join();
+    wait_for_worker();
   }
   if (python_error) throw std::move(*python_error);
   if (error) std::rethrow_exception(error);
@@ -200,12 +212,14 @@ class PyParticle {
 
 using ParticlePtr = std::shared_ptr<PyParticle>;
 
-static_assert(sizeof(Sphere) == 4 * sizeof(double), "Sphere is x, y, z, r: the N×4 view relies on it");
+static_assert(sizeof(Sphere) == 4 * sizeof(double) && offsetof(Sphere, radius) == 3 * sizeof(double),
+              "Sphere is x, y, z, r: the N×4 view relies on it");
 
 ParticlePtr particle_from_array(py::array_t<double, py::array::c_style | py::array::forcecast> spheres,
                                 double enveloping_radius, const py::object& meta) {
   if (spheres.ndim() != 2 || spheres.shape(1) != 4)
-    throw InputError("spheres", "", "must be an N×4 array of x, y, z, r (got " + std::to_string(spheres.ndim()) + " dimensions)");
+    throw InputError("spheres", "", "must be an N×4 array of x, y, z, r (got shape " +
+                                        std::string(py::str(py::tuple(py::cast(std::vector<ssize_t>(spheres.shape(), spheres.shape() + spheres.ndim()))))) + ")");
   ParticleFile f;
   f.particle.enveloping_radius = enveloping_radius;
   const auto s = spheres.unchecked<2>();
@@ -214,7 +228,18 @@ ParticlePtr particle_from_array(py::array_t<double, py::array::c_style | py::arr
     f.particle.spheres[std::size_t(i)] = {Eigen::Vector3d(s(i, 0), s(i, 1), s(i, 2)), s(i, 3)};
   validate_particle(f.particle, "spheres");
   if (!meta.is_none()) {
-    const std::string text = py::module_::import("json").attr("dumps")(meta).cast<std::string>();
+    // Through JSON text, as the file stores it: numpy arrays (a particle's own meta holds some)
+    // as lists; NaN and infinities have no JSON literal and are refused.
+    const py::cpp_function as_list([](const py::object& o) -> py::object {
+      if (py::hasattr(o, "tolist")) return o.attr("tolist")();
+      throw py::type_error("not JSON-serialisable: " + std::string(py::str(py::type::of(o).attr("__name__"))));
+    });
+    std::string text;
+    try {
+      text = py::module_::import("json").attr("dumps")(meta, "default"_a = as_list, "allow_nan"_a = false).cast<std::string>();
+    } catch (py::error_already_set& e) {
+      throw InputError("meta", "", std::string("must be a JSON-serialisable dict: ") + e.what());
+    }
     f.meta = nlohmann::json::parse(text);
     if (!f.meta.is_object()) throw InputError("meta", "", "must be a dict");
   }
@@ -254,9 +279,9 @@ py::array_t<double> rho(const py::object& particle, py::array_t<double, py::arra
   auto out = py::array_t<double>(ssize_t(m));
   const double* in = dirs.data();
   double* rho_out = out.mutable_data();
-  const RayCaster& caster = p->geometry().caster();
   Control control;
   run_interruptible(threads, control, py::none(), [&] {
+    const RayCaster& caster = p->geometry().caster();  // built once, on first use, off the GIL
     constexpr std::size_t kChunk = 1 << 18;
     std::vector<Eigen::Vector3d> unit(std::min(m, kChunk));
     for (std::size_t first = 0; first < m; first += kChunk) {
@@ -432,26 +457,40 @@ py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<s
     source = p->source();
   }
   if (count && (*count < 1 || *count > 100'000'000)) throw InputError("count", std::to_string(*count), "must be an integer from 1 to 100000000");
-  const dem::ImpactOptions o = p ? optimize::scene_impact_options(s, normalised(p->particle()), source)
-                                 : optimize::scene_impact_options(s, std::string());
-  const dem::ImpactEngine engine = dem::make_engine(s, o, source);
   if (seed && !s.orientation_file.empty())
     throw InputError("seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
   const std::uint64_t the_seed = seed ? *seed : s.seed;
   const std::uint64_t n = count ? *count : (s.orientation_file.empty() ? s.count : 0);
-  const auto q = dem::impact_orientations(s, n, the_seed);
+  struct Run {
+    dem::ImpactOptions options;
+    std::optional<dem::ImpactEngine> engine;
+    std::vector<Eigen::Quaterniond> q;
+    std::vector<dem::ImpactResult> r;
+    double wall = 0;
+    int threads = 0;
+  };
   Control control;
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto r = run_interruptible(threads, control, progress, [&] {
-    return dem::run_ensemble(engine, q, [&](std::size_t done, std::size_t total) {
+  // The set-up (the particle's solid for mass = "solid", the engine, the orientations) runs off
+  // the GIL too; the wall time is the ensemble's, as `qsphere impact` reports it.
+  const Run run = run_interruptible(threads, control, progress, [&] {
+    Run x;
+    x.options = p ? optimize::scene_impact_options(s, normalised(p->particle()), source)
+                  : optimize::scene_impact_options(s, std::string());
+    x.engine.emplace(dem::make_engine(s, x.options, source));
+    x.q = dem::impact_orientations(s, n, the_seed);
+    x.threads = tbb::this_task_arena::max_concurrency();
+    const auto t0 = std::chrono::steady_clock::now();
+    x.r = dem::run_ensemble(*x.engine, x.q, [&](std::size_t done, std::size_t total) {
       control.fraction = double(done) / double(total);
       control.check();
     });
+    x.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return x;
   });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  nlohmann::json summary = dem::impact_summary(s, o, engine, source, the_seed, r, kVersion);
-  const int used = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
-  summary["run"] = {{"wall_time_s", wall}, {"threads", used}, {"impacts_per_s", double(r.size()) / wall}};
+  const auto& q = run.q;
+  const auto& r = run.r;
+  nlohmann::json summary = dem::impact_summary(s, run.options, *run.engine, source, the_seed, r, kVersion);
+  summary["run"] = {{"wall_time_s", run.wall}, {"threads", run.threads}, {"impacts_per_s", double(r.size()) / run.wall}};
   py::dict columns;
   for (std::size_t c = 0; c < dem::kImpactColumns.size(); ++c) {
     const std::string name(dem::kImpactColumns[c]);
@@ -506,23 +545,28 @@ ParticlePtr optimize_particle(const py::object& reference, std::size_t n, std::u
   o.max_evals = max_evals;
   for (auto [key, value] : kw) {
     const std::string k = py::str(key);
-    if (k == "bins") o.bins = value.cast<int>();
-    else if (k == "rays") o.rays = value.cast<std::uint64_t>();
-    else if (k == "rays_start") o.rays_start = value.cast<std::uint64_t>();
-    else if (k == "threshold") o.threshold = value.cast<double>();
-    else if (k == "target") o.target = value.cast<double>();
-    else if (k == "stall") o.stall = value.cast<std::uint64_t>();
-    else if (k == "refresh") o.refresh = value.cast<std::uint64_t>();
-    else if (k == "r_min") o.r_min = value.cast<double>();
-    else if (k == "r_max") o.r_max = value.cast<double>();
-    else if (k == "sink_max") o.sink_max = value.cast<double>();
-    else if (k == "free_directions") o.free_directions = value.cast<bool>();
-    else if (k == "starts") o.starts = value.cast<std::uint64_t>();
-    else if (k == "match") o.match = value.cast<std::string>();
-    else if (k == "scene") o.scene = as_path(py::reinterpret_borrow<py::object>(value));
-    else if (k == "contact_weight") o.contact_weight = value.cast<double>();
-    else if (k == "contact_directions") o.contact_directions = value.cast<std::uint64_t>();
-    else throw py::type_error("optimize() got an unexpected keyword argument '" + k + "'");
+    try {
+      if (k == "bins") o.bins = value.cast<int>();
+      else if (k == "rays") o.rays = value.cast<std::uint64_t>();
+      else if (k == "rays_start") o.rays_start = value.cast<std::uint64_t>();
+      else if (k == "threshold") o.threshold = value.cast<double>();
+      else if (k == "target") o.target = value.cast<double>();
+      else if (k == "stall") o.stall = value.cast<std::uint64_t>();
+      else if (k == "refresh") o.refresh = value.cast<std::uint64_t>();
+      else if (k == "r_min") o.r_min = value.cast<double>();
+      else if (k == "r_max") o.r_max = value.cast<double>();
+      else if (k == "sink_max") o.sink_max = value.cast<double>();
+      else if (k == "free_directions") o.free_directions = value.cast<bool>();
+      else if (k == "starts") o.starts = value.cast<std::uint64_t>();
+      else if (k == "match") o.match = value.cast<std::string>();
+      else if (k == "scene") o.scene = as_path(py::reinterpret_borrow<py::object>(value));
+      else if (k == "contact_weight") o.contact_weight = value.cast<double>();
+      else if (k == "contact_directions") o.contact_directions = value.cast<std::uint64_t>();
+      else throw py::type_error("optimize() got an unexpected keyword argument '" + k + "'");
+    } catch (const py::cast_error&) {
+      throw py::type_error("optimize(): keyword " + k + " has the wrong type (" +
+                           std::string(py::str(py::type::of(value).attr("__name__"))) + ")");
+    }
   }
   Control control;
   o.stop = &control.stop;
@@ -625,7 +669,7 @@ PYBIND11_MODULE(qsphere, m) {
         "Depth statistics z = R − ρ (/R): the dict `qsphere profile --json` prints (qsphere-profile/1; with "
         "exact=True, qsphere-exact-profile/1 of `profile --exact --json`), arrays as numpy arrays. "
         "measure: solid-angle | paper-angles; range: (lo, hi) of the histogram instead of [0, z_max]; "
-        "progress: called with the fraction done.");
+        "progress: called with the fraction of rays cast (sampled profiles; the exact one reports only its end).");
 
   m.def("props", &props, "particle"_a, "density"_a = 1.0, "scale"_a = 1.0, "force"_a = false, "threads"_a = 0,
         "Exact mass properties of the particle solid and of its enveloping sphere: the dict of `qsphere props --json` "
