@@ -32,14 +32,21 @@ enum Slot : int {
 };
 using Smooth = std::array<double, kSlots>;
 
-inline void smooth_integrand(const Frame& F, const Eigen::Vector3d& n, double scale, Smooth& acc) {
+// mass_only: area, volume and moments alone, the depth slots left 0. The solid-angle weight
+// 1/|p|³ peaks where a surface passes near O, which any clump's may: left in, it would set the
+// adaptive rules' depth for integrals mass properties never use.
+inline void smooth_integrand(const Frame& F, const Eigen::Vector3d& n, double scale, Smooth& acc,
+                             bool mass_only = false) {
   const Eigen::Vector3d p = F.X + F.r * n;
-  const double pl = p.norm(), pn = F.X.dot(n) + F.r, r2 = F.r * F.r;
-  const double wo = r2 * pn / (pl * pl * pl), z = 1.0 - pl;
+  const double pn = F.X.dot(n) + F.r, r2 = F.r * F.r;
   acc[kArea] += scale * r2;
-  acc[kSolidAngle] += scale * wo;
-  acc[kZSolidAngle] += scale * z * wo;
-  acc[kZArea] += scale * z * r2;
+  if (!mass_only) {
+    const double pl = p.norm();
+    const double wo = r2 * pn / (pl * pl * pl), z = 1.0 - pl;
+    acc[kSolidAngle] += scale * wo;
+    acc[kZSolidAngle] += scale * z * wo;
+    acc[kZArea] += scale * z * r2;
+  }
   acc[kVolume] += scale * r2 * pn / 3.0;
   const double c = scale * r2 * pn / 4.0, d = scale * r2 * pn / 5.0;
   acc[kMx] += c * p.x();
@@ -54,11 +61,18 @@ inline void smooth_integrand(const Frame& F, const Eigen::Vector3d& n, double sc
 }
 
 // G(θ, φ) = ∫₀^θ f sinθ' dθ' along the meridian of azimuth (cφ, sφ).
-Smooth smooth_meridian(const Frame& F, double theta, double cphi, double sphi, bool halved = false) {
+Smooth smooth_meridian(const Frame& F, double theta, double cphi, double sphi, bool halved = false,
+                       bool mass_only = false) {
   Smooth g{};
   const auto& L = patch::legendre10();
   thread_local std::vector<double> cuts, fine;
-  patch::meridian_pieces(F, 0.0, theta, cuts);
+  if (mass_only) {  // a polynomial in p: no grading towards O, even pieces of at most kMaxPiece
+    const int pieces = std::max(1, int(std::ceil(theta / patch::kMaxPiece)));
+    cuts.resize(pieces + 1);
+    for (int q = 0; q <= pieces; ++q) cuts[q] = q == pieces ? theta : theta * q / pieces;
+  } else {
+    patch::meridian_pieces(F, 0.0, theta, cuts);
+  }
   if (halved) {  // every piece split in two: the refinement behind the inner error estimate
     fine.clear();
     for (std::size_t q = 0; q + 1 < cuts.size(); ++q) {
@@ -74,20 +88,22 @@ Smooth smooth_meridian(const Frame& F, double theta, double cphi, double sphi, b
     for (std::size_t i = 0; i < L.x.size(); ++i) {
       const double th = a0 + h * 0.5 * (L.x[i] + 1.0);
       const Eigen::Vector3d n = std::cos(th) * F.pole + std::sin(th) * az;
-      smooth_integrand(F, n, 0.5 * h * L.w[i] * std::sin(th), g);
+      smooth_integrand(F, n, 0.5 * h * L.w[i] * std::sin(th), g, mass_only);
     }
   }
   return g;
 }
 
-// Area, solid angle, ∫z under both, volume and the first and second moments.
+// Area, solid angle, ∫z under both, volume and the first and second moments (with mass_only:
+// area, volume and moments).
 struct SmoothIntegrand {
   static constexpr bool kSplitsArcs = false;
+  bool mass_only = false;
   struct Data {};
   std::size_t width() const { return kSlots; }
   Data prepare(const Frame&, std::uint32_t) const { return {}; }
   void meridian(const Data&, const Frame& F, const ArcPoint& a, double* g) const {
-    const Smooth v = smooth_meridian(F, a.theta, a.cphi, a.sphi);
+    const Smooth v = smooth_meridian(F, a.theta, a.cphi, a.sphi, false, mass_only);
     std::copy(v.begin(), v.end(), g);
   }
   void cuts(const Data&, const Frame&, const PatchArc&, std::vector<double>&) const {}
@@ -95,13 +111,14 @@ struct SmoothIntegrand {
     const bool antipole = patch.antipole;
     // Inner (meridian) rule error: the full meridian θ ∈ [0, π] with every piece halved, times
     // 2π, bounds what the fixed rule can lose on any meridian of this patch.
-    const Smooth g = smooth_meridian(F, kPi, 1.0, 0.0), gf = smooth_meridian(F, kPi, 1.0, 0.0, true);
+    const Smooth g = smooth_meridian(F, kPi, 1.0, 0.0, false, mass_only),
+                 gf = smooth_meridian(F, kPi, 1.0, 0.0, true, mass_only);
     for (int j = 0; j < kSlots; ++j) err[j] += 2 * kPi * std::abs(gf[j] - g[j]);
     if (antipole) {
       constexpr int m = 48;  // periodic trapezoid: spectrally accurate in φ
       for (int i = 0; i < m; ++i) {
         const double phi = 2 * kPi * i / m;
-        const Smooth v = smooth_meridian(F, kPi, std::cos(phi), std::sin(phi));
+        const Smooth v = smooth_meridian(F, kPi, std::cos(phi), std::sin(phi), false, mass_only);
         for (int j = 0; j < kSlots; ++j) sum[j] += v[j] * 2 * kPi / m;
       }
     }
@@ -334,13 +351,12 @@ ExactProfile exact_profile(const Particle& p, const ExactOptions& o) {
   return exact_profile(ParticleGeometry(p), o);
 }
 
-MassProperties mass_properties(const ParticleGeometry& g, double tol) {
-  check_tol(tol);
-  const double R = g.enveloping_radius();
+namespace {
+
+// Mass properties, in the particle's unit (R the enveloping radius), from the smooth sums of an
+// R-normalised arrangement: V, the first moment and the second moment about O.
+MassProperties from_sums(const std::vector<double>& v, double volume_err, double R) {
   MassProperties m;
-  m.graph = g.radial_graph();
-  const patch::PatchSums s1 = patch::integrate_patches(g.surface(), SmoothIntegrand{}, tol);
-  const auto& v = s1.sum;
   const double V = v[kVolume];
   const Eigen::Vector3d M1(v[kMx], v[kMy], v[kMz]);
   Eigen::Matrix3d S;
@@ -350,7 +366,7 @@ MassProperties mass_properties(const ParticleGeometry& g, double tol) {
   const Eigen::Matrix3d I_c = I_O - V * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
   const double R2 = R * R, R3 = R2 * R, R5 = R3 * R2;
   m.volume = V * R3;
-  m.volume_error = s1.err[kVolume] * R3;
+  m.volume_error = volume_err * R3;
   m.area = v[kArea] * R2;
   m.centroid = c * R;
   m.inertia = I_c * R5;
@@ -359,6 +375,26 @@ MassProperties mass_properties(const ParticleGeometry& g, double tol) {
   m.axes = eig.eigenvectors();
   if (m.axes.determinant() < 0) m.axes.col(2) *= -1.0;
   return m;
+}
+
+}  // namespace
+
+MassProperties mass_properties(const ParticleGeometry& g, double tol) {
+  check_tol(tol);
+  const patch::PatchSums s1 = patch::integrate_patches(g.surface(), SmoothIntegrand{}, tol);
+  MassProperties m = from_sums(s1.sum, s1.err[kVolume], g.enveloping_radius());
+  m.graph = g.radial_graph();
+  return m;
+}
+
+MassProperties union_mass_properties(const Particle& p, double tol) {
+  check_tol(tol);
+  // The divergence theorem over every patch of the union's boundary: cavity walls, whose normals
+  // point into the cavity (out of the solid), subtract what the outer walls enclose.
+  SmoothIntegrand mass;
+  mass.mass_only = true;
+  const patch::PatchSums s = patch::integrate_patches(union_surface(normalised(p)), mass, tol);
+  return from_sums(s.sum, s.err[kVolume], p.enveloping_radius);
 }
 
 MassProperties mass_properties(const Particle& p, double tol) { return mass_properties(ParticleGeometry(p), tol); }

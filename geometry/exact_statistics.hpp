@@ -70,6 +70,12 @@ MassProperties mass_properties(const ParticleGeometry& g, double tol = 1e-12);
 /// One-off form.
 MassProperties mass_properties(const Particle& p, double tol = 1e-12);
 
+/// The exact mass properties of the union of the subspheres of any clump (not only radial
+/// graphs), from its whole boundary (union_surface): enclosed cavities are empty (the reference
+/// particle's core is one), so for a radial graph mass_properties − union_mass_properties is the
+/// cavities' share. Unit density, the particle's length unit; `graph` is not set.
+MassProperties union_mass_properties(const Particle& p, double tol = 1e-12);
+
 /// The enveloping sphere's values the paper assumes: V = 4/3 πR³, A = 4πR², I = 2/5 V R² · 1.
 MassProperties enveloping_sphere_properties(double R);
 

@@ -79,10 +79,13 @@ std::size_t folded_pieces(const Circle3& c, const Sphere& a, const Sphere& b,
   return n;
 }
 
+
+
 class Builder {
  public:
-  explicit Builder(const Particle& p) {
+  Builder(const Particle& p, bool union_boundary) {
     s_.particle = p;
+    s_.union_boundary = union_boundary;
     const auto& sp = p.spheres;
     require_overlap_bound(sp, "particle");
     buried_ = buried_spheres(sp);
@@ -127,13 +130,48 @@ class Builder {
                                                                                    : PatchState::Covered;
       }
     }
+    if (s_.union_boundary) clear_poles();
     decide_antipoles(s_, [this](std::uint32_t k, const Eigen::Vector3d& p) { return on_patch(s_, k, p); });
     return std::move(s_);
   }
 
  private:
+  // The union's whole boundary has no silhouettes: every exposed point of a sphere counts.
   bool has_silhouette(std::uint32_t k) const {
-    return s_.particle.spheres[k].centre.norm() > s_.particle.spheres[k].radius;
+    return !s_.union_boundary && s_.particle.spheres[k].centre.norm() > s_.particle.spheres[k].radius;
+  }
+
+  // The union's patches face every way (a cavity's walls face O), so the radial pole X̂_k may pass
+  // close to an arc, where the frame's azimuth turns fast and the adaptive line integrals
+  // subdivide deeply (or lands on the boundary). Each bounded patch takes instead the direction,
+  // of 64 spread ones, whose pole and antipole keep the greatest angle to every circle its arcs
+  // lie on.
+  void clear_poles() {
+    static const std::vector<Eigen::Vector3d> candidates = [] {
+      std::vector<Eigen::Vector3d> d;
+      const int n = 64;
+      for (int i = 0; i < n; ++i) {  // a spherical Fibonacci set, slightly off the axes
+        const double z = 1 - (2 * i + 1.0) / n, r = std::sqrt(1 - z * z), phi = 2.399963229728653 * i + 0.1;
+        d.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+      }
+      return d;
+    }();
+    for (Patch& P : s_.patches) {
+      if (P.state != PatchState::Bounded) continue;
+      double best = -1;
+      for (const Eigen::Vector3d& d : candidates) {
+        double clearance = std::numbers::pi;
+        for (std::uint32_t a : P.arcs) {
+          const Circle3& c = s_.arcs[a].circle;
+          // The circle's angular radius about its axis, seen from the carrier's centre.
+          const double h = (c.centre - P.centre).dot(c.axis);
+          const double theta = std::acos(std::clamp(h / P.radius, -1.0, 1.0));
+          const double angle = std::acos(std::clamp(d.dot(c.axis), -1.0, 1.0));
+          clearance = std::min({clearance, std::abs(angle - theta), std::abs(std::numbers::pi - angle - theta)});
+        }
+        if (clearance > best) best = clearance, P.pole = d;
+      }
+    }
   }
 
   // Crease of k < j: axis from j towards k, so patch k lies on the left in +t.
@@ -145,7 +183,7 @@ class Builder {
     std::vector<TrigConstraint> cons;
     // Hidden by the common neighbours: no arc, no fold (kept_arcs would keep nothing of either).
     if (!arcs::common_outside(c, sp, s_.neighbours[k], s_.neighbours[j], cons)) return;
-    s_.overhang_crease_arcs += folded_pieces(c, sp[k], sp[j], cons);
+    if (!s_.union_boundary) s_.overhang_crease_arcs += folded_pieces(c, sp[k], sp[j], cons);
     if (has_silhouette(k)) cons.push_back(front_facing(c, sp[k].centre, -1));
     if (has_silhouette(j)) cons.push_back(front_facing(c, sp[j].centre, -2));
     for (const KeptArc& ka : kept_arcs(cons))
@@ -233,7 +271,9 @@ class Builder {
 
 }  // namespace
 
-OuterSurface outer_surface(const Particle& p) { return Builder(p).build(); }
+OuterSurface outer_surface(const Particle& p) { return Builder(p, false).build(); }
+
+OuterSurface union_surface(const Particle& p) { return Builder(p, true).build(); }
 
 bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphere*>& others, const MovedBall* moved) {
   const auto c = crease_circle(a, b);
@@ -284,7 +324,7 @@ bool on_patch(const OuterSurface& s, std::uint32_t k, const Eigen::Vector3d& p) 
   if (s.patches[k].state == PatchState::Buried) return false;
   for (std::uint32_t l : s.neighbours[k])
     if ((p - sp[l].centre).squaredNorm() < sp[l].radius * sp[l].radius) return false;
-  if (sp[k].centre.norm() > sp[k].radius && (p - sp[k].centre).dot(p) < 0.0) return false;
+  if (!s.union_boundary && sp[k].centre.norm() > sp[k].radius && (p - sp[k].centre).dot(p) < 0.0) return false;
   return true;
 }
 

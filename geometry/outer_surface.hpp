@@ -30,6 +30,8 @@ struct OuterSurface : PatchArrangement {
   /// the union's boundary folds back under itself there (an overhang hidden from O).
   std::size_t overhang_crease_arcs = 0;
   std::size_t merged_near_duplicates = 0;  ///< subspheres merged into a near-identical one
+  /// True for union_surface: the whole boundary of the union (no silhouettes, no facing test).
+  bool union_boundary = false;
 };
 
 /// Builds the arrangement. Each crease arc is decided once for its pair of subspheres (a sub-arc
@@ -39,6 +41,12 @@ struct OuterSurface : PatchArrangement {
 /// Assumes general position (no four surfaces through one point); near-degenerate input still
 /// gives a valid but possibly slightly perturbed arrangement.
 OuterSurface outer_surface(const Particle& p);
+
+/// The whole boundary of the union of the subspheres, for any clump (not only radial graphs):
+/// patch k is the part of subsphere k's surface outside every other ball, bounded by the crease
+/// arcs outside every other ball, the same arcs and vertices outer_surface keeps where both
+/// exist. Its closed components are the outer boundary and one per enclosed cavity.
+OuterSurface union_surface(const Particle& p);
 
 /// One subsphere's move, `from` → `to`: in a particle that was free of exposed silhouettes and
 /// folds before it, only the region `from` covered and `to` does not can have gained any.

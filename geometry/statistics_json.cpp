@@ -43,7 +43,8 @@ nlohmann::json mass_properties_json(const MassProperties& m, double L, double rh
   return j;
 }
 
-nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density) {
+nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density,
+                          const MassProperties* union_of_balls) {
   nlohmann::json j = mass_properties_json(m, scale, density);
   j["format"] = "qsphere-props/1";
   j["version"] = kVersion;
@@ -52,6 +53,11 @@ nlohmann::json props_json(const MassProperties& m, const MassProperties& envelop
   j["volume_error"] = m.volume_error * scale * scale * scale;
   j["radial_graph"] = m.graph.radial_graph;
   j["enveloping_sphere"] = mass_properties_json(envelope, scale, density);
+  if (union_of_balls) {
+    j["union"] = mass_properties_json(*union_of_balls, scale, density);
+    j["union"]["volume_error"] = union_of_balls->volume_error * scale * scale * scale;
+    j["cavity_volume"] = (m.volume - union_of_balls->volume) * scale * scale * scale;
+  }
   return j;
 }
 

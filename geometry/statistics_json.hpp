@@ -23,8 +23,10 @@ nlohmann::json exact_profile_json(const ExactProfile& e, double tol);
 /// (columns) of `m` with lengths × `scale` and masses × `density`.
 nlohmann::json mass_properties_json(const MassProperties& m, double scale, double density);
 
-/// qsphere-props/1: the solid `m` and the enveloping sphere `envelope` in those units, without
-/// "particle".
-nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density);
+/// qsphere-props/1: the solid `m`, the enveloping sphere `envelope` and, when given, the union of
+/// the subspheres `union_of_balls` (cavities empty) with the cavities' volume, in those units,
+/// without "particle".
+nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density,
+                          const MassProperties* union_of_balls = nullptr);
 
 }  // namespace qsphere

@@ -38,9 +38,11 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
       "The particle solid is the star-shaped region under the outer surface (it includes any core\n"
       "the subspheres enclose, as the paper's use of the enveloping sphere's mass implies). Volume,\n"
       "surface area, centroid, inertia tensor about the centroid, principal moments and axes\n"
-      "(columns), computed exactly from the outer-surface patches, beside the enveloping sphere's\n"
-      "values. Lengths are multiplied by --scale (e.g. 0.0025 for R = 2.5 mm in metres), masses\n"
-      "use --density (default 1: inertia per unit density).");
+      "(columns), computed exactly from the outer-surface patches, beside the union of the\n"
+      "subspheres (exact from the union's whole boundary: enclosed cavities such as the core empty;\n"
+      "the difference is the cavities' volume) and the enveloping sphere's values. Lengths are\n"
+      "multiplied by --scale (e.g. 0.0025 for R = 2.5 mm in metres), masses use --density (default\n"
+      "1: inertia per unit density).");
   struct Args {
     std::string particle, output;
     double density = 1.0, scale = 1.0;
@@ -59,12 +61,14 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
       if (!a->force) geometry.require_radial_graph("exact values need a closed radial graph (--force prints them anyway)");
       const MassProperties m = mass_properties(geometry);
       const MassProperties e = enveloping_sphere_properties(geometry.enveloping_radius());
+      const MassProperties un = union_mass_properties(geometry.particle());
       auto emit = [&](const std::string& text) {
         write_result(text, a->output);
       };
-      nlohmann::json solid = mass_properties_json(m, a->scale, a->density), env = mass_properties_json(e, a->scale, a->density);
+      nlohmann::json solid = mass_properties_json(m, a->scale, a->density), env = mass_properties_json(e, a->scale, a->density),
+                     uni = mass_properties_json(un, a->scale, a->density);
       if (a->json) {
-        nlohmann::json j = props_json(m, e, a->scale, a->density);
+        nlohmann::json j = props_json(m, e, a->scale, a->density, &un);
         j["particle"] = a->particle;
         emit(j.dump(2) + "\n");
         return 0;
@@ -73,19 +77,22 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
       char buf[256];
       o << "particle " << a->particle << "  (scale " << a->scale << ", density " << a->density << "; "
         << m.graph.summary() << ")\n";
-      o << "                      particle solid           enveloping sphere\n";
-      auto row = [&](const char* name, double x, double y) {
-        std::snprintf(buf, sizeof buf, "%-20s  %-23.15g  %-23.15g\n", name, x, y);
+      o << "                      particle solid           union of subspheres      enveloping sphere\n";
+      auto row = [&](const char* name, double x, double u, double y) {
+        std::snprintf(buf, sizeof buf, "%-20s  %-23.15g  %-23.15g  %-23.15g\n", name, x, u, y);
         o << buf;
       };
-      row("volume", solid["volume"], env["volume"]);
-      row("area", solid["area"], env["area"]);
-      row("mass", solid["mass"], env["mass"]);
+      row("volume", solid["volume"], uni["volume"], env["volume"]);
+      row("area", solid["area"], uni["area"], env["area"]);
+      row("mass", solid["mass"], uni["mass"], env["mass"]);
       for (int i = 0; i < 3; ++i)
-        row((std::string("centroid ") + "xyz"[i]).c_str(), solid["centroid"][i], env["centroid"][i]);
+        row((std::string("centroid ") + "xyz"[i]).c_str(), solid["centroid"][i], uni["centroid"][i], env["centroid"][i]);
       for (int i = 0; i < 3; ++i)
         row((std::string("principal moment ") + char('1' + i)).c_str(), solid["principal_moments"][i],
-            env["principal_moments"][i]);
+            uni["principal_moments"][i], env["principal_moments"][i]);
+      std::snprintf(buf, sizeof buf, "cavities (solid - union): volume %.15g\n",
+                    double(solid["volume"]) - double(uni["volume"]));
+      o << buf;
       o << "inertia about the centroid:\n";
       for (int i = 0; i < 3; ++i) {
         std::snprintf(buf, sizeof buf, "  %23.15g %23.15g %23.15g\n", double(solid["inertia"][i][0]),

@@ -7,3 +7,5 @@ target_link_libraries(bench_optimize PRIVATE qsphere::optimize benchmark::benchm
 target_compile_definitions(bench_optimize PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_executable(bench_dem bench_dem.cpp)
 target_link_libraries(bench_dem PRIVATE qsphere::dem qsphere::geometry benchmark::benchmark)
+add_executable(bench_union bench_union.cpp)
+target_link_libraries(bench_union PRIVATE qsphere::geometry benchmark::benchmark)

@@ -64,6 +64,10 @@ def test_props_equal_the_cli_json(reference, reference_path):
     scaled = qsphere.props(reference, density=2200, scale=2.5e-3)
     same(scaled, cli_json("props", reference_path, "--json", "--density", 2200, "--scale", 2.5e-3))
     assert scaled["inertia"].shape == (3, 3)
+    # The union of the subspheres leaves the core empty: less volume, more area (its walls).
+    u = qsphere.props(reference)
+    assert u["union"]["volume"] < u["volume"] and u["union"]["area"] > u["area"]
+    assert u["cavity_volume"] == u["volume"] - u["union"]["volume"]
 
 
 def test_mesh_writes_the_cli_file_and_returns_its_arrays(reference, reference_path, tmp_path):

@@ -364,7 +364,8 @@ py::dict props(const py::object& particle, double density, double scale, bool fo
   Control control;
   nlohmann::json j = run_interruptible(threads, control, py::none(), [&] {
     if (!force) g.require_radial_graph("exact values need a closed radial graph (force=True gives them anyway)");
-    return props_json(mass_properties(g), enveloping_sphere_properties(g.enveloping_radius()), scale, density);
+    const MassProperties un = union_mass_properties(g.particle());
+    return props_json(mass_properties(g), enveloping_sphere_properties(g.enveloping_radius()), scale, density, &un);
   });
   j["particle"] = p->source();
   return to_python(j);

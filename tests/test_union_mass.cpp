@@ -1,0 +1,225 @@
+// Mass properties of the union of balls for any clump (union_surface, union_mass_properties):
+// closed forms by inclusion–exclusion of balls and spherical caps (one ball, two balls, a chain,
+// nested, internally tangent and coincident balls), Monte Carlo for clumps with triple overlaps
+// and several pieces, and the reference particle, whose core is a cavity.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "geometry/exact_statistics.hpp"
+#include "geometry/outer_surface.hpp"
+#include "geometry/regular_particle.hpp"
+#include "test_support.hpp"
+
+using namespace qsphere;
+using test::make_particle;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Volume, first and second moments about the origin (∫1, ∫x, ∫x xᵀ over the region).
+struct Moments {
+  double V = 0;
+  Eigen::Vector3d M1 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  Moments& operator+=(const Moments& o) {
+    V += o.V, M1 += o.M1, S += o.S;
+    return *this;
+  }
+  Moments& operator-=(const Moments& o) {
+    V -= o.V, M1 -= o.M1, S -= o.S;
+    return *this;
+  }
+};
+
+Moments ball(const Eigen::Vector3d& c, double r) {
+  Moments m;
+  m.V = 4.0 / 3.0 * kPi * r * r * r;
+  m.M1 = m.V * c;
+  m.S = m.V * c * c.transpose() + m.V * r * r / 5.0 * Eigen::Matrix3d::Identity();
+  return m;
+}
+
+// The cap {x : (x − c)·u ≥ a} of the ball (c, r), |a| ≤ r, from the polynomial antiderivatives of
+// its slices (radius² = r² − z²): ∫dV, ∫z dV, ∫z² dV, ∫(x² + y²) dV.
+Moments cap(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& u, double a) {
+  const auto F = [&](double z, int k) {
+    const double r2 = r * r;
+    switch (k) {
+      case 0: return kPi * (r2 * z - z * z * z / 3);
+      case 1: return kPi * (r2 * z * z / 2 - std::pow(z, 4) / 4);
+      case 2: return kPi * (r2 * z * z * z / 3 - std::pow(z, 5) / 5);
+      default: return kPi / 2 * (r2 * r2 * z - 2 * r2 * z * z * z / 3 + std::pow(z, 5) / 5);
+    }
+  };
+  const double V = F(r, 0) - F(a, 0), Z1 = F(r, 1) - F(a, 1), Z2 = F(r, 2) - F(a, 2), T = F(r, 3) - F(a, 3);
+  const Eigen::Matrix3d uu = u * u.transpose();
+  const Eigen::Matrix3d S_c = T / 2 * (Eigen::Matrix3d::Identity() - uu) + Z2 * uu;  // about c
+  const Eigen::Vector3d m1_c = Z1 * u;
+  Moments m;
+  m.V = V;
+  m.M1 = V * c + m1_c;
+  m.S = S_c + c * m1_c.transpose() + m1_c * c.transpose() + V * c * c.transpose();
+  return m;
+}
+
+// The lens of two overlapping balls, neither inside the other: the two caps beyond their radical plane.
+Moments lens(const Sphere& a, const Sphere& b) {
+  const Eigen::Vector3d f = b.centre - a.centre;
+  const double d = f.norm();
+  const Eigen::Vector3d u = f / d;
+  const double da = (d * d + a.radius * a.radius - b.radius * b.radius) / (2 * d);
+  Moments m = cap(a.centre, a.radius, u, da);
+  m += cap(b.centre, b.radius, -u, d - da);
+  return m;
+}
+
+// Asserts that the union's properties are the moments' to `rel` (relative to the volume and
+// R-scaled moments of the clump).
+void expect_matches(const MassProperties& got, const Moments& want, double R, double rel) {
+  const Eigen::Vector3d c = want.M1 / want.V;
+  const Eigen::Matrix3d S_c = want.S - want.V * c * c.transpose();
+  const Eigen::Matrix3d I = S_c.trace() * Eigen::Matrix3d::Identity() - S_c;
+  EXPECT_NEAR(got.volume, want.V, rel * want.V);
+  EXPECT_LE((got.centroid - c).norm(), rel * R);
+  EXPECT_LE((got.inertia - I).norm(), rel * want.V * R * R);
+}
+
+Particle with_envelope(Particle p) {
+  double R = 0;
+  for (const auto& s : p.spheres) R = std::max(R, s.centre.norm() + s.radius);
+  p.enveloping_radius = R;
+  return p;
+}
+
+}  // namespace
+
+// The integrals converge to 1e-12 (R-normalised) and the closed forms round to ~1e-15: 1e-11
+// relative leaves the integrator's bound with room, far below any geometric error (a missed
+// or doubled arc changes the volume by > 1e-4).
+constexpr double kClosedForm = 1e-11;
+
+TEST(UnionMass, OneBallIsTheBall) {
+  const Particle p = make_particle({{0.1, -0.2, 0.05, 0.6}});
+  const MassProperties u = union_mass_properties(p);
+  expect_matches(u, ball({0.1, -0.2, 0.05}, 0.6), 1, kClosedForm);
+  EXPECT_NEAR(u.area, 4 * kPi * 0.36, 1e-11);
+}
+
+TEST(UnionMass, TwoBallsAreBothBallsLessTheirLens) {
+  // Far from O and off every axis: no radial-graph assumption can hold for such a pair.
+  const Particle p = make_particle({{0.5, 0.3, -0.1, 0.35}, {0.1, 0.6, 0.2, 0.25}});
+  Moments want = ball(p.spheres[0].centre, 0.35);
+  want += ball(p.spheres[1].centre, 0.25);
+  want -= lens(p.spheres[0], p.spheres[1]);
+  const MassProperties u = union_mass_properties(p);
+  expect_matches(u, want, 1, kClosedForm);
+}
+
+TEST(UnionMass, ChainOfFiveBallsByInclusionExclusion) {
+  // Neighbours overlap, next-but-one do not: the union is Σ balls − Σ lenses, exactly.
+  Particle p;
+  for (int i = 0; i < 5; ++i)
+    p.spheres.push_back({Eigen::Vector3d(-0.8 + 0.4 * i, 0.05 * i * i - 0.2, 0.03 * i), 0.25 + 0.02 * i});
+  p = with_envelope(p);
+  Moments want;
+  for (const auto& s : p.spheres) want += ball(s.centre, s.radius);
+  for (int i = 0; i < 5; ++i)
+    for (int j = i + 2; j < 5; ++j)
+      ASSERT_GT((p.spheres[j].centre - p.spheres[i].centre).norm(), p.spheres[i].radius + p.spheres[j].radius);
+  for (int i = 0; i + 1 < 5; ++i) want -= lens(p.spheres[i], p.spheres[i + 1]);
+  const MassProperties u = union_mass_properties(p);
+  expect_matches(u, want, p.enveloping_radius, kClosedForm);
+}
+
+TEST(UnionMass, NestedTangentAndCoincidentBallsAddNothing) {
+  const Eigen::Vector3d c(0.1, 0.1, -0.1);
+  for (const Particle& p : {make_particle({{0.1, 0.1, -0.1, 0.8}, {0.2, 0.0, -0.1, 0.3}}),          // nested
+                            make_particle({{0.1, 0.1, -0.1, 0.8}, {0.6, 0.1, -0.1, 0.3}}),          // internally tangent
+                            make_particle({{0.1, 0.1, -0.1, 0.8}, {0.1, 0.1, -0.1, 0.8}})}) {       // coincident
+    const MassProperties u = union_mass_properties(p);
+    expect_matches(u, ball(c, 0.8), 1, kClosedForm);
+  }
+}
+
+// Monte Carlo with `points` uniform points in the bounding box (volume B): each point gives
+// Y = B·1_in·(1, x, y, z, |x|²), whose means are V, the first moment and ∫|x|² dV; the exact
+// values must lie within 3 standard errors (estimated from the same samples) of them.
+void expect_within_monte_carlo(const Particle& p, const MassProperties& m, std::uint64_t points) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& s : p.spheres) {
+    lo = lo.cwiseMin(s.centre - Eigen::Vector3d::Constant(s.radius));
+    hi = hi.cwiseMax(s.centre + Eigen::Vector3d::Constant(s.radius));
+  }
+  const double B = (hi - lo).prod();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(0, 1);
+  std::array<double, 5> sum{}, sum2{};
+  for (std::uint64_t i = 0; i < points; ++i) {
+    const Eigen::Vector3d x = lo + (hi - lo).cwiseProduct(Eigen::Vector3d(U(rng), U(rng), U(rng)));
+    bool in = false;
+    for (const auto& s : p.spheres)
+      if ((x - s.centre).squaredNorm() <= s.radius * s.radius) {
+        in = true;
+        break;
+      }
+    if (!in) continue;
+    const std::array<double, 5> y{B, B * x.x(), B * x.y(), B * x.z(), B * x.squaredNorm()};
+    for (int k = 0; k < 5; ++k) sum[k] += y[k], sum2[k] += y[k] * y[k];
+  }
+  const std::array<double, 5> exact{m.volume, m.volume * m.centroid.x(), m.volume * m.centroid.y(),
+                                    m.volume * m.centroid.z(),
+                                    m.volume * m.centroid.squaredNorm() + m.inertia.trace() / 2};
+  for (int k = 0; k < 5; ++k) {
+    const double mean = sum[k] / double(points), var = sum2[k] / double(points) - mean * mean;
+    EXPECT_NEAR(exact[k], mean, 3 * std::sqrt(var / double(points))) << "moment " << k;
+  }
+}
+
+TEST(UnionMass, ClumpsWithTripleOverlapsAgreeWithMonteCarlo) {
+  // A tetrahedral cluster of 4 (every triple overlaps), and random clumps of 10 and 60 balls
+  // of mixed radii (cavities possible, several components where they fall apart).
+  std::vector<Particle> clumps;
+  {
+    Particle t;
+    const double s = 0.35;
+    for (const Eigen::Vector3d& v : {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(1, -1, -1), Eigen::Vector3d(-1, 1, -1),
+                                     Eigen::Vector3d(-1, -1, 1)})
+      t.spheres.push_back({s * v / std::sqrt(3.0), 0.45});
+    clumps.push_back(with_envelope(t));
+  }
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1), Rr(0.15, 0.4);
+  for (int n : {10, 60}) {
+    Particle p;
+    for (int i = 0; i < n; ++i) p.spheres.push_back({0.8 * Eigen::Vector3d(U(rng), U(rng), U(rng)), Rr(rng)});
+    clumps.push_back(with_envelope(p));
+  }
+  for (const Particle& p : clumps) {
+    const MassProperties u = union_mass_properties(p);
+    SCOPED_TRACE(p.spheres.size());
+    expect_within_monte_carlo(p, u, 4'000'000);
+  }
+}
+
+TEST(UnionMass, ReferenceParticleCoreIsAnEmptyCavity) {
+  // The paper's reference: 300 balls of 0.2 R in a shell 0.05 R deep around an empty core, which
+  // the solid (mass_properties) includes and the union leaves out. The core lies within the
+  // innermost reach of the balls' inner faces, |X_k| − R_k ≥ 1 − 0.05 − 2·0.2 = 0.55 R, and holds
+  // the ball of radius min_k(|X_k| − R_k) at least; the union lies within the solid.
+  RegularParticleOptions o;
+  const Particle p = generate_regular_particle(o).particle;
+  const MassProperties u = union_mass_properties(p);
+  const MassProperties solid = mass_properties(p);
+  double inner = 1;
+  for (const auto& s : p.spheres) inner = std::min(inner, s.centre.norm() - s.radius);
+  const double cavity = solid.volume - u.volume;
+  EXPECT_GT(cavity, 4.0 / 3.0 * kPi * std::pow(inner, 3));
+  EXPECT_LT(cavity, 4.0 / 3.0 * kPi * std::pow(0.8, 3));  // the outer faces reach 0.95 R and more
+  EXPECT_GT(u.area, solid.area);  // the cavity's walls are boundary too
+  expect_within_monte_carlo(p, u, 4'000'000);
+}
