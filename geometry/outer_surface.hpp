@@ -45,7 +45,9 @@ OuterSurface outer_surface(const Particle& p);
 /// The whole boundary of the union of the subspheres, for any clump (not only radial graphs):
 /// patch k is the part of subsphere k's surface outside every other ball, bounded by the crease
 /// arcs outside every other ball, the same arcs and vertices outer_surface keeps where both
-/// exist. Its closed components are the outer boundary and one per enclosed cavity.
+/// exist. Its closed components are the outer boundary and one per enclosed cavity. Each patch's
+/// pole is chosen to keep clear of its circles, not X̂_k: integrands that assume the radial pole
+/// (the depth statistics' meridian grading, bands) do not apply; the mass integrands do.
 OuterSurface union_surface(const Particle& p);
 
 /// One subsphere's move, `from` → `to`: in a particle that was free of exposed silhouettes and

@@ -82,8 +82,11 @@ std::vector<bool> buried_spheres(const std::vector<Sphere>& s) {
       buried[std::max(i, j)] = true;
       return true;
     }
-    if (d + s[i].radius <= s[j].radius) buried[i] = true;
-    if (d + s[j].radius <= s[i].radius) buried[j] = true;
+    // Inside (or internally tangent to) the other: either form of the test, so that every ball
+    // the neighbour test below leaves out (d ≤ |r_i − r_j|) is buried, whichever way d rounds;
+    // one left out of both would count as a whole sphere.
+    if (d + s[i].radius <= s[j].radius || d <= s[j].radius - s[i].radius) buried[i] = true;
+    if (d + s[j].radius <= s[i].radius || d <= s[i].radius - s[j].radius) buried[j] = true;
     return true;
   });
   return buried;

@@ -56,7 +56,8 @@ nlohmann::json props_json(const MassProperties& m, const MassProperties& envelop
   if (union_of_balls) {
     j["union"] = mass_properties_json(*union_of_balls, scale, density);
     j["union"]["volume_error"] = union_of_balls->volume_error * scale * scale * scale;
-    j["cavity_volume"] = (m.volume - union_of_balls->volume) * scale * scale * scale;
+    // The solid is exact only for a radial graph (else --force): only then is the difference.
+    if (m.graph.radial_graph) j["cavity_volume"] = (m.volume - union_of_balls->volume) * scale * scale * scale;
   }
   return j;
 }

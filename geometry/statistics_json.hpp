@@ -24,8 +24,8 @@ nlohmann::json exact_profile_json(const ExactProfile& e, double tol);
 nlohmann::json mass_properties_json(const MassProperties& m, double scale, double density);
 
 /// qsphere-props/1: the solid `m`, the enveloping sphere `envelope` and, when given, the union of
-/// the subspheres `union_of_balls` (cavities empty) with the cavities' volume, in those units,
-/// without "particle".
+/// the subspheres `union_of_balls` (cavities empty) with the cavities' volume (for a radial graph,
+/// where the solid is exact), in those units, without "particle".
 nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density,
                           const MassProperties* union_of_balls = nullptr);
 

@@ -4,6 +4,7 @@
 // and several pieces, and the reference particle, whose core is a cavity.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -146,6 +147,21 @@ TEST(UnionMass, NestedTangentAndCoincidentBallsAddNothing) {
   }
 }
 
+TEST(UnionMass, EqualsTheSolidWhereTheBallsEncloseNoCavity) {
+  // 40 balls of 0.6 R that all contain O: the union is the solid, computed over another
+  // arrangement (the radial outer surface) with another meridian rule (Gauss–Legendre pieces
+  // against the union's closed forms). Both converge to 1e-12: 1e-11 is their agreement.
+  RegularParticleOptions o;
+  o.n = 40;
+  o.radius = 0.6;
+  const Particle p = generate_regular_particle(o).particle;
+  const MassProperties u = union_mass_properties(p), solid = mass_properties(p);
+  EXPECT_NEAR(u.volume, solid.volume, 1e-11 * solid.volume);
+  EXPECT_NEAR(u.area, solid.area, 1e-11 * solid.area);
+  EXPECT_LE((u.centroid - solid.centroid).norm(), 1e-11);
+  EXPECT_LE((u.inertia - solid.inertia).norm(), 1e-11 * solid.inertia.norm());
+}
+
 // Monte Carlo with `points` uniform points in the bounding box (volume B): each point gives
 // Y = B·1_in·(1, x, y, z, |x|²), whose means are V, the first moment and ∫|x|² dV; the exact
 // values must lie within 3 standard errors (estimated from the same samples) of them.
@@ -199,10 +215,47 @@ TEST(UnionMass, ClumpsWithTripleOverlapsAgreeWithMonteCarlo) {
     for (int i = 0; i < n; ++i) p.spheres.push_back({0.8 * Eigen::Vector3d(U(rng), U(rng), U(rng)), Rr(rng)});
     clumps.push_back(with_envelope(p));
   }
+  // The random clumps fall into several pieces (the ones meeting the first ball's piece are
+  // counted by flood fill over overlapping pairs): the union's pieces are all in the test.
+  for (std::size_t c = 1; c < clumps.size(); ++c) {
+    const auto& s = clumps[c].spheres;
+    std::vector<bool> reached(s.size(), false);
+    std::vector<std::size_t> todo{0};
+    reached[0] = true;
+    while (!todo.empty()) {
+      const std::size_t i = todo.back();
+      todo.pop_back();
+      for (std::size_t j = 0; j < s.size(); ++j)
+        if (!reached[j] && (s[i].centre - s[j].centre).norm() < s[i].radius + s[j].radius) reached[j] = true, todo.push_back(j);
+    }
+    EXPECT_LT(std::count(reached.begin(), reached.end(), true), std::ptrdiff_t(s.size())) << "clump " << c;
+  }
   for (const Particle& p : clumps) {
     const MassProperties u = union_mass_properties(p);
     SCOPED_TRACE(p.spheres.size());
     expect_within_monte_carlo(p, u, 4'000'000);
+  }
+}
+
+TEST(UnionMass, DoesNotDependOnWhereTheClumpIs) {
+  // The reference (a cavity) and a random clump of 60 in pieces, moved by t: the same volume and
+  // inertia, the centroid moved by t. The arrangements differ only in rounding (the integrals run
+  // about the bounding box's centre), so 1e-10 relative, well above 1e-12 and far below any
+  // geometric slip (a lost arc of these balls moves V by > 1e-6).
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1), Rr(0.15, 0.4);
+  Particle clump;
+  for (int i = 0; i < 60; ++i) clump.spheres.push_back({0.8 * Eigen::Vector3d(U(rng), U(rng), U(rng)), Rr(rng)});
+  clump = with_envelope(clump);
+  for (const Particle& p : {generate_regular_particle({}).particle, clump}) {
+    const Eigen::Vector3d t(0.3, -0.2, 0.25);
+    Particle moved = p;
+    for (auto& s : moved.spheres) s.centre += t;
+    moved = with_envelope(moved);
+    const MassProperties a = union_mass_properties(p), b = union_mass_properties(moved);
+    EXPECT_NEAR(a.volume, b.volume, 1e-10 * a.volume);
+    EXPECT_LE((b.centroid - a.centroid - t).norm(), 1e-10);
+    EXPECT_LE((a.inertia - b.inertia).norm(), 1e-10 * a.inertia.norm());
   }
 }
 
