@@ -70,6 +70,10 @@ MeshReport check_mesh(const TriangleMesh& m, const Particle& p);
 /// circles' arcs between corners.
 std::vector<std::array<int, 2>> crease_edges(const TriangleMesh& m);
 
+/// The mesh format of the file `path` by its extension, lower-cased ("off", "obj", "ply", "stl",
+/// "vtp"); InputError naming the file for any other, before anything is computed.
+std::string mesh_file_extension(const std::string& path);
+
 /// File formats by extension: off, obj, ply (ASCII), stl (ASCII) through CGAL; vtp (VTK XML
 /// PolyData, ASCII) written here. Coordinates with 17 significant digits. Returns the file text.
 /// Throws InputError for an unknown extension.

@@ -11,7 +11,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <list>
 #include <numbers>
 #include <stdexcept>
@@ -321,6 +323,15 @@ std::vector<std::array<int, 2>> crease_edges(const TriangleMesh& m) {
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());  // an edge of three or more triangles
   return out;
+}
+
+std::string mesh_file_extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  if (!e.empty()) e.erase(0, 1);
+  for (char& ch : e) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  if (e != "off" && e != "obj" && e != "ply" && e != "stl" && e != "vtp")
+    throw InputError(path, "", "unknown mesh extension (use .off, .obj, .ply, .stl or .vtp)");
+  return e;
 }
 
 }  // namespace qsphere

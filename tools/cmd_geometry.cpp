@@ -21,17 +21,6 @@
 
 namespace qsphere::cli {
 
-namespace {
-
-std::string extension_of(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  if (!e.empty()) e.erase(0, 1);
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-
-}  // namespace
-
 void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
   auto* cmd = app.add_subcommand("props", "exact mass properties of the particle solid");
   cmd->footer(
@@ -129,9 +118,7 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("--tolerance", a->tolerance, "chord error bound /R")->capture_default_str()->check(in_range(1e-5, 0.1));
   cmd->callback([a, &action] {
     action = [a] {
-      const std::string ext = extension_of(a->output);
-      if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl" && ext != "vtp")
-        throw InputError(a->output, "", "unknown mesh extension (use .off, .obj, .ply, .stl or .vtp)");
+      const std::string ext = mesh_file_extension(a->output);
       const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
       const auto t0 = std::chrono::steady_clock::now();
       const TriangleMesh m = mesh_outer_surface(geometry, {a->tolerance});

@@ -377,11 +377,7 @@ py::tuple mesh(const py::object& particle, double tolerance, const py::object& p
   std::string ext, out_path;
   if (!path.is_none()) {
     out_path = as_path(path);
-    ext = std::filesystem::path(out_path).extension().string();
-    if (!ext.empty()) ext.erase(0, 1);
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl" && ext != "vtp")
-      throw InputError(out_path, "", "unknown mesh extension (use .off, .obj, .ply, .stl or .vtp)");
+    ext = mesh_file_extension(out_path);
   }
   const ParticleGeometry& g = p->geometry();
   Control control;
