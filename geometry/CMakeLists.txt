@@ -19,6 +19,7 @@ add_library(qsphere_geometry
   sphere_intersection.cpp
   circle_constraints.cpp
   outer_surface.cpp
+  union_faces.cpp
   patch_integral.cpp
   particle_geometry.cpp
   exact_statistics.cpp
@@ -42,7 +43,7 @@ set_target_properties(qsphere_geometry PROPERTIES UNITY_BUILD ON UNITY_BUILD_MOD
 set_source_files_properties(surface_mesh_cgal.cpp surface_mesh_build.cpp mesh_integrals.cpp clump_export.cpp
   PROPERTIES UNITY_GROUP meshing)
 set_source_files_properties(particle.cpp particle_io.cpp sphere_grid.cpp sphere_grid_hull.cpp regular_particle.cpp
-  deepest_point.cpp direction_lines.cpp depth_profile.cpp sphere_neighbours.cpp sphere_intersection.cpp circle_constraints.cpp outer_surface.cpp
+  deepest_point.cpp direction_lines.cpp depth_profile.cpp sphere_neighbours.cpp sphere_intersection.cpp circle_constraints.cpp outer_surface.cpp union_faces.cpp
   patch_integral.cpp particle_geometry.cpp exact_statistics.cpp support.cpp render.cpp statistics_json.cpp PROPERTIES UNITY_GROUP surface)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
 # file (-Wsubobject-linkage); it compiles alone (3.5 s).

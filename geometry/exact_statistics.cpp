@@ -14,6 +14,7 @@
 #include "geometry/deepest_point.hpp"
 #include "geometry/error.hpp"
 #include "geometry/patch_integral.hpp"
+#include "geometry/union_faces.hpp"
 
 namespace qsphere {
 
@@ -409,12 +410,45 @@ MassProperties mass_properties(const ParticleGeometry& g, double tol) {
   return m;
 }
 
-MassProperties union_mass_properties(const Particle& p, double tol) {
+MassProperties union_mass_properties(const Particle& p, double tol) { return union_properties(p, tol).union_body; }
+
+namespace {
+
+// Whether point x lies inside each cavity shell: the parity of the crossings, with that shell,
+// of a ray from x (a fixed direction off every axis; a ray through a crease or vertex has
+// measure zero). inside[c] for each shell c.
+std::vector<char> inside_shells(const OuterSurface& s, const UnionFaces& u,
+                                const std::vector<std::vector<std::uint32_t>>& faces_of, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d d = Eigen::Vector3d(0.5377, 0.1833, 0.8228).normalized();
+  std::vector<char> parity(u.shells, 0);
+  const auto& sp = s.particle.spheres;
+  for (std::uint32_t k = 0; k < sp.size(); ++k) {
+    if (faces_of[k].empty()) continue;
+    const Eigen::Vector3d w = x - sp[k].centre;
+    const double b = -w.dot(d), disc = b * b - (w.squaredNorm() - sp[k].radius * sp[k].radius);
+    if (!(disc > 0)) continue;
+    const double h = std::sqrt(disc);
+    for (double t : {b - h, b + h}) {
+      if (!(t > 0)) continue;
+      const Eigen::Vector3d y = x + t * d;
+      for (std::uint32_t f : faces_of[k])
+        if (on_face(s, u, f, y)) {
+          parity[u.shell[f]] ^= 1;
+          break;
+        }
+    }
+  }
+  return parity;
+}
+
+}  // namespace
+
+UnionProperties union_properties(const Particle& p, double tol) {
   check_tol(tol);
-  // The divergence theorem over every patch of the union's boundary: cavity walls, whose normals
-  // point into the cavity (out of the solid), subtract what the outer walls enclose.
-  // The union does not depend on O: integrated about the centre of its bounding box, the moments
-  // about the origin lose no digits to |X| ≫ r, and the centroid is shifted back.
+  // The divergence theorem over every face of the union's boundary: cavity walls, whose normals
+  // point into the cavity (out of the solid), subtract what the outer walls enclose; a shell's
+  // sign says which it is. The union does not depend on O: integrated about the centre of its
+  // bounding box, the moments about the origin lose no digits to |X| ≫ r, and are shifted back.
   Particle q = normalised(p);
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
   for (const Sphere& s : q.spheres) {
@@ -425,10 +459,70 @@ MassProperties union_mass_properties(const Particle& p, double tol) {
   for (Sphere& s : q.spheres) s.centre -= mid;
   SmoothIntegrand mass;
   mass.mass_only = true;
-  const patch::PatchSums s = patch::integrate_patches(union_surface(q), mass, tol);
-  MassProperties m = from_sums(s.sum, s.err[kVolume], p.enveloping_radius);
-  m.centroid += mid * p.enveloping_radius;
-  return m;
+  const OuterSurface surface = union_surface(q);
+  const UnionFaces u = union_faces(surface);
+  std::vector<patch::PatchSums> per_face;
+  const patch::PatchSums total = patch::integrate_patches(u.faces, mass, tol, &per_face);
+  const double R = p.enveloping_radius;
+
+  UnionProperties out;
+  out.degenerate_loops = u.degenerate_loops;
+  std::vector<std::vector<double>> shell_sum(u.shells, std::vector<double>(kSlots, 0.0));
+  std::vector<double> shell_err(u.shells, 0.0);
+  out.shells.resize(u.shells);
+  for (std::uint32_t f = 0; f < per_face.size(); ++f) {
+    if (per_face[f].sum.empty()) continue;
+    for (int j = 0; j < kSlots; ++j) shell_sum[u.shell[f]][j] += per_face[f].sum[j];
+    shell_err[u.shell[f]] += per_face[f].err[kVolume];
+    ++out.shells[u.shell[f]].faces;
+  }
+  for (std::size_t c = 0; c < u.shells; ++c) {
+    UnionShell& sh = out.shells[c];
+    const auto& v = shell_sum[c];
+    sh.cavity = v[kVolume] < 0;
+    const double sign = sh.cavity ? -1.0 : 1.0;
+    sh.volume = sign * v[kVolume] * R * R * R;
+    sh.area = v[kArea] * R * R;
+    sh.centroid = (Eigen::Vector3d(v[kMx], v[kMy], v[kMz]) / v[kVolume] + mid) * R;
+    (sh.cavity ? out.cavities : out.pieces) += 1;
+  }
+  // Pieces floating in a cavity: the filled solid counts each top-level outer shell once, and
+  // the shells inside it are already in its enclosed region.
+  if (out.cavities > 0 && out.pieces > 1) {
+    std::vector<std::vector<std::uint32_t>> faces_of(surface.patches.size());
+    for (std::uint32_t f = 0; f < u.face_sphere.size(); ++f) faces_of[u.face_sphere[f]].push_back(f);
+    std::vector<char> tested(u.shells, 0);
+    for (std::uint32_t f = 0; f < u.face_sphere.size(); ++f) {
+      const std::uint32_t c = u.shell[f];
+      if (out.shells[c].cavity || tested[c]) continue;
+      tested[c] = 1;
+      // The centre of one of the piece's balls lies inside the piece, so inside a cavity exactly
+      // when the piece is.
+      const std::vector<char> in = inside_shells(surface, u, faces_of, q.spheres[u.face_sphere[f]].centre);
+      for (std::size_t cv = 0; cv < u.shells; ++cv)
+        if (out.shells[cv].cavity && in[cv]) {
+          // The innermost enclosing cavity: the smallest.
+          const auto prev = out.shells[c].inside_cavity;
+          if (prev < 0 || out.shells[cv].volume < out.shells[std::size_t(prev)].volume)
+            out.shells[c].inside_cavity = std::int64_t(cv);
+        }
+    }
+  }
+  std::vector<double> filled(kSlots, 0.0);
+  double filled_err = 0;
+  for (std::size_t c = 0; c < u.shells; ++c) {
+    if (out.shells[c].cavity || out.shells[c].inside_cavity >= 0) continue;
+    for (int j = 0; j < kSlots; ++j) filled[j] += shell_sum[c][j];
+    filled_err += shell_err[c];
+  }
+  out.union_body = from_sums(total.sum, total.err[kVolume], R);
+  out.union_body.centroid += mid * R;
+  if (u.shells > 0) {
+    out.filled = from_sums(filled, filled_err, R);
+    out.filled.centroid += mid * R;
+  }
+  out.cavity_volume = out.filled.volume - out.union_body.volume;
+  return out;
 }
 
 MassProperties mass_properties(const Particle& p, double tol) { return mass_properties(ParticleGeometry(p), tol); }

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -75,6 +76,37 @@ MassProperties mass_properties(const Particle& p, double tol = 1e-12);
 /// particle's core is one), so for a radial graph mass_properties − union_mass_properties is the
 /// cavities' share. Unit density, the particle's length unit; `graph` is not set.
 MassProperties union_mass_properties(const Particle& p, double tol = 1e-12);
+
+/// One closed shell of the union's boundary: the outer boundary of a piece of the clump
+/// (volume > 0) or the wall of an enclosed cavity (cavity; volume, area and centroid then of the
+/// cavity itself). The particle's unit.
+struct UnionShell {
+  bool cavity = false;
+  double volume = 0, area = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  std::size_t faces = 0;
+  /// For an outer shell inside another piece's cavity (a piece floating in a cavity): that
+  /// cavity's index in `shells`; −1 otherwise.
+  std::int64_t inside_cavity = -1;
+};
+
+/// The union of any clump with its shells: `union_body` with cavities empty (what LIGGGHTS'
+/// Monte Carlo and Yade's voxels estimate), `filled` with every enclosed cavity filled (the solid
+/// a DEM code should give the clump when its interior is material; for a radial graph the solid
+/// mass_properties integrates, the paper's reading), and each shell. Unit density, the particle's
+/// unit; `graph` not set.
+struct UnionProperties {
+  MassProperties union_body, filled;
+  std::vector<UnionShell> shells;
+  std::size_t pieces = 0, cavities = 0;
+  double cavity_volume = 0;        ///< filled.volume − union_body.volume
+  std::size_t degenerate_loops = 0;  ///< see UnionFaces: 0 in general position
+};
+
+/// Exact union, filled solid and shells of any clump (union_surface split by union_faces). A
+/// piece floating in another's cavity is found by the parity of a ray's crossings with the
+/// cavity's wall (O(N · neighbours) per piece, only when there are cavities and several pieces).
+UnionProperties union_properties(const Particle& p, double tol = 1e-12);
 
 /// The enveloping sphere's values the paper assumes: V = 4/3 πR³, A = 4πR², I = 2/5 V R² · 1.
 MassProperties enveloping_sphere_properties(double R);

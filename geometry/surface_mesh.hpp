@@ -33,6 +33,10 @@ struct TriangleMesh {
   std::vector<std::uint32_t> triangle_sphere;         ///< the subsphere each triangle lies on
   std::vector<Circle3> circles;                        ///< crease circles of curved edges
   std::vector<CurvedEdge> curved_edges;
+  /// Meshes of the union (mesh_union) only, else empty: each triangle's closed shell, and per
+  /// shell whether it is a cavity's wall (facing into the cavity) rather than a piece's outside.
+  std::vector<std::uint32_t> triangle_shell;
+  std::vector<bool> shell_cavity;
 };
 
 struct MeshOptions {
@@ -45,6 +49,12 @@ struct MeshOptions {
 TriangleMesh mesh_outer_surface(const ParticleGeometry& g, const MeshOptions& options = {});
 /// One-off form.
 TriangleMesh mesh_outer_surface(const Particle& p, const MeshOptions& options = {});
+
+/// Meshes the whole boundary of the union of the subspheres, for any clump (union_surface): one
+/// closed shell per piece's outer boundary and per enclosed cavity (flagged in shell_cavity;
+/// its triangles face into the cavity, out of the solid), crease-conforming as
+/// mesh_outer_surface, vertices on the true surface. In the particle's unit; tolerance /R.
+TriangleMesh mesh_union(const Particle& p, const MeshOptions& options = {});
 
 /// The uniform "flat" mesh of the accuracy benchmark: an icosphere of `level` whose vertices are
 /// moved radially onto the surface (ρ(u)·u, exact ρ), not conforming to creases.
@@ -64,6 +74,12 @@ struct MeshReport {
 MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g);
 /// One-off form.
 MeshReport check_mesh(const TriangleMesh& m, const Particle& p);
+
+/// The same checks for a mesh of the union (mesh_union): max_vertex_error is each vertex's
+/// distance to its subsphere(s) or its depth inside any other ball, whichever is larger; outward
+/// means every shell faces out of the solid (outer shells enclose positive volume, cavity walls
+/// negative) and the shells are those union_properties finds (as many pieces and cavities).
+MeshReport check_union_mesh(const TriangleMesh& m, const Particle& p);
 
 /// The crease edges of `m`: each mesh edge whose two triangles lie on different subspheres, as a
 /// vertex pair (lower index first), in ascending order. For a closed mesh they form the crease

@@ -200,8 +200,8 @@ class Mesher {
     }
     std::sort(boundary.begin(), boundary.end());
     boundary.erase(std::unique(boundary.begin(), boundary.end()), boundary.end());
-    const double a = S.centre.norm();
-    const Eigen::Vector3d pole = a > 0 ? Eigen::Vector3d(S.centre / a) : Eigen::Vector3d::UnitZ();
+    // The patch's own pole (X̂_k on the outer surface; on the union's, one clear of its circles).
+    const Eigen::Vector3d pole = s_.patches[k].pole;
     // Interior lattice: Fibonacci nodes of spacing ~h around the pole, only as far as the patch
     // reaches, kept where on the patch and ≥ 0.7h from every boundary vertex.
     double cos_max = 1.0;
@@ -289,6 +289,52 @@ TriangleMesh mesh_outer_surface(const ParticleGeometry& g, const MeshOptions& o)
 }
 
 TriangleMesh mesh_outer_surface(const Particle& p, const MeshOptions& o) { return mesh_outer_surface(ParticleGeometry(p), o); }
+
+TriangleMesh mesh_union(const Particle& p, const MeshOptions& o) {
+  require(o.tolerance > 0 && o.tolerance < 0.1, "MeshOptions", "tolerance", "must be in (0, 0.1) R");
+  TriangleMesh m = Mesher(union_surface(normalised(p)), o.tolerance).run();
+  // Shells: triangles joined across shared edges. The triangles face away from their ball's
+  // centre, out of the union, so a shell's signed volume is positive for a piece's outer
+  // boundary and negative for a cavity's wall.
+  std::vector<std::uint32_t> parent(m.triangles.size());
+  for (std::uint32_t t = 0; t < parent.size(); ++t) parent[t] = t;
+  auto root = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::unordered_map<long long, std::uint32_t> edge_owner;
+  edge_owner.reserve(3 * m.triangles.size());
+  for (std::uint32_t t = 0; t < m.triangles.size(); ++t)
+    for (int e = 0; e < 3; ++e) {
+      const int a = m.triangles[t][e], b = m.triangles[t][(e + 1) % 3];
+      const long long key = (static_cast<long long>(std::min(a, b)) << 32) | static_cast<long long>(std::max(a, b));
+      auto [it, fresh] = edge_owner.emplace(key, t);
+      if (!fresh) parent[root(t)] = root(it->second);
+    }
+  std::vector<std::uint32_t> id(m.triangles.size(), kNoPatch);
+  std::vector<double> signed_volume;
+  m.triangle_shell.resize(m.triangles.size());
+  for (std::uint32_t t = 0; t < m.triangles.size(); ++t) {
+    const std::uint32_t r = root(t);
+    if (id[r] == kNoPatch) {
+      id[r] = std::uint32_t(signed_volume.size());
+      signed_volume.push_back(0.0);
+    }
+    m.triangle_shell[t] = id[r];
+    const auto& tr = m.triangles[t];
+    signed_volume[id[r]] += m.vertices[tr[0]].dot(m.vertices[tr[1]].cross(m.vertices[tr[2]])) / 6.0;
+  }
+  for (double v : signed_volume) m.shell_cavity.push_back(v < 0);
+  const double R = p.enveloping_radius;
+  if (R != 1.0) {
+    for (auto& v : m.vertices) v *= R;
+    for (auto& c : m.circles) {
+      c.centre *= R;
+      c.radius *= R;
+    }
+  }
+  return m;
+}
 
 TriangleMesh radial_icosphere_mesh(const Particle& p, int level) {
   const SphereGrid g = icosphere(level);

@@ -11,11 +11,14 @@
 #include <CGAL/boost/graph/IO/STL.h>
 #include <CGAL/boost/graph/helpers.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 #include <stdexcept>
 
 #include "geometry/error.hpp"
+#include "geometry/exact_statistics.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/radial_depth.hpp"
 #include "geometry/surface_mesh.hpp"
@@ -62,6 +65,38 @@ double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& 
   return (p - (a + ab * (vb * den) + ac * (vc * den))).norm();
 }
 
+// Balls hashed by centre into cells of the largest diameter: every ball containing a point has
+// its centre in one of the 27 cells around it. Independent of the arrangement's neighbour lists.
+class BallGrid {
+ public:
+  explicit BallGrid(const std::vector<Sphere>& s) {
+    for (const Sphere& b : s) cell_ = std::max(cell_, 2 * b.radius);
+    for (std::uint32_t k = 0; k < s.size(); ++k) cells_[key(cell_of(s[k].centre))].push_back(k);
+  }
+  template <class F>
+  void for_each_near(const Eigen::Vector3d& p, F f) const {
+    const Eigen::Vector3i c = cell_of(p);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it != cells_.end())
+            for (std::uint32_t k : it->second) f(k);
+        }
+  }
+
+ private:
+  Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
+    return Eigen::Vector3i(int(std::floor(p.x() / cell_)), int(std::floor(p.y() / cell_)), int(std::floor(p.z() / cell_)));
+  }
+  static long long key(const Eigen::Vector3i& c) {
+    return (static_cast<long long>(c.x() + (1 << 20)) << 42) ^ (static_cast<long long>(c.y() + (1 << 20)) << 21) ^
+           static_cast<long long>(c.z() + (1 << 20));
+  }
+  double cell_ = 0;
+  std::unordered_map<long long, std::vector<std::uint32_t>> cells_;
+};
+
 std::string vtp(const TriangleMesh& m) {
   std::ostringstream o;
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
@@ -78,7 +113,16 @@ std::string vtp(const TriangleMesh& m) {
   o << "        </DataArray>\n      </Polys>\n      <CellData Scalars=\"subsphere\">\n"
     << "        <DataArray type=\"Int64\" Name=\"subsphere\" format=\"ascii\">\n";
   for (auto k : m.triangle_sphere) o << "          " << (k == kNoSphere ? -1 : long(k)) << "\n";
-  o << "        </DataArray>\n      </CellData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+  o << "        </DataArray>\n";
+  if (m.triangle_shell.size() == m.triangles.size() && !m.triangles.empty()) {
+    // Meshes of the union: each triangle's shell, and 1 where that shell is a cavity's wall.
+    o << "        <DataArray type=\"Int64\" Name=\"shell\" format=\"ascii\">\n";
+    for (auto c : m.triangle_shell) o << "          " << c << "\n";
+    o << "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"cavity\" format=\"ascii\">\n";
+    for (auto c : m.triangle_shell) o << "          " << (m.shell_cavity[c] ? 1 : 0) << "\n";
+    o << "        </DataArray>\n";
+  }
+  o << "      </CellData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
   return o.str();
 }
 
@@ -124,6 +168,68 @@ MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g) {
     const std::uint32_t k = m.triangle_sphere[t];
     if (k == kNoSphere) continue;
     const Sphere& s = p.spheres[k];
+    const auto& tr = m.triangles[t];
+    const double d = point_triangle_distance(s.centre, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
+    r.max_chord_error = std::max(r.max_chord_error, s.radius - d);
+  }
+  return r;
+}
+
+MeshReport check_union_mesh(const TriangleMesh& m, const Particle& p) {
+  MeshReport r;
+  r.vertices = m.vertices.size();
+  r.triangles = m.triangles.size();
+  for (auto k : m.kind) {
+    r.crease_vertices += k != MeshVertexKind::Interior;
+    r.corners += k == MeshVertexKind::Corner;
+  }
+  Mesh sm;
+  r.manifold = to_surface_mesh(m, sm) && CGAL::is_valid_polygon_mesh(sm);
+  r.closed = r.manifold && CGAL::is_closed(sm);
+  if (r.closed) {
+    r.self_intersecting = PMP::does_self_intersect(sm);
+    r.volume = PMP::volume(sm);
+  }
+  r.area = r.manifold ? PMP::area(sm) : 0.0;
+  // Each shell's signed volume (about the first vertex: the shells may lie far from O).
+  const std::size_t shells = m.shell_cavity.size();
+  std::vector<double> vol(shells, 0.0);
+  const Eigen::Vector3d o = m.vertices.empty() ? Eigen::Vector3d::Zero() : m.vertices[0];
+  for (std::size_t t = 0; t < m.triangles.size() && t < m.triangle_shell.size(); ++t) {
+    const auto& tr = m.triangles[t];
+    vol[m.triangle_shell[t]] +=
+        (m.vertices[tr[0]] - o).dot((m.vertices[tr[1]] - o).cross(m.vertices[tr[2]] - o)) / 6.0;
+  }
+  const UnionProperties u = union_properties(p);
+  std::size_t pieces = 0, cavities = 0;
+  bool signs = m.triangle_shell.size() == m.triangles.size();
+  for (std::size_t c = 0; c < shells; ++c) {
+    (m.shell_cavity[c] ? cavities : pieces) += 1;
+    signs = signs && (m.shell_cavity[c] ? vol[c] < 0 : vol[c] > 0);
+  }
+  r.outward = r.closed && signs && pieces == u.pieces && cavities == u.cavities;
+  // Vertices: on their subsphere(s), and not inside any other ball (a grid of the balls).
+  const auto& sp = p.spheres;
+  const BallGrid grid(sp);
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = m.vertices[i];
+    double e = 0;
+    for (std::uint32_t k : m.spheres[i])
+      if (k != kNoSphere) e = std::max(e, std::abs((v - sp[k].centre).norm() - sp[k].radius));
+    grid.for_each_near(v, [&](std::uint32_t l) {
+      for (std::uint32_t k : m.spheres[i])
+        if (k == l) return;
+      e = std::max(e, sp[l].radius - (v - sp[l].centre).norm());
+    });
+    r.max_vertex_error = std::max(r.max_vertex_error, e);
+    if (m.kind[i] != MeshVertexKind::Interior)
+      for (std::uint32_t k : m.spheres[i])
+        if (k != kNoSphere)
+          r.max_crease_error = std::max(r.max_crease_error, std::abs((v - sp[k].centre).norm() - sp[k].radius));
+  }
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const std::uint32_t k = m.triangle_sphere[t];
+    const Sphere& s = sp[k];
     const auto& tr = m.triangles[t];
     const double d = point_triangle_distance(s.centre, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
     r.max_chord_error = std::max(r.max_chord_error, s.radius - d);

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 #include "geometry/error.hpp"
@@ -119,4 +121,71 @@ TEST(SurfaceMesh, TextFormatsCarrySeventeenDigits) {
   const std::string vtp = mesh_to_string(m, "vtp");
   EXPECT_NE(vtp.find("NumberOfPolys=\"" + std::to_string(m.triangles.size()) + "\""), std::string::npos);
   EXPECT_THROW(mesh_to_string(m, "xyz"), qsphere::InputError);
+}
+
+namespace {
+// A union mesh is sound: closed, 2-manifold, no self-intersection, its shells those the exact
+// union finds and facing out of the solid; vertices on the surface to the 1e-12 R
+// (rounding leaves a few 1e-16); its flat volume within the chord error of the exact union's
+// (each triangle cuts off at most its area times the chord error: V − A·tol ≤ V_mesh ≤ V).
+void expect_sound_union(const TriangleMesh& m, const Particle& p, double tol) {
+  const MeshReport r = check_union_mesh(m, p);
+  EXPECT_TRUE(r.closed);
+  EXPECT_TRUE(r.manifold);
+  EXPECT_TRUE(r.outward);
+  EXPECT_FALSE(r.self_intersecting);
+  const double R = p.enveloping_radius;
+  EXPECT_LE(r.max_vertex_error, 1e-12 * R);
+  EXPECT_LE(r.max_crease_error, 1e-12 * R);
+  EXPECT_LE(r.max_chord_error, tol * R);
+  const MassProperties u = union_mass_properties(p);
+  EXPECT_LE(r.volume, u.volume * (1 + 1e-12));
+  EXPECT_GE(r.volume, u.volume - u.area * tol * R);
+}
+
+Particle enveloped(Particle p) {
+  double R = 0;
+  for (const auto& s : p.spheres) R = std::max(R, s.centre.norm() + s.radius);
+  p.enveloping_radius = R;
+  return p;
+}
+}  // namespace
+
+TEST(UnionMesh, ReferenceParticleHasAnOuterShellAndTheCoreAsACavity) {
+  const Particle p = generate_regular_particle({}).particle;
+  const TriangleMesh m = mesh_union(p, {1e-3});
+  expect_sound_union(m, p, 1e-3);
+  ASSERT_EQ(m.shell_cavity.size(), 2u);
+  EXPECT_NE(m.shell_cavity[0], m.shell_cavity[1]);
+}
+
+TEST(UnionMesh, ClumpsThatAreNoRadialGraphAreMeshedWhole) {
+  // O outside the chain; a tetrahedral cluster; a random clump in several pieces; two hollow
+  // clumps side by side (two pieces, two cavities), far from O.
+  Particle chain, tet, random, hollow2;
+  for (int i = 0; i < 5; ++i) chain.spheres.push_back({{1.0 + 0.5 * i, 0.3, -0.2}, 0.35 + 0.02 * i});
+  const double s = 1 / std::sqrt(3.0);
+  for (const Eigen::Vector3d& v : {Eigen::Vector3d(s, s, s), Eigen::Vector3d(s, -s, -s), Eigen::Vector3d(-s, s, -s), Eigen::Vector3d(-s, -s, s)})
+    tet.spheres.push_back({Eigen::Vector3d(3, 0, 0) + 0.5 * v, 0.45});
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1), Rr(0.1, 0.35);
+  for (int i = 0; i < 60; ++i) random.spheres.push_back({{1.5 * U(rng), 1.5 * U(rng), 1.5 * U(rng)}, Rr(rng)});
+  const Particle ref = generate_regular_particle({}).particle;
+  for (const Eigen::Vector3d& c : {Eigen::Vector3d(-1.2, 5, 0), Eigen::Vector3d(1.3, 5, 0.2)})
+    for (const Sphere& b : ref.spheres) hollow2.spheres.push_back({c + b.centre, b.radius});
+  for (Particle* p : {&chain, &tet, &random, &hollow2}) {
+    *p = enveloped(*p);
+    SCOPED_TRACE(p->spheres.size());
+    expect_sound_union(mesh_union(*p, {2e-3}), *p, 2e-3);
+  }
+  const TriangleMesh h = mesh_union(hollow2, {2e-3});
+  EXPECT_EQ(std::count(h.shell_cavity.begin(), h.shell_cavity.end(), true), 2);
+  EXPECT_EQ(h.shell_cavity.size(), 4u);
+}
+
+TEST(UnionMesh, VtpFlagsTheCavityShells) {
+  const Particle p = generate_regular_particle({}).particle;
+  const std::string text = mesh_to_string(mesh_union(p, {1e-2}), "vtp");
+  EXPECT_NE(text.find("Name=\"shell\""), std::string::npos);
+  EXPECT_NE(text.find("Name=\"cavity\""), std::string::npos);
 }

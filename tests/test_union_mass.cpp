@@ -13,6 +13,7 @@
 #include "geometry/exact_statistics.hpp"
 #include "geometry/outer_surface.hpp"
 #include "geometry/regular_particle.hpp"
+#include "geometry/union_faces.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;
@@ -275,4 +276,137 @@ TEST(UnionMass, ReferenceParticleCoreIsAnEmptyCavity) {
   EXPECT_LT(cavity, 4.0 / 3.0 * kPi * std::pow(0.8, 3));  // the outer faces reach 0.95 R and more
   EXPECT_GT(u.area, solid.area);  // the cavity's walls are boundary too
   expect_within_monte_carlo(p, u, 4'000'000);
+}
+
+namespace {
+
+// A hollow shell of balls around `centre`: the paper's reference (300 balls of 0.2 R at 0.9 R),
+// moved. Its solid, computed radially from its own centre, is an independent value of what the
+// filled union must be.
+Particle hollow_at(const Eigen::Vector3d& centre, double scale = 1.0) {
+  RegularParticleOptions o;
+  Particle p = generate_regular_particle(o).particle;
+  for (auto& s : p.spheres) s.centre = centre + scale * s.centre, s.radius *= scale;
+  p.enveloping_radius = scale;
+  return p;
+}
+
+Particle joined(const std::vector<Particle>& parts) {
+  Particle p;
+  for (const auto& q : parts) p.spheres.insert(p.spheres.end(), q.spheres.begin(), q.spheres.end());
+  return with_envelope(p);
+}
+
+// Both converge to 1e-12 of their R-normalised values, over different arrangements and rules.
+void expect_same_body(const MassProperties& a, const MassProperties& b, double R) {
+  EXPECT_NEAR(a.volume, b.volume, 1e-11 * b.volume);
+  EXPECT_NEAR(a.area, b.area, 1e-11 * b.area);
+  EXPECT_LE((a.centroid - b.centroid).norm(), 1e-11 * R);
+  EXPECT_LE((a.inertia - b.inertia).norm(), 1e-11 * b.inertia.norm());
+}
+
+}  // namespace
+
+TEST(UnionShells, ReferenceParticleHasOnePieceAndOneCavityItsCore) {
+  RegularParticleOptions o;
+  const Particle p = generate_regular_particle(o).particle;
+  const UnionProperties u = union_properties(p);
+  const MassProperties solid = mass_properties(p);
+  EXPECT_EQ(u.pieces, 1u);
+  EXPECT_EQ(u.cavities, 1u);
+  EXPECT_EQ(u.degenerate_loops, 0u);
+  // Filled: the radial solid, integrated over the outer surface alone by another builder.
+  expect_same_body(u.filled, solid, 1);
+  expect_same_body(u.union_body, union_mass_properties(p), 1);
+  ASSERT_EQ(u.shells.size(), 2u);
+  const UnionShell& core = u.shells[0].cavity ? u.shells[0] : u.shells[1];
+  EXPECT_NEAR(core.volume, solid.volume - u.union_body.volume, 1e-11);
+  EXPECT_NEAR(core.volume, u.cavity_volume, 1e-11);
+  // The generator spreads the balls evenly around O: the core's centroid within 0.01 R of it.
+  EXPECT_LT(core.centroid.norm(), 1e-2);
+  EXPECT_NEAR(core.area + u.filled.area, u.union_body.area, 1e-11 * u.union_body.area);
+}
+
+TEST(UnionShells, SubspheresReachingTheSurfaceAndTheCoreHaveAFaceOnEach) {
+  // A reference ball that reaches both the outer surface and the core has an exposed part in two
+  // faces, one on each shell (never two on one: a ball's exposed part on one shell is connected
+  // here, the balls being spread evenly).
+  RegularParticleOptions o;
+  const Particle p = generate_regular_particle(o).particle;
+  const UnionFaces f = union_faces(union_surface(p));
+  std::vector<int> per_sphere(p.spheres.size(), 0);
+  for (std::uint32_t k : f.face_sphere) ++per_sphere[k];
+  const int two = int(std::count(per_sphere.begin(), per_sphere.end(), 2));
+  EXPECT_GT(two, 0);
+  EXPECT_EQ(f.shells, 2u);
+  for (std::uint32_t i = 0; i < f.face_sphere.size(); ++i)
+    for (std::uint32_t j = i + 1; j < f.face_sphere.size(); ++j)
+      if (f.face_sphere[i] == f.face_sphere[j]) {
+        EXPECT_NE(f.shell[i], f.shell[j]);
+      }
+  // The shells' areas add up to the union's.
+  const UnionProperties u = union_properties(p);
+  double sum = 0;
+  for (const UnionShell& s : u.shells) sum += s.area;
+  EXPECT_NEAR(sum, u.union_body.area, 1e-11 * sum);
+}
+
+TEST(UnionShells, TwoHollowClumpsSideBySideAreTwoPiecesWithACavityEach) {
+  // Not a radial graph from any point: each hollow shell's solid from its own centre is the
+  // independent value, and the filled union is their sum (they do not touch).
+  const Particle a = hollow_at({-1.2, 0.1, 0.0}), b = hollow_at({1.3, -0.2, 0.4}, 0.8);
+  const Particle p = joined({a, b});
+  const UnionProperties u = union_properties(p);
+  EXPECT_EQ(u.pieces, 2u);
+  EXPECT_EQ(u.cavities, 2u);
+  const MassProperties ma = mass_properties(hollow_at({0, 0, 0})), mb = mass_properties(hollow_at({0, 0, 0}, 0.8));
+  const double V = ma.volume + mb.volume;
+  EXPECT_NEAR(u.filled.volume, V, 1e-11 * V);
+  const Eigen::Vector3d c = (ma.volume * Eigen::Vector3d(-1.2, 0.1, 0.0) + mb.volume * Eigen::Vector3d(1.3, -0.2, 0.4) +
+                             ma.volume * ma.centroid + mb.volume * mb.centroid) /
+                            V;
+  EXPECT_LE((u.filled.centroid - c).norm(), 1e-11 * 3);
+  for (const UnionShell& s : u.shells) EXPECT_EQ(s.inside_cavity, -1);
+}
+
+TEST(UnionShells, BallFloatingInTheCoreIsAPieceInsideTheCavity) {
+  // A ball of 0.3 R at the reference's centre touches none of the shell's balls (their inner
+  // reach is ≥ 0.55 R): two pieces, one inside the core. The filled solid is the reference's
+  // solid (the ball lies inside it); the union adds the ball's volume to the shell's union.
+  RegularParticleOptions o;
+  const Particle shell = generate_regular_particle(o).particle;
+  Particle p = shell;
+  p.spheres.push_back({{0.02, -0.01, 0.03}, 0.3});
+  const UnionProperties u = union_properties(p);
+  EXPECT_EQ(u.pieces, 2u);
+  EXPECT_EQ(u.cavities, 1u);
+  expect_same_body(u.filled, mass_properties(shell), 1);
+  const double ball_volume = 4.0 / 3.0 * kPi * 0.027;
+  EXPECT_NEAR(u.union_body.volume, union_mass_properties(shell).volume + ball_volume, 1e-11);
+  EXPECT_NEAR(u.cavity_volume, u.filled.volume - u.union_body.volume, 1e-15);
+  int floating = 0;
+  for (const UnionShell& s : u.shells)
+    if (!s.cavity && s.inside_cavity >= 0) {
+      ++floating;
+      EXPECT_TRUE(u.shells[std::size_t(s.inside_cavity)].cavity);
+      EXPECT_NEAR(s.volume, ball_volume, 1e-12);
+    }
+  EXPECT_EQ(floating, 1);
+}
+
+TEST(UnionShells, ClumpsWithoutCavitiesAreTheirUnion) {
+  // The chain of five and random clumps in several pieces: no cavity, filled = union exactly
+  // (the same sums), pieces counted.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1), Rr(0.1, 0.35);
+  Particle p;
+  for (int i = 0; i < 60; ++i) p.spheres.push_back({{1.5 * U(rng), 1.5 * U(rng), 1.5 * U(rng)}, Rr(rng)});
+  p = with_envelope(p);
+  const UnionProperties u = union_properties(p);
+  EXPECT_EQ(u.cavities, 0u);
+  EXPECT_GT(u.pieces, 1u);
+  EXPECT_EQ(u.filled.volume, u.union_body.volume);
+  double sum = 0;
+  for (const UnionShell& s : u.shells) sum += s.volume;
+  EXPECT_NEAR(sum, u.union_body.volume, 1e-12 * sum);
 }
