@@ -8,6 +8,7 @@ pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)
 add_library(qsphere_geometry
   particle.cpp
   particle_io.cpp
+  clump_io.cpp
   sphere_grid.cpp
   sphere_grid_hull.cpp
   regular_particle.cpp

@@ -23,6 +23,7 @@ add_executable(qsphere_tests
   test_realisation_statistics.cpp
   test_study_realisations.cpp
   test_union_mass.cpp
+  test_clump_io.cpp
   # Tested on synthetic summaries; a source of the qsphere command, compiled here again so that
   # the command's cold build (tools/quickstart) does not wait for a library of its own.
   ${PROJECT_SOURCE_DIR}/tools/study_realisations.cpp

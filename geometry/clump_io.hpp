@@ -1,0 +1,48 @@
+// Readers for clumps written by other tools: plain `x y z r` text, CSV, Yade's textClumps (several
+// clumps by id), LIGGGHTS particletemplate/multisphere sphere files and LAMMPS molecule files,
+// beside qsphere's own particle JSON. Lengths in the file's unit; each clump is moved so that O is
+// its bounding box's centre (the shift is recorded). Thread-safety: pure functions.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/particle_io.hpp"
+
+namespace qsphere {
+
+enum class ClumpFormat { Particle, Xyzr, Csv, YadeClumps, Liggghts, LammpsMolecule };
+
+/// The format's name on the command line: particle, xyzr, csv, yade, liggghts, lammps.
+const char* to_string(ClumpFormat f);
+/// The format named `name`; InputError naming `source` and the names otherwise.
+ClumpFormat parse_clump_format(const std::string& name, const std::string& source = "--input-format");
+/// The format of `path`: `given` when set, else by the extension (.json particle, .xyzr and .txt
+/// xyzr, .csv csv, .mol and .molecule lammps); InputError naming the file for any other.
+ClumpFormat clump_format_of(const std::string& path, std::optional<ClumpFormat> given);
+
+/// One clump of a file. `id` is Yade's clump id ("" for single-clump formats). The particle's
+/// O is the centre of the clump's bounding box, R its outer reach from there; meta records the
+/// source, format, id and `file_origin` (where O lies in the file's frame: file = particle +
+/// file_origin). A qsphere particle file is taken as it is (file_origin 0).
+struct ClumpRecord {
+  std::string id;
+  ParticleFile file;
+  Eigen::Vector3d file_origin = Eigen::Vector3d::Zero();
+};
+
+/// Parses `text` (named `source` in errors) as `format`. Errors are InputErrors naming the
+/// source, the line ("line 7") and the rule: wrong column counts, numbers that do not parse or
+/// are not finite, radii ≤ 0, an empty file, unknown CSV columns or LAMMPS keywords and sections,
+/// a Yade clump id that reappears after another clump.
+std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string& source, ClumpFormat format);
+
+/// Reads `path` in `format` (see clump_format_of).
+std::vector<ClumpRecord> read_clumps(const std::string& path, ClumpFormat format);
+
+/// The one clump of `path`; with several (a Yade file), the one whose id is `id`. InputError
+/// naming the file when it holds several and no id is given, or none has that id.
+ClumpRecord read_clump(const std::string& path, ClumpFormat format, const std::string& id = "");
+
+}  // namespace qsphere
