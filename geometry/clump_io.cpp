@@ -274,7 +274,7 @@ std::vector<Sphere> read_lammps(const std::string& text, const std::string& sour
 }
 
 // A clump from balls in the file's frame: O at the bounding box's centre, R the outer reach.
-ClumpRecord make_record(const std::string& source, ClumpFormat f, const std::string& id, std::vector<Sphere> balls) {
+ClumpRecord make_record(const std::string& source, InputFormat f, const std::string& id, std::vector<Sphere> balls) {
   if (balls.empty()) throw InputError(source, id.empty() ? "" : "clump " + id, "no spheres");
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
   for (const Sphere& s : balls) {
@@ -301,51 +301,58 @@ ClumpRecord make_record(const std::string& source, ClumpFormat f, const std::str
 
 }  // namespace
 
-const char* to_string(ClumpFormat f) {
+const char* to_string(InputFormat f) {
   switch (f) {
-    case ClumpFormat::Particle: return "particle";
-    case ClumpFormat::Xyzr: return "xyzr";
-    case ClumpFormat::Csv: return "csv";
-    case ClumpFormat::YadeClumps: return "yade";
-    case ClumpFormat::Liggghts: return "liggghts";
-    case ClumpFormat::LammpsMolecule: return "lammps";
+    case InputFormat::Particle: return "particle";
+    case InputFormat::Xyzr: return "xyzr";
+    case InputFormat::Csv: return "csv";
+    case InputFormat::YadeClumps: return "yade";
+    case InputFormat::Liggghts: return "liggghts";
+    case InputFormat::LammpsMolecule: return "lammps";
   }
   return "?";
 }
 
-ClumpFormat parse_clump_format(const std::string& name, const std::string& source) {
-  for (ClumpFormat f : {ClumpFormat::Particle, ClumpFormat::Xyzr, ClumpFormat::Csv, ClumpFormat::YadeClumps,
-                        ClumpFormat::Liggghts, ClumpFormat::LammpsMolecule})
+InputFormat parse_input_format(const std::string& name, const std::string& source) {
+  for (InputFormat f : {InputFormat::Particle, InputFormat::Xyzr, InputFormat::Csv, InputFormat::YadeClumps,
+                        InputFormat::Liggghts, InputFormat::LammpsMolecule})
     if (name == to_string(f)) return f;
   throw InputError(source, name, "unknown input format (particle, xyzr, csv, yade, liggghts, lammps)");
 }
 
-ClumpFormat clump_format_of(const std::string& path, std::optional<ClumpFormat> given) {
+InputFormat input_format_of(const std::string& path, std::optional<InputFormat> given) {
   if (given) return *given;
   const std::string ext = lower(std::filesystem::path(path).extension().string());
-  if (ext == ".json") return ClumpFormat::Particle;
-  if (ext == ".xyzr" || ext == ".txt") return ClumpFormat::Xyzr;
-  if (ext == ".csv") return ClumpFormat::Csv;
-  if (ext == ".mol" || ext == ".molecule") return ClumpFormat::LammpsMolecule;
+  if (ext == ".json") return InputFormat::Particle;
+  if (ext == ".xyzr" || ext == ".txt") return InputFormat::Xyzr;
+  if (ext == ".csv") return InputFormat::Csv;
+  if (ext == ".mol" || ext == ".molecule") return InputFormat::LammpsMolecule;
   throw InputError(path, "", "cannot tell the format from the extension '" + ext +
                                  "' (.json, .xyzr, .txt, .csv, .mol): give --input-format");
 }
 
-std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string& source, ClumpFormat f) {
+InputFormat input_format_or_particle(const std::string& path) {
+  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  for (const char* e : {".xyzr", ".txt", ".csv", ".mol", ".molecule"})
+    if (ext == e) return input_format_of(path, {});
+  return InputFormat::Particle;
+}
+
+std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string& source, InputFormat f) {
   std::vector<ClumpRecord> out;
   switch (f) {
-    case ClumpFormat::Particle: {
+    case InputFormat::Particle: {
       ClumpRecord r;
       r.file = parse_particle(text, source);
       out.push_back(std::move(r));
       return out;
     }
-    case ClumpFormat::Xyzr:
-    case ClumpFormat::Liggghts: out.push_back(make_record(source, f, "", read_xyzr(text, source))); break;
-    case ClumpFormat::LammpsMolecule: out.push_back(make_record(source, f, "", read_lammps(text, source))); break;
-    case ClumpFormat::Csv:
-    case ClumpFormat::YadeClumps:
-      for (auto& [id, balls] : f == ClumpFormat::Csv ? read_csv(text, source) : read_yade(text, source))
+    case InputFormat::Xyzr:
+    case InputFormat::Liggghts: out.push_back(make_record(source, f, "", read_xyzr(text, source))); break;
+    case InputFormat::LammpsMolecule: out.push_back(make_record(source, f, "", read_lammps(text, source))); break;
+    case InputFormat::Csv:
+    case InputFormat::YadeClumps:
+      for (auto& [id, balls] : f == InputFormat::Csv ? read_csv(text, source) : read_yade(text, source))
         out.push_back(make_record(source, f, id, std::move(balls)));
       break;
   }
@@ -353,7 +360,7 @@ std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string
   return out;
 }
 
-std::vector<ClumpRecord> read_clumps(const std::string& path, ClumpFormat f) {
+std::vector<ClumpRecord> read_clumps(const std::string& path, InputFormat f) {
   if (std::filesystem::is_directory(path)) throw InputError(path, "", "is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open file for reading");
@@ -362,7 +369,7 @@ std::vector<ClumpRecord> read_clumps(const std::string& path, ClumpFormat f) {
   return parse_clumps(s.str(), path, f);
 }
 
-ClumpRecord read_clump(const std::string& path, ClumpFormat f, const std::string& id) {
+ClumpRecord read_clump(const std::string& path, InputFormat f, const std::string& id) {
   std::vector<ClumpRecord> all = read_clumps(path, f);
   if (id.empty()) {
     if (all.size() > 1)

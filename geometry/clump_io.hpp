@@ -12,15 +12,18 @@
 
 namespace qsphere {
 
-enum class ClumpFormat { Particle, Xyzr, Csv, YadeClumps, Liggghts, LammpsMolecule };
+enum class InputFormat { Particle, Xyzr, Csv, YadeClumps, Liggghts, LammpsMolecule };
 
 /// The format's name on the command line: particle, xyzr, csv, yade, liggghts, lammps.
-const char* to_string(ClumpFormat f);
+const char* to_string(InputFormat f);
 /// The format named `name`; InputError naming `source` and the names otherwise.
-ClumpFormat parse_clump_format(const std::string& name, const std::string& source = "--input-format");
+InputFormat parse_input_format(const std::string& name, const std::string& source = "--input-format");
 /// The format of `path`: `given` when set, else by the extension (.json particle, .xyzr and .txt
 /// xyzr, .csv csv, .mol and .molecule lammps); InputError naming the file for any other.
-ClumpFormat clump_format_of(const std::string& path, std::optional<ClumpFormat> given);
+InputFormat input_format_of(const std::string& path, std::optional<InputFormat> given);
+/// The format by the extension, qsphere particle JSON for any extension not listed (scene files'
+/// particle.file, written by qsphere under any name).
+InputFormat input_format_or_particle(const std::string& path);
 
 /// One clump of a file. `id` is Yade's clump id ("" for single-clump formats). The particle's
 /// O is the centre of the clump's bounding box, R its outer reach from there; meta records the
@@ -36,13 +39,13 @@ struct ClumpRecord {
 /// source, the line ("line 7") and the rule: wrong column counts, numbers that do not parse or
 /// are not finite, radii ≤ 0, an empty file, unknown CSV columns or LAMMPS keywords and sections,
 /// a Yade clump id that reappears after another clump.
-std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string& source, ClumpFormat format);
+std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string& source, InputFormat format);
 
-/// Reads `path` in `format` (see clump_format_of).
-std::vector<ClumpRecord> read_clumps(const std::string& path, ClumpFormat format);
+/// Reads `path` in `format` (see input_format_of).
+std::vector<ClumpRecord> read_clumps(const std::string& path, InputFormat format);
 
 /// The one clump of `path`; with several (a Yade file), the one whose id is `id`. InputError
 /// naming the file when it holds several and no id is given, or none has that id.
-ClumpRecord read_clump(const std::string& path, ClumpFormat format, const std::string& id = "");
+ClumpRecord read_clump(const std::string& path, InputFormat format, const std::string& id = "");
 
 }  // namespace qsphere

@@ -525,6 +525,20 @@ UnionProperties union_properties(const Particle& p, double tol) {
   return out;
 }
 
+ClumpProperties clump_properties(const ParticleGeometry& g, double tol) {
+  ClumpProperties c;
+  // The radial check first: it refuses what no arrangement can take, naming the particle's file.
+  c.solid_is_radial = g.radial_graph().radial_graph;
+  c.union_body = union_properties(g.particle(), tol);
+  if (c.solid_is_radial) {
+    c.solid = mass_properties(g, tol);
+  } else {
+    c.solid = c.union_body.filled;
+    c.solid.graph = g.radial_graph();
+  }
+  return c;
+}
+
 MassProperties mass_properties(const Particle& p, double tol) { return mass_properties(ParticleGeometry(p), tol); }
 
 MassProperties enveloping_sphere_properties(double R) {

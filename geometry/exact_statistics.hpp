@@ -108,6 +108,17 @@ struct UnionProperties {
 /// cavity's wall (O(N · neighbours) per piece, only when there are cavities and several pieces).
 UnionProperties union_properties(const Particle& p, double tol = 1e-12);
 
+/// The mass properties of any clump: `solid` is the radial solid (mass_properties, the region
+/// under the outer surface) when the outer boundary is a closed radial graph from O, else the
+/// union with its cavities filled (union_properties' `filled`): the same body where both apply,
+/// so every clump has a solid. `union_body` holds the union and its shells either way.
+struct ClumpProperties {
+  MassProperties solid;
+  UnionProperties union_body;
+  bool solid_is_radial = true;  ///< which of the two `solid` is
+};
+ClumpProperties clump_properties(const ParticleGeometry& g, double tol = 1e-12);
+
 /// The enveloping sphere's values the paper assumes: V = 4/3 πR³, A = 4πR², I = 2/5 V R² · 1.
 MassProperties enveloping_sphere_properties(double R);
 

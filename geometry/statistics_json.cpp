@@ -43,22 +43,28 @@ nlohmann::json mass_properties_json(const MassProperties& m, double L, double rh
   return j;
 }
 
-nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density,
-                          const MassProperties* union_of_balls) {
+nlohmann::json props_json(const ClumpProperties& c, const MassProperties& envelope, double scale, double density) {
+  const MassProperties& m = c.solid;
+  const double L3 = scale * scale * scale;
   nlohmann::json j = mass_properties_json(m, scale, density);
   j["format"] = "qsphere-props/1";
   j["version"] = kVersion;
   j["scale"] = scale;
   j["density"] = density;
-  j["volume_error"] = m.volume_error * scale * scale * scale;
+  j["volume_error"] = m.volume_error * L3;
   j["radial_graph"] = m.graph.radial_graph;
+  j["solid_from"] = c.solid_is_radial ? "outer surface" : "union with cavities filled";
   j["enveloping_sphere"] = mass_properties_json(envelope, scale, density);
-  if (union_of_balls) {
-    j["union"] = mass_properties_json(*union_of_balls, scale, density);
-    j["union"]["volume_error"] = union_of_balls->volume_error * scale * scale * scale;
-    // The solid is exact only for a radial graph (else --force): only then is the difference.
-    if (m.graph.radial_graph) j["cavity_volume"] = (m.volume - union_of_balls->volume) * scale * scale * scale;
-  }
+  const UnionProperties& u = c.union_body;
+  j["union"] = mass_properties_json(u.union_body, scale, density);
+  j["union"]["volume_error"] = u.union_body.volume_error * L3;
+  j["cavity_volume"] = (m.volume - u.union_body.volume) * L3;
+  j["pieces"] = u.pieces;
+  nlohmann::json cav = nlohmann::json::array();
+  for (const UnionShell& s : u.shells)
+    if (s.cavity)
+      cav.push_back({{"volume", s.volume * L3}, {"area", s.area * scale * scale}, {"centroid", json_vec(s.centroid * scale)}});
+  j["cavities"] = cav;
   return j;
 }
 

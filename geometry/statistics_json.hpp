@@ -23,10 +23,10 @@ nlohmann::json exact_profile_json(const ExactProfile& e, double tol);
 /// (columns) of `m` with lengths × `scale` and masses × `density`.
 nlohmann::json mass_properties_json(const MassProperties& m, double scale, double density);
 
-/// qsphere-props/1: the solid `m`, the enveloping sphere `envelope` and, when given, the union of
-/// the subspheres `union_of_balls` (cavities empty) with the cavities' volume (for a radial graph,
-/// where the solid is exact), in those units, without "particle".
-nlohmann::json props_json(const MassProperties& m, const MassProperties& envelope, double scale, double density,
-                          const MassProperties* union_of_balls = nullptr);
+/// qsphere-props/1: the solid (top level; `solid_from` says which: "outer surface", the radial
+/// solid, or "union with cavities filled"), the union of the subspheres (`union`, cavities
+/// empty), `cavity_volume`, `pieces` and each cavity (volume, area, centroid), and the enveloping
+/// sphere, with lengths × `scale` and masses × `density`, without "particle".
+nlohmann::json props_json(const ClumpProperties& c, const MassProperties& envelope, double scale, double density);
 
 }  // namespace qsphere

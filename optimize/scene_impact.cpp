@@ -2,6 +2,7 @@
 // Thread-safety: pure functions.
 #include "optimize/scene_impact.hpp"
 
+#include "geometry/clump_io.hpp"
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
@@ -12,16 +13,15 @@ namespace qsphere::optimize {
 dem::ImpactOptions scene_impact_options(const dem::Scene& s, const std::string& particle_path) {
   const std::string path = particle_path.empty() ? s.particle_file : particle_path;
   if (path.empty()) throw InputError(s.source, "particle.file", "no particle: give particle.file or --particle");
-  return scene_impact_options(s, normalised(read_particle(path).particle), path);
+  return scene_impact_options(s, normalised(read_clump(path, input_format_or_particle(path)).file.particle), path);
 }
 
 dem::ImpactOptions scene_impact_options(const dem::Scene& s, const Particle& p, const std::string& path) {
   std::vector<dem::Subsphere> spheres;
   for (const auto& sp : p.spheres) spheres.push_back({sp.centre, sp.radius});
   if (s.mass_model != dem::MassModel::solid) return dem::impact_options(s, spheres);
-  const ParticleGeometry g(p, EmbreeDevice(), path);
-  g.require_radial_graph("mass = \"solid\" needs a closed radial graph");
-  const MassProperties m = mass_properties(g);
+  // The solid of any clump: the radial solid, or the union with its cavities filled.
+  const MassProperties m = clump_properties(ParticleGeometry(p, EmbreeDevice(), path)).solid;
   const dem::UnitSolid solid{m.volume, m.centroid, m.inertia};
   return dem::impact_options(s, spheres, &solid);
 }

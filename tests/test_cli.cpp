@@ -303,19 +303,29 @@ TEST_F(Cli, ExactProfilePropsMeshAndExportWriteTheirFiles) {
   EXPECT_EQ(files_in_dir(), 1u + 5u + 6u + 1u);
 }
 
-TEST_F(Cli, MeshOfAnOverhangingParticleIsRefusedAndWritesNothing) {
+TEST_F(Cli, ParticleWithAHoleHasNoOuterSurfaceMeshButAUnionMeshAndMassProperties) {
+  // One ball away from O: rays from O miss most directions (no radial graph), so the outer
+  // surface cannot be meshed and the depth statistics are refused; its union is the ball itself.
   std::ofstream(dir_ / "hole.json") << R"({"format": "qsphere-particle/1", "enveloping_radius": 1, "spheres": [[0, 0, 0.7, 0.3]]})";
-  const Outcome r = run("mesh hole.json -o m.off");
+  const Outcome r = run("mesh hole.json --surface outer -o m.off");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("hole.json: outer surface: cannot mesh"), std::string::npos) << r.err;
   EXPECT_EQ(run("mesh hole.json -o m.xyz").code, 2);
-  // Exact values and masses of such a particle are refused unless forced.
+  EXPECT_EQ(files_in_dir(), 1u);
   EXPECT_EQ(run("profile hole.json --exact").code, 2);
   EXPECT_EQ(run("profile hole.json --exact --force").code, 0);
-  EXPECT_EQ(run("props hole.json").code, 2);
-  EXPECT_EQ(run("export hole.json --format lammps -o x.mol").code, 2);
-  EXPECT_EQ(run("export hole.json --format xyzr -o x.xyzr").code, 0) << "geometry alone is fine";
-  EXPECT_EQ(files_in_dir(), 2u);
+  const Outcome u = run("mesh hole.json -o u.off");
+  EXPECT_EQ(u.code, 0) << u.err;
+  EXPECT_NE(u.out.find("surface: the union's whole boundary, 1 shells (1 pieces, 0 cavities)"), std::string::npos) << u.out;
+  const Outcome p = run("props hole.json --json -o p.json");
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto j = nlohmann::json::parse(slurp(dir_ / "p.json"));
+  const double ball = 4.0 / 3.0 * 3.141592653589793 * 0.027;
+  EXPECT_NEAR(double(j["volume"]), ball, 1e-14);  // the closed form, to the integrator's 1e-12 of R³ and rounding
+  EXPECT_EQ(j["solid_from"], "union with cavities filled");
+  EXPECT_NEAR(double(j["centroid"][2]), 0.7, 1e-14);
+  EXPECT_EQ(run("export hole.json --format lammps -o x.mol").code, 0);
+  EXPECT_EQ(run("export hole.json --format xyzr -o x.xyzr").code, 0);
 }
 
 TEST_F(Cli, OptimizeWritesAReproducibleParticleAndTable1ReadsIt) {
@@ -1046,7 +1056,7 @@ TEST_F(Cli, ExactCommandsRefuseParticlesWithOOnASubspheresSurfaceAndAnswerWhenAn
   std::ofstream(dir_ / "touch.json")
       << R"({"format": "qsphere-particle/1", "enveloping_radius": 1, "spheres": [[0.5, 0, 0, 0.5], [-0.5, 0, 0, 0.5]]})";
   for (const char* p : {"surface.json", "touch.json"})
-    for (const std::string cmd : {"props ", "profile --exact ", "mesh -o m.ply ", "optimize --n 20 --max-evals 50 --max-seconds 0 -o o.json --reference "}) {
+    for (const std::string cmd : {"profile --exact ", "mesh --surface outer -o m.ply ", "optimize --n 20 --max-evals 50 --max-seconds 0 -o o.json --reference "}) {
       const Outcome r = run(cmd + p);
       EXPECT_EQ(r.code, 2) << cmd << p << "\n" << r.err;
       EXPECT_NE(r.err.find("spheres[0]'s surface passes through O"), std::string::npos) << cmd << p << "\n" << r.err;
@@ -1063,6 +1073,11 @@ TEST_F(Cli, ExactCommandsRefuseParticlesWithOOnASubspheresSurfaceAndAnswerWhenAn
   const auto je = nlohmann::json::parse(slurp(dir_ / "e.json")), js = nlohmann::json::parse(slurp(dir_ / "s.json"));
   EXPECT_NEAR(double(je["solid_angle"]["z_mean"]), double(js["z_mean"]), 1e-5);
   EXPECT_EQ(run("props axes.json").code, 0);
+  // The union does not care where O is: props measures both (one ball, two tangent balls).
+  const Outcome one = run("props surface.json --json -o one.json");
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NEAR(double(nlohmann::json::parse(slurp(dir_ / "one.json"))["volume"]), 4.0 / 3.0 * 3.141592653589793 * 0.125, 1e-13);
+  EXPECT_EQ(run("props touch.json").code, 0);
 }
 
 TEST_F(Cli, SupportJsonHasTheOwnersDepthsAndPredictions) {
@@ -1100,4 +1115,71 @@ TEST_F(Cli, SupportJsonHasTheOwnersDepthsAndPredictions) {
   const Outcome bad = run("support p.json --scene missing.toml");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("missing.toml"), std::string::npos) << bad.err;
+}
+
+TEST_F(Cli, ClumpsWrittenForOtherCodesReadBackToTheSameBody) {
+  // Every exported format read back: the same solid and union (exact both ways; the files carry
+  // 17 digits, and a move or rotation of the frame changes the integrals' rounding only: 1e-11).
+  ASSERT_EQ(run("generate regular --n 120 --radius 0.3 --depth 0.05 --seed 4 -o p.json").code, 0);
+  ASSERT_EQ(run("props p.json --json -o p.props.json").code, 0);
+  const auto want = nlohmann::json::parse(slurp(dir_ / "p.props.json"));
+  const double V = want["volume"], U = want["union"]["volume"];
+  struct Case {
+    const char *format, *file, *input;
+  };
+  for (const Case& c : {Case{"xyzr", "c.xyzr", ""}, Case{"liggghts", "c.lig", " --input-format liggghts"},
+                        Case{"yade", "c.yade.txt", " --input-format yade"}, Case{"lammps", "c.mol", ""},
+                        Case{"deme", "c.csv", ""}}) {
+    SCOPED_TRACE(c.format);
+    ASSERT_EQ(run(std::string("export p.json --format ") + c.format + " -o " + c.file).code, 0);
+    const Outcome r = run(std::string("props ") + c.file + c.input + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_NEAR(double(j["volume"]), V, 1e-11 * V);
+    EXPECT_NEAR(double(j["union"]["volume"]), U, 1e-11 * U);
+    EXPECT_EQ(j["pieces"].get<int>(), 1);
+    EXPECT_EQ(j["cavities"].size(), 1u);
+  }
+}
+
+TEST_F(Cli, YadeFileWithTwoClumpsGivesTwoResultsAndMeshNeedsAClumpId) {
+  std::ofstream(dir_ / "two.txt") << "#format x_y_z_r_clumpId\n0 0 0 1 3\n1 0 0 1 3\n10 0 0 0.5 8\n";
+  const Outcome r = run("props two.txt --input-format yade --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["format"], "qsphere-props-set/1");
+  ASSERT_EQ(j["clumps"].size(), 2u);
+  EXPECT_EQ(j["clumps"][0]["clump"], "3");
+  // Two unit balls 1 apart: 2·(4/3)π − the lens of two caps of height 1/2, 2·π h²(3 − h)/3.
+  const double lens = 2 * M_PI * 0.25 * 2.5 / 3;
+  EXPECT_NEAR(double(j["clumps"][0]["volume"]), 8 * M_PI / 3 - lens, 1e-12);
+  EXPECT_NEAR(double(j["clumps"][1]["volume"]), M_PI / 6, 1e-13);
+  // O at each clump's box centre: clump 3's is (0.5, 0, 0) in the file's frame, its centroid 0.
+  EXPECT_NEAR(double(j["clumps"][0]["file_origin"][0]), 0.5, 1e-15);
+  EXPECT_NEAR(double(j["clumps"][0]["centroid"][0]), 0.0, 1e-13);
+  const Outcome m = run("mesh two.txt --input-format yade -o m.off");
+  EXPECT_EQ(m.code, 2);
+  EXPECT_NE(m.err.find("two.txt: holds 2 clumps: choose one with --clump ID"), std::string::npos) << m.err;
+  EXPECT_EQ(run("mesh two.txt --input-format yade --clump 8 -o m.off").code, 0);
+  EXPECT_EQ(run("props two.txt --input-format yade --clump 9").code, 2);
+}
+
+TEST_F(Cli, MalformedClumpFilesExitTwoNamingTheLineAndWriteNothing) {
+  std::ofstream(dir_ / "bad.xyzr") << "0 0 0 1\n1 2\n";
+  std::ofstream(dir_ / "bad.csv") << "x,y,z,r,mass\n0,0,0,1,2\n";
+  std::ofstream(dir_ / "bad.mol") << "t\n1 atoms\n\nCoords\n\n1 0 0 0\n";
+  std::ofstream(dir_ / "bad.dat") << "0 0 0 1\n";
+  struct Case {
+    std::string args, want;
+  };
+  for (const Case& c : {Case{"props bad.xyzr -o out.txt", "bad.xyzr: line 2: expected 4 numbers x y z r, found 2 fields"},
+                        Case{"mesh bad.csv -o out.off", "bad.csv: line 1: unknown column 'mass'"},
+                        Case{"export bad.mol --format xyzr -o out.xyzr", "bad.mol: Diameters: missing section"},
+                        Case{"props bad.dat", "bad.dat: cannot tell the format from the extension '.dat'"},
+                        Case{"props bad.xyzr --input-format yade", "bad.xyzr: line 1: expected 5 fields x y z r clumpId"}}) {
+    const Outcome r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args;
+    EXPECT_NE(r.err.find(c.want), std::string::npos) << c.args << ": " << r.err;
+  }
+  EXPECT_EQ(files_in_dir(), 4u);
 }

@@ -23,7 +23,7 @@ std::vector<std::array<double, 4>> file_balls(const ClumpRecord& r) {
 }
 
 // The message of the InputError parsing `text` raises ("" when none).
-std::string error_of(const std::string& text, ClumpFormat f) {
+std::string error_of(const std::string& text, InputFormat f) {
   try {
     parse_clumps(text, "clumps.txt", f);
   } catch (const InputError& e) {
@@ -37,7 +37,7 @@ const std::vector<std::array<double, 4>> kTwo = {{1, 2, 3, 0.5}, {1.5, 2, 3, 0.2
 }  // namespace
 
 TEST(ClumpIo, XyzrAndLiggghtsFilesGiveTheirBallsAboutTheBoxCentre) {
-  for (ClumpFormat f : {ClumpFormat::Xyzr, ClumpFormat::Liggghts}) {
+  for (InputFormat f : {InputFormat::Xyzr, InputFormat::Liggghts}) {
     const auto r = parse_clumps("# two balls\n1 2 3 0.5\n\n1.5 2 3 0.25  # the small one\n", "a.txt", f);
     ASSERT_EQ(r.size(), 1u);
     EXPECT_EQ(file_balls(r[0]), kTwo);
@@ -50,9 +50,9 @@ TEST(ClumpIo, XyzrAndLiggghtsFilesGiveTheirBallsAboutTheBoxCentre) {
 }
 
 TEST(ClumpIo, CsvWithOrWithoutAHeaderAndWithClumpIds) {
-  EXPECT_EQ(file_balls(parse_clumps("1,2,3,0.5\n1.5,2,3,0.25\n", "a.csv", ClumpFormat::Csv)[0]), kTwo);
-  EXPECT_EQ(file_balls(parse_clumps("Diameter,z,y,x\n1,3,2,1\n0.5,3,2,1.5\n", "a.csv", ClumpFormat::Csv)[0]), kTwo);
-  const auto r = parse_clumps("x,y,z,radius,clump\n1,2,3,0.5,a\n0,0,0,1,b\n1.5,2,3,0.25,a\n", "a.csv", ClumpFormat::Csv);
+  EXPECT_EQ(file_balls(parse_clumps("1,2,3,0.5\n1.5,2,3,0.25\n", "a.csv", InputFormat::Csv)[0]), kTwo);
+  EXPECT_EQ(file_balls(parse_clumps("Diameter,z,y,x\n1,3,2,1\n0.5,3,2,1.5\n", "a.csv", InputFormat::Csv)[0]), kTwo);
+  const auto r = parse_clumps("x,y,z,radius,clump\n1,2,3,0.5,a\n0,0,0,1,b\n1.5,2,3,0.25,a\n", "a.csv", InputFormat::Csv);
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(r[0].id, "a");
   EXPECT_EQ(file_balls(r[0]), kTwo);
@@ -62,7 +62,7 @@ TEST(ClumpIo, CsvWithOrWithoutAHeaderAndWithClumpIds) {
 TEST(ClumpIo, YadeTextClumpsGivesOneClumpPerId) {
   const std::string text =
       "#format x_y_z_r_clumpId\n# exported\n1 2 3 0.5 7\n1.5 2 3 0.25 7\n0 0 0 1 9\n0.5 0 0 1 9\n";
-  const auto r = parse_clumps(text, "c.txt", ClumpFormat::YadeClumps);
+  const auto r = parse_clumps(text, "c.txt", InputFormat::YadeClumps);
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(r[0].id, "7");
   EXPECT_EQ(file_balls(r[0]), kTwo);
@@ -75,51 +75,51 @@ TEST(ClumpIo, LammpsMoleculeFileGivesCoordsAndDiameters) {
   const std::string text =
       "two-ball clump for fix rigid/small\n\n2 atoms\n1.2 mass\n1.1 2 3 com\n\nCoords\n\n1 1 2 3\n2 1.5 2 3\n\n"
       "Types\n\n1 1\n2 1\n\nDiameters\n\n2 0.5   # the small one\n1 1.0\n";
-  const auto r = parse_clumps(text, "c.mol", ClumpFormat::LammpsMolecule);
+  const auto r = parse_clumps(text, "c.mol", InputFormat::LammpsMolecule);
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(file_balls(r[0]), kTwo);
 }
 
 TEST(ClumpIo, FormatFollowsTheExtensionUnlessGiven) {
-  EXPECT_EQ(clump_format_of("a.json", {}), ClumpFormat::Particle);
-  EXPECT_EQ(clump_format_of("a.XYZR", {}), ClumpFormat::Xyzr);
-  EXPECT_EQ(clump_format_of("a.csv", {}), ClumpFormat::Csv);
-  EXPECT_EQ(clump_format_of("a.mol", {}), ClumpFormat::LammpsMolecule);
-  EXPECT_EQ(clump_format_of("a.txt", ClumpFormat::YadeClumps), ClumpFormat::YadeClumps);
-  EXPECT_THROW(clump_format_of("a.dat", {}), InputError);
-  EXPECT_THROW(parse_clump_format("vtk"), InputError);
-  EXPECT_EQ(parse_clump_format("lammps"), ClumpFormat::LammpsMolecule);
+  EXPECT_EQ(input_format_of("a.json", {}), InputFormat::Particle);
+  EXPECT_EQ(input_format_of("a.XYZR", {}), InputFormat::Xyzr);
+  EXPECT_EQ(input_format_of("a.csv", {}), InputFormat::Csv);
+  EXPECT_EQ(input_format_of("a.mol", {}), InputFormat::LammpsMolecule);
+  EXPECT_EQ(input_format_of("a.txt", InputFormat::YadeClumps), InputFormat::YadeClumps);
+  EXPECT_THROW(input_format_of("a.dat", {}), InputError);
+  EXPECT_THROW(parse_input_format("vtk"), InputError);
+  EXPECT_EQ(parse_input_format("lammps"), InputFormat::LammpsMolecule);
 }
 
 TEST(ClumpIo, MalformedFilesNameTheLineAndTheRule) {
   struct Case {
-    ClumpFormat f;
+    InputFormat f;
     std::string text, want;
   };
   const std::vector<Case> cases = {
-      {ClumpFormat::Xyzr, "1 2 3 0.5\n1 2 3\n", "clumps.txt: line 2: expected 4 numbers"},
-      {ClumpFormat::Xyzr, "1 2 3 0.5\n1 2 x 0.5\n", "line 2: z 'x' is not a number"},
-      {ClumpFormat::Xyzr, "1 2 3 0.5 9\n", "line 1: expected 4 numbers"},
-      {ClumpFormat::Xyzr, "1 2 3 -0.5\n", "line 1: radius must be > 0"},
-      {ClumpFormat::Xyzr, "1 2 3 inf\n", "line 1: r 'inf' is not finite"},
-      {ClumpFormat::Xyzr, "1 2 3 nan\n", "line 1: r 'nan' is not finite"},
-      {ClumpFormat::Xyzr, "# nothing\n", "no spheres"},
-      {ClumpFormat::Liggghts, "0 0 0 1\n0 0 0 0\n", "line 2: radius must be > 0"},
-      {ClumpFormat::Csv, "x,y,z,r,colour\n0,0,0,1,red\n", "line 1: unknown column 'colour'"},
-      {ClumpFormat::Csv, "x,y,z\n0,0,0\n", "line 1: the header must name x, y, z and r"},
-      {ClumpFormat::Csv, "x,y,z,r\n0,0,0,1\n0,0,1\n", "line 3: expected 4 comma-separated fields, found 3"},
-      {ClumpFormat::Csv, "x,x,z,r\n", "line 1: column 'x' given twice"},
-      {ClumpFormat::YadeClumps, "0 0 0 1 1\n0 0 0 1\n", "line 2: expected 5 fields x y z r clumpId"},
-      {ClumpFormat::YadeClumps, "0 0 0 1 1\n1 0 0 1 2\n2 0 0 1 1\n", "line 3: clump 1 reappears"},
-      {ClumpFormat::YadeClumps, "0 0 0 1 1.5\n", "line 1: clumpId '1.5' is not an integer"},
-      {ClumpFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n2 1 0 0\n", "Diameters: missing section"},
-      {ClumpFormat::LammpsMolecule, "t\n2 atoms\n2 widgets\n", "line 3: unknown header line '2 widgets'"},
-      {ClumpFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n1 1 0 0\n", "line 7: atom id 1 given twice"},
-      {ClumpFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n3 1 0 0\n", "line 7: atom id 3 outside 1..2"},
-      {ClumpFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n", "line 4: Coords has 1 rows, the header says 2"},
-      {ClumpFormat::LammpsMolecule, "t\n1 atoms\n\nCharges\n\n1 0\n\nVelocities\n", "line 8: unknown section 'Velocities'"},
-      {ClumpFormat::LammpsMolecule, "t\n1 atoms\n\nDiameters\n\n1 -1\n\nCoords\n\n1 0 0 0\n", "line 6: diameter must be > 0"},
-      {ClumpFormat::LammpsMolecule, "t\n\nCoords\n", "header: needs 'N atoms'"},
+      {InputFormat::Xyzr, "1 2 3 0.5\n1 2 3\n", "clumps.txt: line 2: expected 4 numbers"},
+      {InputFormat::Xyzr, "1 2 3 0.5\n1 2 x 0.5\n", "line 2: z 'x' is not a number"},
+      {InputFormat::Xyzr, "1 2 3 0.5 9\n", "line 1: expected 4 numbers"},
+      {InputFormat::Xyzr, "1 2 3 -0.5\n", "line 1: radius must be > 0"},
+      {InputFormat::Xyzr, "1 2 3 inf\n", "line 1: r 'inf' is not finite"},
+      {InputFormat::Xyzr, "1 2 3 nan\n", "line 1: r 'nan' is not finite"},
+      {InputFormat::Xyzr, "# nothing\n", "no spheres"},
+      {InputFormat::Liggghts, "0 0 0 1\n0 0 0 0\n", "line 2: radius must be > 0"},
+      {InputFormat::Csv, "x,y,z,r,colour\n0,0,0,1,red\n", "line 1: unknown column 'colour'"},
+      {InputFormat::Csv, "x,y,z\n0,0,0\n", "line 1: the header must name x, y, z and r"},
+      {InputFormat::Csv, "x,y,z,r\n0,0,0,1\n0,0,1\n", "line 3: expected 4 comma-separated fields, found 3"},
+      {InputFormat::Csv, "x,x,z,r\n", "line 1: column 'x' given twice"},
+      {InputFormat::YadeClumps, "0 0 0 1 1\n0 0 0 1\n", "line 2: expected 5 fields x y z r clumpId"},
+      {InputFormat::YadeClumps, "0 0 0 1 1\n1 0 0 1 2\n2 0 0 1 1\n", "line 3: clump 1 reappears"},
+      {InputFormat::YadeClumps, "0 0 0 1 1.5\n", "line 1: clumpId '1.5' is not an integer"},
+      {InputFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n2 1 0 0\n", "Diameters: missing section"},
+      {InputFormat::LammpsMolecule, "t\n2 atoms\n2 widgets\n", "line 3: unknown header line '2 widgets'"},
+      {InputFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n1 1 0 0\n", "line 7: atom id 1 given twice"},
+      {InputFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n3 1 0 0\n", "line 7: atom id 3 outside 1..2"},
+      {InputFormat::LammpsMolecule, "t\n2 atoms\n\nCoords\n\n1 0 0 0\n", "line 4: Coords has 1 rows, the header says 2"},
+      {InputFormat::LammpsMolecule, "t\n1 atoms\n\nCharges\n\n1 0\n\nVelocities\n", "line 8: unknown section 'Velocities'"},
+      {InputFormat::LammpsMolecule, "t\n1 atoms\n\nDiameters\n\n1 -1\n\nCoords\n\n1 0 0 0\n", "line 6: diameter must be > 0"},
+      {InputFormat::LammpsMolecule, "t\n\nCoords\n", "header: needs 'N atoms'"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);
@@ -134,7 +134,7 @@ TEST(ClumpIo, SeveralClumpsNeedAnId) {
     std::ofstream o(path);
     o << "0 0 0 1 4\n0.5 0 0 1 4\n3 0 0 1 5\n";
   }
-  EXPECT_THROW(read_clump(path, ClumpFormat::YadeClumps), InputError);
-  EXPECT_EQ(read_clump(path, ClumpFormat::YadeClumps, "5").file.particle.spheres.size(), 1u);
-  EXPECT_THROW(read_clump(path, ClumpFormat::YadeClumps, "6"), InputError);
+  EXPECT_THROW(read_clump(path, InputFormat::YadeClumps), InputError);
+  EXPECT_EQ(read_clump(path, InputFormat::YadeClumps, "5").file.particle.spheres.size(), 1u);
+  EXPECT_THROW(read_clump(path, InputFormat::YadeClumps, "6"), InputError);
 }

@@ -1,6 +1,7 @@
 // `qsphere props`, `qsphere mesh`, `qsphere export`: exact mass properties, crease-conforming
 // meshes and clump files. Particle units unless --scale (to metres) and --density (kg/m³) are
 // given. Thread-safety: single-threaded CLI.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <stdexcept>
 
 #include "geometry/clump_export.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
@@ -21,109 +23,175 @@
 
 namespace qsphere::cli {
 
+namespace {
+
+// The particle inputs the geometry commands share: any clump file (qsphere JSON, or another
+// tool's by --input-format or the extension) and, for files of several clumps, --clump.
+struct ClumpInput {
+  std::string path, format, clump;
+  void add(CLI::App* cmd) {
+    cmd->add_option("particle", path, "particle or clump file (.json, .xyzr/.txt, .csv, .mol; see --input-format)")->required();
+    cmd->add_option("--input-format", format, "particle | xyzr | csv | yade | liggghts | lammps (default: by extension)")
+        ->check(CLI::IsMember({"particle", "xyzr", "csv", "yade", "liggghts", "lammps"}));
+    cmd->add_option("--clump", clump, "the clump id, for files holding several (Yade textClumps, CSV with a clump column)");
+  }
+  InputFormat input_format() const {
+    return input_format_of(path, format.empty() ? std::optional<InputFormat>() : parse_input_format(format));
+  }
+  std::vector<ClumpRecord> all() const {
+    std::vector<ClumpRecord> r = read_clumps(path, input_format());
+    if (!clump.empty()) {
+      for (auto& c : r)
+        if (c.id == clump) return {std::move(c)};
+      throw InputError(path, "clump " + clump, "no clump with this id");
+    }
+    return r;
+  }
+  ClumpRecord one() const { return read_clump(path, input_format(), clump); }
+  // The name of a clump in output: the file, and its id when it has one.
+  std::string name(const ClumpRecord& c) const { return c.id.empty() ? path : path + " (clump " + c.id + ")"; }
+};
+
+}  // namespace
+
 void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
-  auto* cmd = app.add_subcommand("props", "exact mass properties of the particle solid");
+  auto* cmd = app.add_subcommand("props", "exact mass properties of any clump: its solid and the union of its subspheres");
   cmd->footer(
-      "The particle solid is the star-shaped region under the outer surface (it includes any core\n"
-      "the subspheres enclose, as the paper's use of the enveloping sphere's mass implies). Volume,\n"
-      "surface area, centroid, inertia tensor about the centroid, principal moments and axes\n"
-      "(columns), computed exactly from the outer-surface patches, beside the union of the\n"
-      "subspheres (exact from the union's whole boundary: enclosed cavities such as the core empty;\n"
-      "the difference is the cavities' volume) and the enveloping sphere's values. Lengths are\n"
-      "multiplied by --scale (e.g. 0.0025 for R = 2.5 mm in metres), masses use --density (default\n"
-      "1: inertia per unit density).");
+      "Volume, surface area, centroid, inertia tensor about the centroid, principal moments and axes\n"
+      "(columns), exact, of three bodies: the particle solid (every enclosed cavity filled: for a\n"
+      "closed radial graph from O the region under the outer surface, as the paper's use of the\n"
+      "enveloping sphere's mass implies; for any other clump the union with its cavities filled),\n"
+      "the union of the subspheres (cavities such as the reference's core empty, as LIGGGHTS' Monte\n"
+      "Carlo and Yade's voxel estimate see it), and the enveloping sphere. Pieces and each cavity\n"
+      "are listed. Any clump file: qsphere JSON, x y z r text, CSV, Yade textClumps (one result per\n"
+      "clump id), LIGGGHTS sphere files, LAMMPS molecule files; other tools' clumps are moved so\n"
+      "that O is their bounding box's centre (file_origin gives it in the file's frame). Lengths\n"
+      "are multiplied by --scale (e.g. 0.0025 for R = 2.5 mm in metres), masses use --density\n"
+      "(default 1: inertia per unit density).");
   struct Args {
-    std::string particle, output;
+    ClumpInput in;
+    std::string output;
     double density = 1.0, scale = 1.0;
-    bool json = false, force = false;
+    bool json = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
+  a->in.add(cmd);
   cmd->add_option("-o,--output", a->output, "write to this file (atomically) instead of stdout");
   cmd->add_option("--density", a->density, "mass density (kg/m^3 with --scale in metres)")->capture_default_str()->check(at_least_zero(false));
   cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
-  cmd->add_flag("--json", a->json, "JSON output");
-  cmd->add_flag("--force", a->force, "print values even when the outer boundary is not a closed radial graph");
+  cmd->add_flag("--json", a->json, "JSON output (a file of several clumps: qsphere-props-set/1, one record each)");
   cmd->callback([a, &action] {
     action = [a] {
-      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
-      if (!a->force) geometry.require_radial_graph("exact values need a closed radial graph (--force prints them anyway)");
-      const MassProperties m = mass_properties(geometry);
-      const MassProperties e = enveloping_sphere_properties(geometry.enveloping_radius());
-      const MassProperties un = union_mass_properties(geometry.particle());
-      auto emit = [&](const std::string& text) {
-        write_result(text, a->output);
-      };
-      nlohmann::json solid = mass_properties_json(m, a->scale, a->density), env = mass_properties_json(e, a->scale, a->density),
-                     uni = mass_properties_json(un, a->scale, a->density);
-      if (a->json) {
-        nlohmann::json j = props_json(m, e, a->scale, a->density, &un);
-        j["particle"] = a->particle;
-        emit(j.dump(2) + "\n");
-        return 0;
-      }
+      const std::vector<ClumpRecord> clumps = a->in.all();
+      nlohmann::json records = nlohmann::json::array();
       std::ostringstream o;
-      char buf[256];
-      o << "particle " << a->particle << "  (scale " << a->scale << ", density " << a->density << "; "
-        << m.graph.summary() << ")\n";
-      o << "                      particle solid           union of subspheres      enveloping sphere\n";
-      auto row = [&](const char* name, double x, double u, double y) {
-        std::snprintf(buf, sizeof buf, "%-20s  %-23.15g  %-23.15g  %-23.15g\n", name, x, u, y);
+      for (const ClumpRecord& c : clumps) {
+        const ParticleGeometry geometry(c.file.particle, EmbreeDevice(), a->in.name(c));
+        const ClumpProperties cp = clump_properties(geometry);
+        const MassProperties& m = cp.solid;
+        const MassProperties e = enveloping_sphere_properties(geometry.enveloping_radius());
+        nlohmann::json j = props_json(cp, e, a->scale, a->density);
+        j["particle"] = a->in.path;
+        if (!c.id.empty()) j["clump"] = c.id;
+        if (c.file.meta.contains("file_origin")) {
+          const Eigen::Vector3d fo = c.file_origin * a->scale;
+          j["file_origin"] = {fo.x(), fo.y(), fo.z()};
+        }
+        if (a->json) {
+          records.push_back(std::move(j));
+          continue;
+        }
+        const nlohmann::json& solid = j;
+        const nlohmann::json &uni = j["union"], &env = j["enveloping_sphere"];
+        char buf[256];
+        o << "particle " << a->in.name(c) << "  (scale " << a->scale << ", density " << a->density << "; "
+          << m.graph.summary() << ")\n";
+        o << "solid: " << (cp.solid_is_radial ? "the region under the outer surface" : "the union with its cavities filled")
+          << "\n";
+        o << "                      particle solid           union of subspheres      enveloping sphere\n";
+        auto row = [&](const char* name, double x, double u, double y) {
+          std::snprintf(buf, sizeof buf, "%-20s  %-23.15g  %-23.15g  %-23.15g\n", name, x, u, y);
+          o << buf;
+        };
+        row("volume", solid["volume"], uni["volume"], env["volume"]);
+        row("area", solid["area"], uni["area"], env["area"]);
+        row("mass", solid["mass"], uni["mass"], env["mass"]);
+        for (int i = 0; i < 3; ++i)
+          row((std::string("centroid ") + "xyz"[i]).c_str(), solid["centroid"][i], uni["centroid"][i], env["centroid"][i]);
+        for (int i = 0; i < 3; ++i)
+          row((std::string("principal moment ") + char('1' + i)).c_str(), solid["principal_moments"][i],
+              uni["principal_moments"][i], env["principal_moments"][i]);
+        std::snprintf(buf, sizeof buf, "pieces %zu, cavities %zu (volume %.15g)\n", cp.union_body.pieces,
+                      cp.union_body.cavities, double(j["cavity_volume"]));
         o << buf;
-      };
-      row("volume", solid["volume"], uni["volume"], env["volume"]);
-      row("area", solid["area"], uni["area"], env["area"]);
-      row("mass", solid["mass"], uni["mass"], env["mass"]);
-      for (int i = 0; i < 3; ++i)
-        row((std::string("centroid ") + "xyz"[i]).c_str(), solid["centroid"][i], uni["centroid"][i], env["centroid"][i]);
-      for (int i = 0; i < 3; ++i)
-        row((std::string("principal moment ") + char('1' + i)).c_str(), solid["principal_moments"][i],
-            uni["principal_moments"][i], env["principal_moments"][i]);
-      std::snprintf(buf, sizeof buf, "cavities (solid - union): volume %.15g\n",
-                    double(solid["volume"]) - double(uni["volume"]));
-      o << buf;
-      o << "inertia about the centroid:\n";
-      for (int i = 0; i < 3; ++i) {
-        std::snprintf(buf, sizeof buf, "  %23.15g %23.15g %23.15g\n", double(solid["inertia"][i][0]),
-                      double(solid["inertia"][i][1]), double(solid["inertia"][i][2]));
-        o << buf;
+        for (const auto& cv : j["cavities"]) {
+          std::snprintf(buf, sizeof buf, "  cavity: volume %.15g, area %.15g, centroid %.15g %.15g %.15g\n",
+                        double(cv["volume"]), double(cv["area"]), double(cv["centroid"][0]), double(cv["centroid"][1]),
+                        double(cv["centroid"][2]));
+          o << buf;
+        }
+        if (j.contains("file_origin")) {
+          std::snprintf(buf, sizeof buf, "O in the file's frame: %.17g %.17g %.17g\n", double(j["file_origin"][0]),
+                        double(j["file_origin"][1]), double(j["file_origin"][2]));
+          o << buf;
+        }
+        o << "inertia of the solid about its centroid:\n";
+        for (int i = 0; i < 3; ++i) {
+          std::snprintf(buf, sizeof buf, "  %23.15g %23.15g %23.15g\n", double(solid["inertia"][i][0]),
+                        double(solid["inertia"][i][1]), double(solid["inertia"][i][2]));
+          o << buf;
+        }
+        o << "principal axes (columns):\n";
+        for (int i = 0; i < 3; ++i) {
+          std::snprintf(buf, sizeof buf, "  %10.6f %10.6f %10.6f\n", m.axes(i, 0), m.axes(i, 1), m.axes(i, 2));
+          o << buf;
+        }
       }
-      o << "principal axes (columns):\n";
-      for (int i = 0; i < 3; ++i) {
-        std::snprintf(buf, sizeof buf, "  %10.6f %10.6f %10.6f\n", m.axes(i, 0), m.axes(i, 1), m.axes(i, 2));
-        o << buf;
+      if (a->json) {
+        nlohmann::json out = records.size() == 1
+                                 ? records[0]
+                                 : nlohmann::json{{"format", "qsphere-props-set/1"}, {"particle", a->in.path}, {"clumps", records}};
+        write_result(out.dump(2) + "\n", a->output);
+      } else {
+        write_result(o.str(), a->output);
       }
-      emit(o.str());
       return 0;
     };
   });
 }
 
 void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
-  auto* cmd = app.add_subcommand("mesh", "crease-conforming triangle mesh of the outer surface");
+  auto* cmd = app.add_subcommand("mesh", "crease-conforming triangle mesh of the outer surface or of any union");
   cmd->footer(
       "Writes a closed, 2-manifold, outward-oriented mesh (format from the extension: off, obj,\n"
       "ply, stl ASCII via CGAL; vtp VTK XML) whose vertices lie on the true surface, whose creases\n"
       "are chains of edges with vertices on both subspheres and whose corners are vertices.\n"
       "--tolerance bounds the chord error (triangle to surface) relative to R. Prints CGAL's checks\n"
-      "and the measured errors. Particles whose outer boundary is not a closed radial graph (holes,\n"
-      "cliffs, overhangs) are rejected.");
+      "and the measured errors. --surface outer meshes the outer surface (a closed radial graph from\n"
+      "O is needed: holes, cliffs and overhangs are refused); union the whole boundary of the union\n"
+      "of the subspheres, for any clump: one closed shell per piece and per enclosed cavity (the\n"
+      "cavities' walls face into them; vtp flags them in the cell arrays shell and cavity); auto\n"
+      "(default) is outer for a closed radial graph, union otherwise.");
   struct Args {
-    std::string particle, output;
+    ClumpInput in;
+    std::string output, surface = "auto";
     double tolerance = 1e-3;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
+  a->in.add(cmd);
+  cmd->add_option("--surface", a->surface, "auto | outer | union")->capture_default_str()->check(CLI::IsMember({"auto", "outer", "union"}));
   cmd->add_option("-o,--output", a->output, "output mesh file (.off .obj .ply .stl .vtp)")->required();
   cmd->add_option("--tolerance", a->tolerance, "chord error bound /R")->capture_default_str()->check(in_range(1e-5, 0.1));
   cmd->callback([a, &action] {
     action = [a] {
       const std::string ext = mesh_file_extension(a->output);
-      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
+      const ClumpRecord c = a->in.one();
+      const ParticleGeometry geometry(c.file.particle, EmbreeDevice(), a->in.name(c));
+      const bool outer = a->surface == "outer" || (a->surface == "auto" && geometry.radial_graph().radial_graph);
       const auto t0 = std::chrono::steady_clock::now();
-      const TriangleMesh m = mesh_outer_surface(geometry, {a->tolerance});
+      const TriangleMesh m = outer ? mesh_outer_surface(geometry, {a->tolerance}) : mesh_union(geometry.particle(), {a->tolerance});
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const MeshReport r = check_mesh(m, geometry);
+      const MeshReport r = outer ? check_mesh(m, geometry) : check_union_mesh(m, geometry.particle());
       const std::string text = mesh_to_string(m, ext);
       write_file_atomic(a->output, text);
       const double R = geometry.enveloping_radius();
@@ -139,6 +207,12 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
                     r.self_intersecting ? "FOUND" : "none", r.area / (R * R), r.volume / (R * R * R),
                     r.max_vertex_error / R, r.max_crease_error / R, r.max_chord_error / R, a->tolerance);
       write_stdout(buf);
+      if (!outer) {
+        const auto cavities = std::size_t(std::count(m.shell_cavity.begin(), m.shell_cavity.end(), true));
+        std::snprintf(buf, sizeof buf, "surface: the union's whole boundary, %zu shells (%zu pieces, %zu cavities)\n",
+                      m.shell_cavity.size(), m.shell_cavity.size() - cavities, cavities);
+        write_stdout(buf);
+      }
       return r.closed && r.manifold && r.outward && !r.self_intersecting ? 0 : 1;
     };
   });
@@ -152,33 +226,34 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
       "lammps (molecule file: Coords, Types, Diameters, Masses, with the exact solid's mass, com and\n"
       "inertia in the header); deme (Chrono DEM-Engine clump CSV x,y,z,r in the principal frame about\n"
       "the centroid, plus FILE.props.txt with mass and principal moments for LoadClumpType); vtp\n"
-      "(VTK PolyData of the centres with a radius array, for ParaView's sphere glyphs).\n"
+      "(VTK PolyData of the centres with a radius array, for ParaView's sphere glyphs). The solid's\n"
+      "mass properties are exact for any clump (props: its cavities filled). The input is any clump\n"
+      "file props reads, so this converts between the codes' formats.\n"
       "--scale multiplies lengths (e.g. 0.0025 for R = 2.5 mm in metres); --density gives masses.");
   struct Args {
-    std::string particle, output, format = "xyzr";
+    ClumpInput in;
+    std::string output, format = "xyzr";
     double scale = 1.0, density = 2200.0;
-    bool force = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
+  a->in.add(cmd);
   cmd->add_option("--format", a->format, "xyzr | liggghts | yade | lammps | deme | vtp")
       ->capture_default_str()
       ->check(CLI::IsMember({"xyzr", "liggghts", "yade", "lammps", "deme", "vtp"}));
   cmd->add_option("-o,--output", a->output, "output file")->required();
   cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
   cmd->add_option("--density", a->density, "mass density in output units (kg/m^3: fused silica 2200)")->capture_default_str()->check(at_least_zero(false));
-  cmd->add_flag("--force", a->force, "lammps, deme: write masses even when the outer boundary is not a closed radial graph");
   cmd->callback([a, &action] {
     action = [a] {
-      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
+      const ClumpRecord c = a->in.one();
+      const ParticleGeometry geometry(c.file.particle, EmbreeDevice(), a->in.name(c));
       ExportOptions o;
       o.format = parse_clump_format(a->format);
       o.scale = a->scale;
       o.density = a->density;
       const bool needs_mass = o.format == ClumpFormat::LammpsMolecule || o.format == ClumpFormat::DemeCsv;
-      if (needs_mass && !a->force)
-        geometry.require_radial_graph("its mass properties are not exact (--force writes them anyway)");
-      const MassProperties m = needs_mass ? mass_properties(geometry) : MassProperties{};
+      // The solid of any clump: the radial solid, or the union with its cavities filled.
+      const MassProperties m = needs_mass ? clump_properties(geometry).solid : MassProperties{};
       const auto files = export_clump(geometry.particle(), m, o);
       for (const auto& f : files) write_file_atomic(a->output + f.suffix, f.content);
       return 0;

@@ -127,3 +127,28 @@ def test_support_equals_the_cli_json(reference, reference_path, data):
     same(ours, cli_json("support", reference_path, "--scene", scene_path, "--multi-contact-directions", 20000, "--json"))
     sampled = qsphere.support(reference, scene, normals=20000, random=True, seed=4)
     same(sampled, cli_json("support", reference_path, "--scene", scene_path, "--normals", 20000, "--random", "--seed", 4, "--json"))
+
+
+def test_clumps_of_other_tools_read_as_the_cli_reads_them(tmp_path):
+    # A Yade textClumps file of two clumps: read_clumps gives both, props of each equals the
+    # CLI's record of it; a chain that is no radial graph has a union mesh of one closed shell.
+    f = tmp_path / "two.txt"
+    f.write_text("#format x_y_z_r_clumpId\n0 0 0 1 3\n1 0 0 1 3\n1.8 0.2 0 0.6 3\n10 0 0 0.5 8\n")
+    clumps = qsphere.read_clumps(f, input_format="yade")
+    assert [c[0] for c in clumps] == ["3", "8"]
+    theirs = cli_json("props", f, "--input-format", "yade", "--json")["clumps"]
+    for (cid, p), t in zip(clumps, theirs):
+        ours = qsphere.props(p)
+        for k in ("volume", "area", "centroid", "inertia", "union", "cavities", "pieces", "solid_from"):
+            same(ours[k], t[k])
+        assert np.allclose(p.meta["file_origin"], t["file_origin"], rtol=0, atol=0)
+    V, F, C = qsphere.mesh(clumps[0][1], tolerance=5e-3, surface="union")
+    assert V.shape[1] == 3 and F.shape[1] == 3 and len(C) > 0
+    with pytest.raises(ValueError, match="surface"):
+        qsphere.mesh(clumps[0][1], surface="inside")
+    x = tmp_path / "c.xyzr"
+    x.write_text("0 0 0 1\n1 0 0 1\n")
+    assert len(qsphere.Particle(x)) == 2  # one-clump files by the extension
+    x.write_text("0 0 0 1\n1 0 0\n")
+    with pytest.raises(ValueError, match=r"c.xyzr: line 2: expected 4 numbers"):
+        qsphere.Particle(x)

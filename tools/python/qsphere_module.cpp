@@ -28,6 +28,7 @@
 #include "dem/impact_table.hpp"
 #include "dem/scene.hpp"
 #include "geometry/clump_export.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/counter_rng.hpp"
 #include "geometry/direction_lines.hpp"
 #include "geometry/direction_sampler.hpp"
@@ -251,7 +252,8 @@ ParticlePtr as_particle(const py::object& o) {
   if (py::isinstance<PyParticle>(o)) return o.cast<ParticlePtr>();
   if (py::isinstance<py::str>(o) || py::hasattr(o, "__fspath__")) {
     const std::string path = py::str(py::module_::import("os").attr("fspath")(o));
-    return std::make_shared<PyParticle>(read_particle(path), path);
+    // Any one-clump file props reads: by the extension, qsphere JSON otherwise.
+    return std::make_shared<PyParticle>(read_clump(path, input_format_or_particle(path)).file, path);
   }
   throw py::type_error("expected a qsphere.Particle or a path");
 }
@@ -356,23 +358,38 @@ py::dict profile(const py::object& particle, std::uint64_t rays, int bins, const
   return to_python(j);
 }
 
-py::dict props(const py::object& particle, double density, double scale, bool force, int threads) {
+py::dict props(const py::object& particle, double density, double scale, int threads) {
   const ParticlePtr p = as_particle(particle);
   if (!(density > 0)) throw InputError("density", "", "must be a number > 0");
   if (!(scale > 0)) throw InputError("scale", "", "must be a number > 0");
   const ParticleGeometry& g = p->geometry();
   Control control;
   nlohmann::json j = run_interruptible(threads, control, py::none(), [&] {
-    if (!force) g.require_radial_graph("exact values need a closed radial graph (force=True gives them anyway)");
-    const MassProperties un = union_mass_properties(g.particle());
-    return props_json(mass_properties(g), enveloping_sphere_properties(g.enveloping_radius()), scale, density, &un);
+    return props_json(clump_properties(g), enveloping_sphere_properties(g.enveloping_radius()), scale, density);
   });
   j["particle"] = p->source();
+  if (p->file().meta.contains("file_origin") && p->file().meta["file_origin"].is_array()) {
+    nlohmann::json fo = p->file().meta["file_origin"];
+    for (auto& v : fo) v = double(v) * scale;
+    j["file_origin"] = fo;
+  }
   return to_python(j);
 }
 
-py::tuple mesh(const py::object& particle, double tolerance, const py::object& path, int threads) {
+py::list read_clumps_py(const py::object& path, const py::object& input_format) {
+  const std::string file = as_path(path);
+  const InputFormat f = input_format.is_none() ? input_format_of(file, {})
+                                               : parse_input_format(input_format.cast<std::string>(), "input_format");
+  py::list out;
+  for (ClumpRecord& r : read_clumps(file, f))
+    out.append(py::make_tuple(r.id, std::make_shared<PyParticle>(std::move(r.file), r.id.empty() ? file : file + " (clump " + r.id + ")")));
+  return out;
+}
+
+py::tuple mesh(const py::object& particle, double tolerance, const py::object& path, const std::string& surface, int threads) {
   const ParticlePtr p = as_particle(particle);
+  if (surface != "auto" && surface != "outer" && surface != "union")
+    throw InputError("surface", surface, "must be auto, outer or union");
   if (!(tolerance >= 1e-5 && tolerance <= 0.1)) throw InputError("tolerance", "", "must be a number from 1e-05 to 0.1");
   std::string ext, out_path;
   if (!path.is_none()) {
@@ -381,7 +398,10 @@ py::tuple mesh(const py::object& particle, double tolerance, const py::object& p
   }
   const ParticleGeometry& g = p->geometry();
   Control control;
-  const TriangleMesh m = run_interruptible(threads, control, py::none(), [&] { return mesh_outer_surface(g, {tolerance}); });
+  const TriangleMesh m = run_interruptible(threads, control, py::none(), [&] {
+    const bool outer = surface == "outer" || (surface == "auto" && g.radial_graph().radial_graph);
+    return outer ? mesh_outer_surface(g, {tolerance}) : mesh_union(g.particle(), {tolerance});
+  });
   if (!out_path.empty()) cli::write_file_atomic(out_path, mesh_to_string(m, ext));
   py::array_t<double> V({ssize_t(m.vertices.size()), ssize_t(3)});
   auto v = V.mutable_unchecked<2>();
@@ -400,7 +420,7 @@ py::tuple mesh(const py::object& particle, double tolerance, const py::object& p
 }
 
 py::list export_clump_files(const py::object& particle, const std::string& format, const py::object& path, double scale,
-                            double density, bool force, int threads) {
+                            double density, int threads) {
   const ParticlePtr p = as_particle(particle);
   const std::string out = as_path(path);
   if (!(scale > 0)) throw InputError("scale", "", "must be a number > 0");
@@ -413,8 +433,7 @@ py::list export_clump_files(const py::object& particle, const std::string& forma
   const ParticleGeometry& g = p->geometry();
   Control control;
   const MassProperties m = run_interruptible(threads, control, py::none(), [&] {
-    if (needs_mass && !force) g.require_radial_graph("its mass properties are not exact (force=True writes them anyway)");
-    return needs_mass ? mass_properties(g) : MassProperties{};
+    return needs_mass ? clump_properties(g).solid : MassProperties{};
   });
   py::list written;
   for (const auto& f : export_clump(g.particle(), m, o)) {
@@ -617,7 +636,8 @@ PYBIND11_MODULE(qsphere, m) {
                                         enveloping_radius, meta);
            }),
            "source"_a, "enveloping_radius"_a = 1.0, "meta"_a = py::none(),
-           "Particle(path) reads a particle file (qsphere-particle/1 JSON); Particle(spheres, enveloping_radius=1, "
+           "Particle(path) reads a particle file (qsphere-particle/1 JSON, or one clump of another tool by the "
+           "extension: .xyzr .txt .csv .mol; see read_clumps); Particle(spheres, enveloping_radius=1, "
            "meta=None) takes an N×4 array of x, y, z, r (the particle's unit) and R, checked as files are "
            "(|X_k| + R_k <= R (1 + 1e-12), r > 0, finite). ValueError names the file or `spheres` and the entry.")
       .def_property_readonly("spheres", &spheres_view, "N×4 read-only view (x, y, z, r) of the subspheres, no copy")
@@ -668,18 +688,26 @@ PYBIND11_MODULE(qsphere, m) {
         "measure: solid-angle | paper-angles; range: (lo, hi) of the histogram instead of [0, z_max]; "
         "progress: called with the fraction of rays cast (sampled profiles; the exact one reports only its end).");
 
-  m.def("props", &props, "particle"_a, "density"_a = 1.0, "scale"_a = 1.0, "force"_a = false, "threads"_a = 0,
-        "Exact mass properties of the particle solid and of its enveloping sphere: the dict of `qsphere props --json` "
+  m.def("props", &props, "particle"_a, "density"_a = 1.0, "scale"_a = 1.0, "threads"_a = 0,
+        "Exact mass properties of any clump: its solid (cavities filled), the union of its subspheres (cavities "
+        "empty), its pieces and cavities, and its enveloping sphere: the dict of `qsphere props --json` "
         "(lengths × scale, masses × density; inertia 3×3 about the centroid, axes as columns).");
 
-  m.def("mesh", &mesh, "particle"_a, "tolerance"_a = 1e-3, "path"_a = py::none(), "threads"_a = 0,
-        "Crease-conforming closed mesh of the outer surface: (V, F, C) with V the vertices (nv×3, particle "
+  m.def("read_clumps", &read_clumps_py, "path"_a, "input_format"_a = py::none(),
+        "The clumps of a file another tool wrote, as [(id, Particle)]: input_format particle, xyzr, csv, yade "
+        "(textClumps: one per clump id), liggghts or lammps (molecule file), by default from the extension. Each "
+        "clump is moved so that O is its bounding box's centre (meta['file_origin'] in the file's frame).");
+
+  m.def("mesh", &mesh, "particle"_a, "tolerance"_a = 1e-3, "path"_a = py::none(), "surface"_a = "auto", "threads"_a = 0,
+        "Crease-conforming closed mesh of the outer surface (surface='outer'), or of the union's whole boundary "
+        "for any clump ('union': one closed shell per piece and per cavity; 'auto': outer for a closed radial "
+        "graph): (V, F, C) with V the vertices (nv×3, particle "
         "unit, on the true surface), F the triangles (nf×3, counter-clockwise from outside) and C the crease "
         "edges (nc×2 vertex indices: edges between triangles on different subspheres). tolerance: chord error "
         "bound /R. With `path` (.off .obj .ply .stl .vtp) also writes the file `qsphere mesh` writes.");
 
   m.def("export", &export_clump_files, "particle"_a, "format"_a, "path"_a, "scale"_a = 1.0, "density"_a = 2200.0,
-        "force"_a = false, "threads"_a = 0,
+        "threads"_a = 0,
         "Writes the subspheres in a DEM code's clump format (xyzr, liggghts, yade, lammps, deme, vtp) as "
         "`qsphere export` does; returns the paths written.");
 
