@@ -17,6 +17,7 @@ add_library(qsphere_geometry
   direction_lines.cpp
   depth_profile.cpp
   sphere_neighbours.cpp
+  power_adjacency.cpp
   sphere_intersection.cpp
   circle_constraints.cpp
   outer_surface.cpp

@@ -57,8 +57,8 @@ DeepestPoint deepest_point(const RayCaster& caster) {
       push_point(cand, c > 0.0 ? Eigen::Vector3d(-s[k].centre) : Eigen::Vector3d::UnitZ(),
                  {k, kNoSphere, kNoSphere});
   }
-  require_overlap_bound(s, "particle");
-  const auto adj = surface_neighbours(s, buried_spheres(s));
+  require_overlap_bound(s, "particle");  // every candidate is cast: rays through dense overlap are slow
+  const auto adj = sphere_adjacency(s, "particle").neighbours;
   std::vector<arcs::TrigConstraint> cons;
   for (std::uint32_t a = 0; a < s.size(); ++a) {
     for (std::uint32_t b : adj[a]) {

@@ -14,6 +14,7 @@
 #include "geometry/deepest_point.hpp"
 #include "geometry/error.hpp"
 #include "geometry/patch_integral.hpp"
+#include "geometry/sphere_neighbours.hpp"
 #include "geometry/union_faces.hpp"
 
 namespace qsphere {
@@ -315,6 +316,8 @@ ExactProfile exact_profile(const ParticleGeometry& g, const ExactOptions& o) {
   if (o.range)
     require(std::isfinite(o.range->first) && std::isfinite(o.range->second) && o.range->first < o.range->second,
             "ExactOptions", "range", "must be finite with lo < hi");
+  // The deepest point casts each of its candidates: refused at once where rays meet thousands of balls.
+  require_overlap_bound(g.particle().spheres, g.source());
   const OuterSurface& s = g.surface();
   const Particle& p = g.normalised();
   ExactProfile r;

@@ -87,9 +87,10 @@ class Builder {
     s_.particle = p;
     s_.union_boundary = union_boundary;
     const auto& sp = p.spheres;
-    require_overlap_bound(sp, "particle");
-    buried_ = buried_spheres(sp);
-    s_.neighbours = surface_neighbours(sp, buried_);
+    SphereAdjacency adjacency = sphere_adjacency(sp, "particle");
+    buried_ = std::move(adjacency.buried);
+    s_.neighbours = std::move(adjacency.neighbours);
+    for (bool m : adjacency.merged) s_.merged_near_duplicates += m;
     s_.patches.resize(sp.size());
     for (std::size_t k = 0; k < sp.size(); ++k) {
       Patch& P = s_.patches[k];
@@ -105,10 +106,6 @@ class Builder {
     for (std::uint32_t k = 0; k < sp.size(); ++k) {
       if (buried_[k]) {
         s_.patches[k].state = PatchState::Buried;
-        bool inside_other = false;
-        for (std::uint32_t j = 0; j < sp.size() && !inside_other; ++j)
-          inside_other = j != k && (sp[j].centre - sp[k].centre).norm() + sp[k].radius <= sp[j].radius;
-        s_.merged_near_duplicates += !inside_other;
         continue;
       }
       for (std::uint32_t j : s_.neighbours[k])

@@ -21,10 +21,13 @@ namespace qsphere {
 /// lies on subsphere k (pole X̂_k, or +z for a centred subsphere), bounded by crease arcs (left:
 /// the lower index) and silhouette arcs; vertices are corners of three subsphere surfaces, or
 /// where a crease of spheres[0], spheres[1] meets the silhouette of spheres[0] (spheres[2] =
-/// kNoSphere). Buried: inside another subsphere (or a later duplicate); Covered: never outermost.
+/// kNoSphere). Buried: contributes nothing (sphere_adjacency: an empty power cell, inside a
+/// neighbour, or a later near-duplicate); Covered: never outermost.
 struct OuterSurface : PatchArrangement {
   Particle particle;
-  std::vector<std::vector<std::uint32_t>> neighbours;  ///< per subsphere: surface-intersecting, unburied
+  /// per subsphere: surface-crossing unburied power neighbours (sphere_adjacency): on sphere k the
+  /// part outside every other ball is the part outside these
+  std::vector<std::vector<std::uint32_t>> neighbours;
   std::size_t exposed_silhouette_arcs = 0;  ///< > 0: the boundary has cliffs or holes
   /// Crease arcs outside every other subsphere that face O on exactly one of their two spheres:
   /// the union's boundary folds back under itself there (an overhang hidden from O).

@@ -41,22 +41,26 @@ void require_overlap_bound(const std::vector<Sphere>& s, const std::string& sour
   if (pairs > kMaxOverlappingPairs)
     throw GeometryError(source, "more than " + std::to_string(kMaxOverlappingPairs) + " pairs of its " +
                                     std::to_string(s.size()) +
-                                    " subspheres overlap: beyond the bound of the exact arrangement and deepest point "
-                                    "(8 bytes a pair); rho along given directions still works");
+                                    " subspheres overlap: beyond the bound of the ray-cast checks and the deepest "
+                                    "point (a ray meets thousands of balls); mass properties and rho along given "
+                                    "directions still work");
 }
 
 std::vector<bool> union_boundary_spheres(const std::vector<Sphere>& s) {
-  std::size_t pairs = 0;
-  for_overlapping_pairs(s, [&](std::uint32_t, std::uint32_t) { return ++pairs <= kMaxOverlappingPairs; });
-  if (pairs > kMaxOverlappingPairs) return std::vector<bool>(s.size(), true);
-  const std::vector<bool> buried = buried_spheres(s);
-  const auto adj = surface_neighbours(s, buried);
+  SphereAdjacency adjacency;
+  try {
+    adjacency = sphere_adjacency(s);
+  } catch (const GeometryError&) {
+    return std::vector<bool>(s.size(), true);
+  }
+  const auto& adj = adjacency.neighbours;
   std::vector<bool> on(s.size(), false);
   std::vector<arcs::TrigConstraint> cons;
   for (std::uint32_t a = 0; a < s.size(); ++a) {
-    if (buried[a]) continue;
-    // No crossing surface: the whole sphere is boundary. Otherwise some part is boundary iff the
-    // boundary of that part, made of crease arcs, exists: a crease with a kept arc.
+    if (adjacency.buried[a]) continue;
+    // No crossing surface: the whole sphere is boundary, unless a neighbour contains it (then
+    // it is buried). Otherwise some part is boundary iff the boundary of that part, made of
+    // crease arcs, exists: a crease with a kept arc.
     if (adj[a].empty()) on[a] = true;
     for (std::uint32_t b : adj[a]) {
       if (on[a] && on[b]) continue;

@@ -22,6 +22,7 @@
 #include "geometry/error.hpp"
 #include "geometry/outer_surface.hpp"
 #include "geometry/sphere_grid.hpp"
+#include "geometry/sphere_neighbours.hpp"
 #include "geometry/surface_mesh.hpp"
 
 namespace qsphere {
@@ -274,6 +275,7 @@ class Mesher {
 
 TriangleMesh mesh_outer_surface(const ParticleGeometry& g, const MeshOptions& o) {
   require(o.tolerance > 0 && o.tolerance < 0.1, "MeshOptions", "tolerance", "must be in (0, 0.1) R");
+  require_overlap_bound(g.particle().spheres, g.source());  // check_mesh casts a ray per vertex
   if (!g.radial_graph().radial_graph) throw GeometryError(g.source(), "cannot mesh: " + g.radial_graph().summary());
   // Meshed in units of R, then scaled: the arrangement is built once, for the normalised particle.
   TriangleMesh m = Mesher(g.surface(), o.tolerance).run();
@@ -292,6 +294,7 @@ TriangleMesh mesh_outer_surface(const Particle& p, const MeshOptions& o) { retur
 
 TriangleMesh mesh_union(const Particle& p, const MeshOptions& o) {
   require(o.tolerance > 0 && o.tolerance < 0.1, "MeshOptions", "tolerance", "must be in (0, 0.1) R");
+  require_overlap_bound(p.spheres, "particle");  // check_union_mesh tests each vertex against the balls near it
   TriangleMesh m = Mesher(union_surface(normalised(p)), o.tolerance).run();
   // Shells: triangles joined across shared edges. The triangles face away from their ball's
   // centre, out of the union, so a shell's signed volume is positive for a piece's outer

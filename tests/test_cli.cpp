@@ -237,10 +237,10 @@ TEST_F(Cli, EveryWriterReportsAFullDiskAndLeavesNoFile) {
   }
 }
 
-// 10⁵ subspheres of radius 0.998 R within 1e-3 R of O (5·10⁹ overlapping pairs): the exact
-// commands refuse at once, naming the file and the bound, and write nothing; ρ along given
-// directions still answers (sampling needs no pairs).
-TEST_F(Cli, HundredThousandHeavilyOverlappingSubspheresAreRefusedAtOnce) {
+// 10⁵ subspheres of radius 0.998 R within 1e-3 R of O (5·10⁹ overlapping pairs): what casts
+// many rays through them (each meets all 10⁵ balls) refuses at once, naming the file and the
+// bound, and writes nothing; ρ along given directions and the mass properties still answer.
+TEST_F(Cli, HundredThousandHeavilyOverlappingSubspheresGiveMassPropertiesAndRefuseRayCastWorkAtOnce) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   std::ostringstream f;
@@ -253,7 +253,7 @@ TEST_F(Cli, HundredThousandHeavilyOverlappingSubspheresAreRefusedAtOnce) {
   }
   f << "]}";
   std::ofstream(dir_ / "big.json") << f.str();
-  for (const std::string args : {"props big.json -o out.txt", "profile big.json --rays 100 -o out.txt",
+  for (const std::string args : {"profile big.json --rays 100 -o out.txt",
                                  "profile big.json --exact -o out.txt", "mesh big.json -o out.off",
                                  "render big.json -o out.off"}) {
     const Outcome o = run(args);
@@ -266,6 +266,17 @@ TEST_F(Cli, HundredThousandHeavilyOverlappingSubspheresAreRefusedAtOnce) {
   const Outcome r = run("rho big.json", "0 0 1\n1 0 0\n");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2);
+  // The arrangement clips each sphere against its power neighbours only (~15 here, not 10⁵):
+  // the mass properties answer. The union lies between the balls of radius 0.998 and 0.999
+  // about O (every ball contains the first, the envelope bounds the second).
+  const Outcome p = run("props big.json --json -o p.json");
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto j = nlohmann::json::parse(slurp(dir_ / "p.json"));
+  EXPECT_GT(double(j["union"]["volume"]), 4.0 / 3.0 * M_PI * std::pow(0.998, 3));
+  EXPECT_LT(double(j["union"]["volume"]), 4.0 / 3.0 * M_PI * std::pow(0.999, 3));
+  // No cavity: the same body, by two arrangements each converged to 1e-12 of R³ per patch–arc
+  // budget; over ~10³ boundary patches their rounding adds up to a few 1e-11.
+  EXPECT_NEAR(double(j["volume"]), double(j["union"]["volume"]), 1e-10);
 }
 
 TEST_F(Cli, FailedWriteLeavesPreviousFileIntact) {

@@ -216,3 +216,85 @@ TEST(UnionBoundary, KeptSpheresAreThoseWithSurfaceOutsideEveryOtherBall) {
     }
   }
 }
+
+namespace {
+// The defining property of sphere_adjacency, checked by brute force: a point of sphere k lies
+// outside every other ball iff k is unburied and the point lies outside each of k's neighbours.
+// Points within 1e-9 of another ball's surface are skipped (the two tests may round apart there;
+// a near-duplicate's surface lies within 1e-8 of its merged twin's, so those are skipped too).
+void expect_adjacency_exact(const std::vector<Sphere>& s, int samples_per_sphere, std::uint64_t seed) {
+  const SphereAdjacency adj = sphere_adjacency(s);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g;
+  std::size_t checked = 0, outside = 0;
+  for (std::uint32_t k = 0; k < s.size(); ++k) {
+    for (int i = 0; i < samples_per_sphere; ++i) {
+      const Eigen::Vector3d p = s[k].centre + s[k].radius * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+      bool brute_outside = true, close = false;
+      for (std::uint32_t j = 0; j < s.size(); ++j) {
+        if (j == k) continue;
+        const double e = (p - s[j].centre).norm() - s[j].radius;
+        close = close || std::abs(e) < 1e-8 * s[j].radius + 1e-9;
+        brute_outside = brute_outside && e >= 0;
+      }
+      if (close) continue;
+      bool adj_outside = !adj.buried[k];
+      for (std::uint32_t l : adj.neighbours[k]) adj_outside = adj_outside && (p - s[l].centre).norm() >= s[l].radius;
+      ASSERT_EQ(adj_outside, brute_outside) << "sphere " << k << " of " << s.size();
+      ++checked;
+      outside += brute_outside;
+    }
+  }
+  EXPECT_GT(checked, 0u);
+  EXPECT_GT(outside, 0u);
+}
+}  // namespace
+
+TEST(SphereAdjacency, PowerNeighboursClipEachSphereExactlyAsEveryBallDoes) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1, 1), rad(0.05, 0.5);
+  std::vector<std::vector<Sphere>> cases;
+  // Random clumps of mixed radii, sparse and dense.
+  for (double spread : {2.0, 0.6}) {
+    std::vector<Sphere> s;
+    for (int i = 0; i < 300; ++i) s.push_back({{spread * u(rng), spread * u(rng), spread * u(rng)}, rad(rng)});
+    cases.push_back(s);
+  }
+  // Nested chains (a ⊂ b ⊂ c, b not a power neighbour of everything a clips), internal
+  // tangency, an exact and a near duplicate, a ball inside one it does not neighbour.
+  cases.push_back({{{0, 0, 0}, 1.0}, {{0.3, 0, 0}, 0.6}, {{0.5, 0, 0}, 0.3}, {{0.7, 0, 0}, 0.3}, {{1.1, 0, 0}, 0.4},
+                   {{0, 0.5, 0}, 0.5}, {{0, 0.5, 0}, 0.5}, {{0, 0.5, 1e-10}, 0.5 + 1e-10}, {{0.2, 0.2, 0.9}, 0.3},
+                   {{-0.5, 0, 0}, 0.5}});
+  // All centres in a plane, all on a line (a 2- and a 1-dimensional triangulation), one ball.
+  std::vector<Sphere> plane, line;
+  for (int i = 0; i < 60; ++i) plane.push_back({{u(rng), u(rng), 0}, rad(rng)});
+  for (int i = 0; i < 30; ++i) line.push_back({{0.1 * i, 0, 0}, rad(rng)});
+  cases.push_back(plane);
+  cases.push_back(line);
+  cases.push_back({{{0.1, 0.2, 0.3}, 0.7}});
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    SCOPED_TRACE(c);
+    expect_adjacency_exact(cases[c], 300, 100 + c);
+  }
+}
+
+TEST(SphereAdjacency, DenseOverlapKeepsFewNeighboursYetClipsExactly) {
+  // 2000 balls of 0.9 within 0.1 of O: ~2·10⁶ overlapping pairs, yet each ball's cell has a
+  // few dozen neighbours, which still clip every sphere as all 2000 balls do.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Sphere> s;
+  while (s.size() < 2000) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    if (x.norm() <= 1) s.push_back({0.1 * x, 0.9});
+  }
+  const SphereAdjacency adj = sphere_adjacency(s);
+  std::size_t listed = 0;
+  for (const auto& a : adj.neighbours) listed += a.size();
+  EXPECT_LT(listed, 2000u * 40u);
+  const auto sweep = surface_neighbours(s, buried_spheres(s));
+  std::size_t all = 0;
+  for (const auto& a : sweep) all += a.size();
+  EXPECT_GT(all, 2000u * 1000u);
+  expect_adjacency_exact(s, 20, 9);
+}

@@ -16,6 +16,7 @@
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
+#include "geometry/sphere_neighbours.hpp"
 #include "geometry/statistics_json.hpp"
 #include "geometry/surface_mesh.hpp"
 #include "geometry/version.hpp"
@@ -186,6 +187,9 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
     action = [a] {
       const std::string ext = mesh_file_extension(a->output);
       const ClumpRecord c = a->in.one();
+      // Both checks test each vertex against the balls (the outer one by casting): refused at once
+      // where rays meet thousands of them, before the radial-graph check casts its probes.
+      require_overlap_bound(c.file.particle.spheres, a->in.name(c));
       const ParticleGeometry geometry(c.file.particle, EmbreeDevice(), a->in.name(c));
       const bool outer = a->surface == "outer" || (a->surface == "auto" && geometry.radial_graph().radial_graph);
       const auto t0 = std::chrono::steady_clock::now();

@@ -11,6 +11,7 @@
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
+#include "geometry/sphere_neighbours.hpp"
 #include "geometry/statistics_json.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
@@ -140,6 +141,8 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
         eo.tol = a->tol;
         eo.bins = a->o.bins;
         eo.range = a->o.range;
+        // The deepest point casts its candidates: refused before the radial check casts its probes.
+        require_overlap_bound(geometry.particle().spheres, a->particle);
         if (!a->force) geometry.require_radial_graph("exact values need a closed radial graph (--force prints them anyway)");
         const ExactProfile e = exact_profile(geometry, eo);
         const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
