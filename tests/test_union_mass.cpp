@@ -4,6 +4,7 @@
 // and several pieces, and the reference particle, whose core is a cavity.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -100,10 +101,10 @@ Particle with_envelope(Particle p) {
 
 }  // namespace
 
-// The integrals converge to 1e-12 (R-normalised) and the closed forms round to ~1e-15: 1e-11
-// relative leaves the integrator's bound with room, far below any geometric error (a missed
-// or doubled arc changes the volume by > 1e-4).
-constexpr double kClosedForm = 1e-11;
+// The bar: 1e-12 relative. The integrals converge to 1e-12 (R-normalised, the budget
+// shared by all arcs) and the closed forms round to ~1e-15, far below any geometric error (a
+// missed or doubled arc changes the volume by > 1e-4).
+constexpr double kClosedForm = 1e-12;
 
 TEST(UnionMass, OneBallIsTheBall) {
   const Particle p = make_particle({{0.1, -0.2, 0.05, 0.6}});
@@ -136,6 +137,75 @@ TEST(UnionMass, ChainOfFiveBallsByInclusionExclusion) {
   for (int i = 0; i + 1 < 5; ++i) want -= lens(p.spheres[i], p.spheres[i + 1]);
   const MassProperties u = union_mass_properties(p);
   expect_matches(u, want, p.enveloping_radius, kClosedForm);
+}
+
+namespace {
+// The union of balls centred on one line (the x axis through `origin`, along `axis`): each
+// cross-section is a union of concentric disks, the largest, of radius² max_k (r_k² − (x − c_k)²).
+// The f_k differ by linear functions, so the pieces where one is largest end where two are
+// equal: between those breakpoints ρ² is one quadratic, the moments' integrands polynomials of
+// degree ≤ 6 (πρ², xπρ², x²πρ², πρ⁴/4 per transverse axis), which 5-point Gauss–Legendre
+// integrates exactly; the result is exact to rounding, however many balls overlap at once.
+Moments collinear_union(const std::vector<std::pair<double, double>>& balls, const Eigen::Vector3d& origin,
+                        const Eigen::Vector3d& axis) {
+  std::vector<double> cuts;
+  for (const auto& [c, r] : balls) cuts.insert(cuts.end(), {c - r, c + r});
+  for (std::size_t i = 0; i < balls.size(); ++i)
+    for (std::size_t j = i + 1; j < balls.size(); ++j) {
+      // r_i² − (x − c_i)² = r_j² − (x − c_j)²  ⇔  2x(c_i − c_j) = r_j² − r_i² + c_i² − c_j²
+      const auto [ci, ri] = balls[i];
+      const auto [cj, rj] = balls[j];
+      if (ci != cj) cuts.push_back((rj * rj - ri * ri + ci * ci - cj * cj) / (2 * (ci - cj)));
+    }
+  std::sort(cuts.begin(), cuts.end());
+  const double lo = cuts.front(), hi = cuts.back();
+  static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+  static const double gw[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+  double V = 0, X1 = 0, X2 = 0, T = 0;  // ∫πρ², ∫xπρ², ∫x²πρ², ∫πρ⁴/4
+  for (std::size_t q = 0; q + 1 < cuts.size(); ++q) {
+    const double a = std::clamp(cuts[q], lo, hi), b = std::clamp(cuts[q + 1], lo, hi);
+    if (!(b > a)) continue;
+    // The ball that is largest on this piece (at its midpoint): one quadratic all along it.
+    const double mid = 0.5 * (a + b);
+    double best = -INFINITY, bc = 0, br = 0;
+    for (const auto& [c, r] : balls)
+      if (r * r - (mid - c) * (mid - c) > best) best = r * r - (mid - c) * (mid - c), bc = c, br = r;
+    if (best <= 0) continue;  // a gap between pieces
+    for (int i = 0; i < 5; ++i) {
+      const double x = mid + 0.5 * (b - a) * gx[i], w = 0.5 * (b - a) * gw[i];
+      const double rho2 = br * br - (x - bc) * (x - bc);
+      V += w * kPi * rho2;
+      X1 += w * kPi * rho2 * x;
+      X2 += w * kPi * rho2 * x * x;
+      T += w * kPi * rho2 * rho2 / 4;
+    }
+  }
+  // In the frame (axis, u, v): S = diag(X2, T, T); rotated to the world and shifted to `origin`.
+  const Eigen::Vector3d e = axis.normalized(), u = e.unitOrthogonal(), v = e.cross(u);
+  Eigen::Matrix3d S = X2 * e * e.transpose() + T * (u * u.transpose() + v * v.transpose());
+  Moments m;
+  m.V = V;
+  const Eigen::Vector3d M1_local = X1 * e;
+  m.M1 = M1_local + V * origin;
+  m.S = S + M1_local * origin.transpose() + origin * M1_local.transpose() + V * origin * origin.transpose();
+  return m;
+}
+}  // namespace
+
+TEST(UnionMass, BallsOnALineWithATripleOverlapByTheirCrossSections) {
+  // Three balls whose first and third overlap too (a triple overlap), and seven with up to four
+  // overlapping at once, on a tilted line off O: the cross-section closed form (a collinear
+  // clump is also the power diagram's degenerate, one-dimensional case).
+  const Eigen::Vector3d origin(0.1, -0.2, 0.15), axis(1, 0.3, -0.4);
+  for (const std::vector<std::pair<double, double>>& balls :
+       {std::vector<std::pair<double, double>>{{-0.4, 0.45}, {0.0, 0.4}, {0.35, 0.35}},
+        std::vector<std::pair<double, double>>{{-0.6, 0.3}, {-0.4, 0.25}, {-0.2, 0.3}, {0.0, 0.35}, {0.1, 0.2}, {0.3, 0.3}, {0.5, 0.25}}}) {
+    Particle p;
+    for (const auto& [c, r] : balls) p.spheres.push_back({origin + c * axis.normalized(), r});
+    p = with_envelope(p);
+    ASSERT_LT((p.spheres[2].centre - p.spheres[0].centre).norm(), p.spheres[0].radius + p.spheres[2].radius);
+    expect_matches(union_mass_properties(p), collinear_union(balls, origin, axis), p.enveloping_radius, kClosedForm);
+  }
 }
 
 TEST(UnionMass, NestedTangentAndCoincidentBallsAddNothing) {
