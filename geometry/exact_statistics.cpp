@@ -494,16 +494,30 @@ UnionProperties union_properties(const Particle& p, double tol) {
   if (out.cavities > 0 && out.pieces > 1) {
     std::vector<std::vector<std::uint32_t>> faces_of(surface.patches.size());
     for (std::uint32_t f = 0; f < u.face_sphere.size(); ++f) faces_of[u.face_sphere[f]].push_back(f);
+    // Each shell's box: of the balls its faces lie on. A piece's balls lie inside it, so a piece
+    // inside a cavity has its box inside the cavity's: only those pieces are ray-tested.
+    std::vector<Eigen::Vector3d> box_lo(u.shells, Eigen::Vector3d::Constant(INFINITY)), box_hi(u.shells, -box_lo[0]);
+    for (std::uint32_t f = 0; f < u.face_sphere.size(); ++f) {
+      const Sphere& b = q.spheres[u.face_sphere[f]];
+      box_lo[u.shell[f]] = box_lo[u.shell[f]].cwiseMin(b.centre - Eigen::Vector3d::Constant(b.radius));
+      box_hi[u.shell[f]] = box_hi[u.shell[f]].cwiseMax(b.centre + Eigen::Vector3d::Constant(b.radius));
+    }
+    auto may_hold = [&](std::size_t cavity, std::size_t piece) {
+      return (box_lo[piece].array() >= box_lo[cavity].array()).all() && (box_hi[piece].array() <= box_hi[cavity].array()).all();
+    };
     std::vector<char> tested(u.shells, 0);
     for (std::uint32_t f = 0; f < u.face_sphere.size(); ++f) {
       const std::uint32_t c = u.shell[f];
       if (out.shells[c].cavity || tested[c]) continue;
       tested[c] = 1;
+      bool candidate = false;
+      for (std::size_t cv = 0; cv < u.shells && !candidate; ++cv) candidate = out.shells[cv].cavity && may_hold(cv, c);
+      if (!candidate) continue;
       // The centre of one of the piece's balls lies inside the piece, so inside a cavity exactly
       // when the piece is.
       const std::vector<char> in = inside_shells(surface, u, faces_of, q.spheres[u.face_sphere[f]].centre);
       for (std::size_t cv = 0; cv < u.shells; ++cv)
-        if (out.shells[cv].cavity && in[cv]) {
+        if (out.shells[cv].cavity && in[cv] && may_hold(cv, c)) {
           // The innermost enclosing cavity: the smallest.
           const auto prev = out.shells[c].inside_cavity;
           if (prev < 0 || out.shells[cv].volume < out.shells[std::size_t(prev)].volume)

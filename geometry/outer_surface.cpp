@@ -339,6 +339,12 @@ RadialGraphReport check_radial_graph(const OuterSurface& s, const RayCaster& cas
       r.surface_through_o = k;
       break;
     }
+  // Decided exactly already: the probes would only cross-check a verdict that cannot change
+  // (and cost a ray per probe: 6·10⁵ for a random clump of 10⁴ balls).
+  if (r.surface_through_o >= 0 || r.exposed_silhouette_arcs > 0 || r.overhang_crease_arcs > 0) {
+    r.radial_graph = false;
+    return r;
+  }
   std::vector<Eigen::Vector3d> pts;
   const std::size_t tries = std::size_t(16) * std::max(1, probes_per_patch);
   const auto nodes = fibonacci_nodes(tries);

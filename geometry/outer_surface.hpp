@@ -78,8 +78,9 @@ bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphe
 bool on_patch(const OuterSurface& s, std::uint32_t sphere, const Eigen::Vector3d& p_body);
 
 /// What makes the outer boundary fail to be a closed radial graph, found exactly (exposed
-/// silhouettes, overhanging crease arcs) and cross-checked by probing `probes` points per patch
-/// with the exact caster (a patch point with another subsphere reaching farther out).
+/// silhouettes, overhanging crease arcs) and, when those find nothing, cross-checked by probing
+/// `probes` points per patch with the exact caster (a patch point with another subsphere
+/// reaching farther out).
 struct RadialGraphReport {
   bool radial_graph = true;
   std::size_t exposed_silhouette_arcs = 0;

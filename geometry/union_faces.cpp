@@ -1,6 +1,9 @@
 // Faces and shells of the union's boundary: loops chained at vertices, grouped by the sign of
-// an area integral, faces joined across crease arcs. Particle frame and unit. Thread-safety: pure.
+// an area integral (patches in parallel, numbered in order), faces joined across crease arcs.
+// Particle frame and unit. Thread-safety: pure.
 #include "geometry/union_faces.hpp"
+
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -66,7 +69,8 @@ std::vector<Loop> loops_of(const PatchArrangement& s, std::uint32_t k, std::size
 
 // ∮ (1 − cos θ) dφ along `loop` of patch k, θ measured from `pole` on the carrier's unit sphere:
 // by Green's theorem the area left of the loop, less 4π when −pole lies there. Its sign decides
-// membership with the margin min(area, 4π − area), to ~1e-10 absolute.
+// membership with the margin min(area, 4π − area); integrated to 1e-9 absolute (a loop around
+// less than 1e-9 sr of its sphere, or all but that, would be misjudged).
 double loop_area_term(const PatchArrangement& s, std::uint32_t k, const Loop& loop, const Eigen::Vector3d& pole) {
   Patch frame_patch = s.patches[k];
   frame_patch.pole = pole;
@@ -79,7 +83,7 @@ double loop_area_term(const PatchArrangement& s, std::uint32_t k, const Loop& lo
       const patch::ArcPoint a = patch::arc_point(F, arc, t);
       v[0] = a.at_pole ? 0.0 : sign * (1.0 - std::cos(a.theta)) * a.dphi;
     };
-    patch::adaptive_gk(f, arc.t0, arc.t1, 1e-11, 0, 1, &sum, &err, work);
+    patch::adaptive_gk(f, arc.t0, arc.t1, 1e-9 / double(loop.size()), 0, 1, &sum, &err, work);
   }
   return sum;
 }
@@ -98,6 +102,62 @@ bool left_of(const PatchArrangement& s, std::uint32_t k, const Loop& loop, const
 std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   while (parent[x] != x) x = parent[x] = parent[parent[x]];
   return x;
+}
+
+// Patch k's boundary loops grouped into faces, and the face that takes the whole-carrier term.
+struct PatchSplit {
+  std::vector<std::vector<Loop>> groups;
+  std::size_t antipole_group = 0, degenerate = 0;
+};
+PatchSplit split_patch(const PatchArrangement& s, std::uint32_t k) {
+  PatchSplit out;
+  const Patch& P = s.patches[k];
+  std::vector<Loop> loops = loops_of(s, k, out.degenerate);
+  const std::size_t n = loops.size();
+  if (n == 1) {
+    out.groups.push_back(std::move(loops));
+    return out;
+  }
+  // side[i][j]: loop j lies left of loop i.
+  std::vector<Eigen::Vector3d> point(n);
+  for (std::size_t i = 0; i < n; ++i) point[i] = loop_point(s, k, loops[i]);
+  std::vector<std::vector<char>> side(n, std::vector<char>(n, 1));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j)
+      if (i != j) side[i][j] = left_of(s, k, loops[i], point[j]);
+  // The regions just left of loops i and j are one face iff their sides agree for every loop.
+  std::vector<std::uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      bool same = side[i][j] && side[j][i];
+      for (std::size_t m = 0; m < n && same; ++m)
+        if (m != i && m != j) same = side[m][i] == side[m][j];
+      if (same) parent[find_root(parent, std::uint32_t(j))] = find_root(parent, std::uint32_t(i));
+    }
+  std::vector<std::uint32_t> group_of(n, kNoPatch);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t r = find_root(parent, std::uint32_t(i));
+    if (group_of[r] == kNoPatch) {
+      group_of[r] = std::uint32_t(out.groups.size());
+      out.groups.emplace_back();
+    }
+    out.groups[group_of[r]].push_back(std::move(loops[i]));
+  }
+  // The whole-carrier term goes to the one face holding −pole: left of each of its loops.
+  if (P.antipole) {
+    double best = -1;
+    std::size_t holding = 0;
+    for (std::size_t g = 0; g < out.groups.size(); ++g) {
+      std::size_t inside = 0;
+      for (const Loop& l : out.groups[g]) inside += loop_area_term(s, k, l, P.pole) < 0.0;
+      holding += inside == out.groups[g].size();
+      const double share = double(inside) / double(out.groups[g].size());
+      if (share > best) best = share, out.antipole_group = g;
+    }
+    if (holding != 1) ++out.degenerate;  // rounding at a near-degenerate loop: the likeliest face
+  }
+  return out;
 }
 
 }  // namespace
@@ -121,6 +181,14 @@ UnionFaces union_faces(const OuterSurface& s) {
     u.face_sphere.push_back(k);
     u.loop_sizes.push_back(std::move(sizes));
   };
+  // Each patch's faces, decided independently (in parallel: the side tests are line integrals),
+  // then numbered in patch order, so the result does not depend on the thread count.
+  std::vector<PatchSplit> split(s.patches.size());
+  tbb::parallel_for(std::size_t(0), s.patches.size(), [&](std::size_t kk) {
+    const auto k = std::uint32_t(kk);
+    if (!s.integrable(k) || s.patches[k].state == PatchState::Whole) return;
+    split[k] = split_patch(s, k);
+  });
   for (std::uint32_t k = 0; k < s.patches.size(); ++k) {
     if (!s.integrable(k)) continue;
     const Patch& P = s.patches[k];
@@ -128,58 +196,12 @@ UnionFaces union_faces(const OuterSurface& s) {
       add_face(k, P, {});
       continue;
     }
-    std::vector<Loop> loops = loops_of(s, k, u.degenerate_loops);
-    const std::size_t n = loops.size();
-    if (n == 1) {
-      add_face(k, P, loops);
-      continue;
-    }
-    // side[i][j]: loop j lies left of loop i.
-    std::vector<Eigen::Vector3d> point(n);
-    for (std::size_t i = 0; i < n; ++i) point[i] = loop_point(s, k, loops[i]);
-    std::vector<std::vector<char>> side(n, std::vector<char>(n, 1));
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < n; ++j)
-        if (i != j) side[i][j] = left_of(s, k, loops[i], point[j]);
-    // The regions just left of loops i and j are one face iff their sides agree for every loop.
-    std::vector<std::uint32_t> parent(n);
-    std::iota(parent.begin(), parent.end(), 0u);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) {
-        bool same = side[i][j] && side[j][i];
-        for (std::size_t m = 0; m < n && same; ++m)
-          if (m != i && m != j) same = side[m][i] == side[m][j];
-        if (same) parent[find_root(parent, std::uint32_t(j))] = find_root(parent, std::uint32_t(i));
-      }
-    std::vector<std::vector<Loop>> groups;
-    std::vector<std::uint32_t> group_of(n, kNoPatch);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t r = find_root(parent, std::uint32_t(i));
-      if (group_of[r] == kNoPatch) {
-        group_of[r] = std::uint32_t(groups.size());
-        groups.emplace_back();
-      }
-      groups[group_of[r]].push_back(std::move(loops[i]));
-    }
-    // The whole-carrier term goes to the one face holding −pole: left of each of its loops.
-    std::size_t antipole_group = groups.size();
-    if (P.antipole) {
-      double best = -1;
-      std::size_t holding = 0;
-      for (std::size_t g = 0; g < groups.size(); ++g) {
-        std::size_t inside = 0;
-        for (const Loop& l : groups[g]) inside += loop_area_term(s, k, l, P.pole) < 0.0;
-        holding += inside == groups[g].size();
-        const double share = double(inside) / double(groups[g].size());
-        if (share > best) best = share, antipole_group = g;
-      }
-      if (holding != 1) ++u.degenerate_loops;  // rounding at a near-degenerate loop: the likeliest face
-    }
-    for (std::size_t g = 0; g < groups.size(); ++g) {
+    u.degenerate_loops += split[k].degenerate;
+    for (std::size_t g = 0; g < split[k].groups.size(); ++g) {
       Patch F = P;
-      F.antipole = g == antipole_group;
+      F.antipole = P.antipole && g == split[k].antipole_group;
       if (!F.antipole) F.wedge_from = F.wedge_to = 0;
-      add_face(k, F, groups[g]);
+      add_face(k, F, split[k].groups[g]);
     }
   }
   for (std::uint32_t a = 0; a < u.faces.arcs.size(); ++a) {
