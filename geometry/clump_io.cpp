@@ -25,9 +25,11 @@ std::string lower(std::string s) {
 }
 
 std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
+  // The whitespace std::istream skips, so that a line trimmed empty has no fields either.
+  static const char* ws = " \t\r\n\v\f";
+  const auto b = s.find_first_not_of(ws);
   if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r\n") + 1 - b);
+  return s.substr(b, s.find_last_not_of(ws) + 1 - b);
 }
 
 // The text before a '#' comment, trimmed.
@@ -203,6 +205,7 @@ std::vector<Sphere> read_lammps(const std::string& text, const std::string& sour
     if (l.empty()) continue;
     if (section_count.count(l)) break;
     const auto t = split_ws(l);
+    if (t.empty()) continue;
     // Mass properties given to LAMMPS ("M mass", "x y z com", "6 × inertia", "N Nin Nout body"):
     // qsphere computes its own; their values must still be numbers.
     static const std::map<std::string, std::size_t> given = {{"mass", 2}, {"com", 4}, {"inertia", 7}, {"body", 3}};

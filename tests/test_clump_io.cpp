@@ -80,6 +80,14 @@ TEST(ClumpIo, LammpsMoleculeFileGivesCoordsAndDiameters) {
   EXPECT_EQ(file_balls(r[0]), kTwo);
 }
 
+TEST(ClumpIo, LinesOfOnlyVerticalTabsOrFormFeedsAreBlank) {
+  // Found by fuzz_clumps: a header line of "\v" had no fields, and its last one was read.
+  const auto r = parse_clumps("t\n\v\n1 atoms\n\f\nCoords\n\n1 0 0 0\n\nDiameters\n\v\n1 2\n", "c.mol", InputFormat::LammpsMolecule);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].file.particle.spheres[0].radius, 1.0);
+  EXPECT_EQ(parse_clumps("\v\n0 0 0 1\n", "a.xyzr", InputFormat::Xyzr).size(), 1u);
+}
+
 TEST(ClumpIo, FormatFollowsTheExtensionUnlessGiven) {
   EXPECT_EQ(input_format_of("a.json", {}), InputFormat::Particle);
   EXPECT_EQ(input_format_of("a.XYZR", {}), InputFormat::Xyzr);

@@ -26,7 +26,7 @@ add_link_options(-fsanitize=fuzzer ${san})
 include_directories(${QSPHERE_ROOT})
 
 add_library(fuzz_geometry STATIC ${QSPHERE_ROOT}/geometry/particle.cpp ${QSPHERE_ROOT}/geometry/particle_io.cpp
-  ${QSPHERE_ROOT}/geometry/direction_lines.cpp)
+  ${QSPHERE_ROOT}/geometry/direction_lines.cpp ${QSPHERE_ROOT}/geometry/clump_io.cpp)
 target_link_libraries(fuzz_geometry PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 add_library(fuzz_dem STATIC ${QSPHERE_ROOT}/dem/viscoelastic.cpp ${QSPHERE_ROOT}/dem/impact.cpp
   ${QSPHERE_ROOT}/dem/ensemble.cpp ${QSPHERE_ROOT}/dem/scene.cpp ${QSPHERE_ROOT}/dem/impact_table.cpp
@@ -35,7 +35,7 @@ target_link_libraries(fuzz_dem PUBLIC Eigen3::Eigen TBB::tbb GSL::gsl tomlpluspl
 add_library(fuzz_optimize STATIC ${QSPHERE_ROOT}/optimize/shape_checkpoint.cpp)
 target_link_libraries(fuzz_optimize PUBLIC nlohmann_json::nlohmann_json)
 
-foreach(t particle directions)
+foreach(t particle directions clumps)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_link_libraries(fuzz_${t} PRIVATE fuzz_geometry)
 endforeach()
