@@ -271,6 +271,16 @@ class Mesher {
   std::vector<std::vector<int>> chains_;
 };
 
+// From units of R (the mesher works on the normalised particle) to the particle's unit.
+void scale_mesh(TriangleMesh& m, double R) {
+  if (R == 1.0) return;
+  for (auto& v : m.vertices) v *= R;
+  for (auto& c : m.circles) {
+    c.centre *= R;
+    c.radius *= R;
+  }
+}
+
 }  // namespace
 
 TriangleMesh mesh_outer_surface(const ParticleGeometry& g, const MeshOptions& o) {
@@ -279,14 +289,7 @@ TriangleMesh mesh_outer_surface(const ParticleGeometry& g, const MeshOptions& o)
   if (!g.radial_graph().radial_graph) throw GeometryError(g.source(), "cannot mesh: " + g.radial_graph().summary());
   // Meshed in units of R, then scaled: the arrangement is built once, for the normalised particle.
   TriangleMesh m = Mesher(g.surface(), o.tolerance).run();
-  const double R = g.enveloping_radius();
-  if (R != 1.0) {
-    for (auto& v : m.vertices) v *= R;
-    for (auto& c : m.circles) {
-      c.centre *= R;
-      c.radius *= R;
-    }
-  }
+  scale_mesh(m, g.enveloping_radius());
   return m;
 }
 
@@ -328,14 +331,7 @@ TriangleMesh mesh_union(const Particle& p, const MeshOptions& o) {
     signed_volume[id[r]] += m.vertices[tr[0]].dot(m.vertices[tr[1]].cross(m.vertices[tr[2]])) / 6.0;
   }
   for (double v : signed_volume) m.shell_cavity.push_back(v < 0);
-  const double R = p.enveloping_radius;
-  if (R != 1.0) {
-    for (auto& v : m.vertices) v *= R;
-    for (auto& c : m.circles) {
-      c.centre *= R;
-      c.radius *= R;
-    }
-  }
+  scale_mesh(m, p.enveloping_radius);
   return m;
 }
 

@@ -17,6 +17,7 @@
 #include <unordered_map>
 #include <stdexcept>
 
+#include "geometry/ball_grid.hpp"
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_io.hpp"
@@ -65,37 +66,36 @@ double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& 
   return (p - (a + ab * (vb * den) + ac * (vc * den))).norm();
 }
 
-// Balls hashed by centre into cells of the largest diameter: every ball containing a point has
-// its centre in one of the 27 cells around it. Independent of the arrangement's neighbour lists.
-class BallGrid {
- public:
-  explicit BallGrid(const std::vector<Sphere>& s) {
-    for (const Sphere& b : s) cell_ = std::max(cell_, 2 * b.radius);
-    for (std::uint32_t k = 0; k < s.size(); ++k) cells_[key(cell_of(s[k].centre))].push_back(k);
+// The counts and CGAL's topological checks of both mesh kinds (orientation is checked by each).
+MeshReport topology_checks(const TriangleMesh& m, Mesh& sm) {
+  MeshReport r;
+  r.vertices = m.vertices.size();
+  r.triangles = m.triangles.size();
+  for (auto k : m.kind) {
+    r.crease_vertices += k != MeshVertexKind::Interior;
+    r.corners += k == MeshVertexKind::Corner;
   }
-  template <class F>
-  void for_each_near(const Eigen::Vector3d& p, F f) const {
-    const Eigen::Vector3i c = cell_of(p);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it != cells_.end())
-            for (std::uint32_t k : it->second) f(k);
-        }
+  r.manifold = to_surface_mesh(m, sm) && CGAL::is_valid_polygon_mesh(sm);
+  r.closed = r.manifold && CGAL::is_closed(sm);
+  if (r.closed) {
+    r.self_intersecting = PMP::does_self_intersect(sm);
+    r.volume = PMP::volume(sm);
   }
+  r.area = r.manifold ? PMP::area(sm) : 0.0;
+  return r;
+}
 
- private:
-  Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
-    return Eigen::Vector3i(int(std::floor(p.x() / cell_)), int(std::floor(p.y() / cell_)), int(std::floor(p.z() / cell_)));
+// The largest distance from a triangle to its subsphere's surface (inside the sphere).
+double max_chord_error(const TriangleMesh& m, const std::vector<Sphere>& sp) {
+  double e = 0;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const std::uint32_t k = m.triangle_sphere[t];
+    if (k == kNoSphere) continue;
+    const auto& tr = m.triangles[t];
+    e = std::max(e, sp[k].radius - point_triangle_distance(sp[k].centre, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]));
   }
-  static long long key(const Eigen::Vector3i& c) {
-    return (static_cast<long long>(c.x() + (1 << 20)) << 42) ^ (static_cast<long long>(c.y() + (1 << 20)) << 21) ^
-           static_cast<long long>(c.z() + (1 << 20));
-  }
-  double cell_ = 0;
-  std::unordered_map<long long, std::vector<std::uint32_t>> cells_;
-};
+  return e;
+}
 
 std::string vtp(const TriangleMesh& m) {
   std::ostringstream o;
@@ -132,22 +132,9 @@ MeshReport check_mesh(const TriangleMesh& m, const Particle& p) { return check_m
 
 MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g) {
   const Particle& p = g.particle();
-  MeshReport r;
-  r.vertices = m.vertices.size();
-  r.triangles = m.triangles.size();
-  for (auto k : m.kind) {
-    r.crease_vertices += k != MeshVertexKind::Interior;
-    r.corners += k == MeshVertexKind::Corner;
-  }
   Mesh sm;
-  r.manifold = to_surface_mesh(m, sm) && CGAL::is_valid_polygon_mesh(sm);
-  r.closed = r.manifold && CGAL::is_closed(sm);
-  if (r.closed) {
-    r.outward = PMP::is_outward_oriented(sm);
-    r.self_intersecting = PMP::does_self_intersect(sm);
-    r.volume = PMP::volume(sm);
-  }
-  r.area = r.manifold ? PMP::area(sm) : 0.0;
+  MeshReport r = topology_checks(m, sm);
+  if (r.closed) r.outward = PMP::is_outward_oriented(sm);
 
   const RayCaster& caster = g.caster();
   std::vector<Eigen::Vector3d> dirs(m.vertices.size());
@@ -164,33 +151,13 @@ MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g) {
       r.max_crease_error = std::max(r.max_crease_error, std::abs((m.vertices[i] - s.centre).norm() - s.radius));
     }
   }
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    const std::uint32_t k = m.triangle_sphere[t];
-    if (k == kNoSphere) continue;
-    const Sphere& s = p.spheres[k];
-    const auto& tr = m.triangles[t];
-    const double d = point_triangle_distance(s.centre, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
-    r.max_chord_error = std::max(r.max_chord_error, s.radius - d);
-  }
+  r.max_chord_error = max_chord_error(m, p.spheres);
   return r;
 }
 
 MeshReport check_union_mesh(const TriangleMesh& m, const Particle& p) {
-  MeshReport r;
-  r.vertices = m.vertices.size();
-  r.triangles = m.triangles.size();
-  for (auto k : m.kind) {
-    r.crease_vertices += k != MeshVertexKind::Interior;
-    r.corners += k == MeshVertexKind::Corner;
-  }
   Mesh sm;
-  r.manifold = to_surface_mesh(m, sm) && CGAL::is_valid_polygon_mesh(sm);
-  r.closed = r.manifold && CGAL::is_closed(sm);
-  if (r.closed) {
-    r.self_intersecting = PMP::does_self_intersect(sm);
-    r.volume = PMP::volume(sm);
-  }
-  r.area = r.manifold ? PMP::area(sm) : 0.0;
+  MeshReport r = topology_checks(m, sm);
   // Each shell's signed volume (about the first vertex: the shells may lie far from O).
   const std::size_t shells = m.shell_cavity.size();
   std::vector<double> vol(shells, 0.0);
@@ -227,13 +194,7 @@ MeshReport check_union_mesh(const TriangleMesh& m, const Particle& p) {
         if (k != kNoSphere)
           r.max_crease_error = std::max(r.max_crease_error, std::abs((v - sp[k].centre).norm() - sp[k].radius));
   }
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    const std::uint32_t k = m.triangle_sphere[t];
-    const Sphere& s = sp[k];
-    const auto& tr = m.triangles[t];
-    const double d = point_triangle_distance(s.centre, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
-    r.max_chord_error = std::max(r.max_chord_error, s.radius - d);
-  }
+  r.max_chord_error = max_chord_error(m, sp);
   return r;
 }
 

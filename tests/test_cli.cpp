@@ -337,6 +337,17 @@ TEST_F(Cli, ParticleWithAHoleHasNoOuterSurfaceMeshButAUnionMeshAndMassProperties
   EXPECT_NEAR(double(j["centroid"][2]), 0.7, 1e-14);
   EXPECT_EQ(run("export hole.json --format lammps -o x.mol").code, 0);
   EXPECT_EQ(run("export hole.json --format xyzr -o x.xyzr").code, 0);
+  // Impacts with the solid's mass: the ball's own, 2200 kg/m³ × (4/3)π(0.3 · 2.5 mm)³ (the
+  // paper scene), its inertia 2/5 m r² about its centre; and a clump read from an xyzr file.
+  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const Outcome i = run("impact " + scene + " --particle hole.json --mass solid --count 2 -o imp");
+  ASSERT_EQ(i.code, 0) << i.err;
+  const auto sj = nlohmann::json::parse(slurp(dir_ / "imp" / "summary.json"));
+  const double rb = 0.3 * 2.5e-3, m = 2200 * 4.0 / 3.0 * M_PI * rb * rb * rb;
+  EXPECT_NEAR(double(sj["scene"]["mass_kg"]), m, 1e-12 * m);
+  EXPECT_NEAR(double(sj["scene"]["inertia_kg_m2"][0]), 0.4 * m * rb * rb, 1e-11 * m * rb * rb);
+  std::ofstream(dir_ / "dumbbell.xyzr") << "0 0 0 1\n1.5 0 0 0.8\n";
+  EXPECT_EQ(run("impact " + scene + " --particle dumbbell.xyzr --mass solid --count 2 -o imp2").code, 0);
 }
 
 TEST_F(Cli, OptimizeWritesAReproducibleParticleAndTable1ReadsIt) {

@@ -4,6 +4,7 @@
 
 #include <gsl/gsl_integration.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -22,6 +23,14 @@ inline Particle make_particle(std::initializer_list<std::array<double, 4>> s, do
   Particle p;
   p.enveloping_radius = R;
   for (const auto& e : s) p.spheres.push_back({Eigen::Vector3d(e[0], e[1], e[2]), e[3]});
+  return p;
+}
+
+/// p with its enveloping radius set to its outer reach from O (for clumps built ball by ball).
+inline Particle with_envelope(Particle p) {
+  double R = 0;
+  for (const auto& s : p.spheres) R = std::max(R, s.centre.norm() + s.radius);
+  p.enveloping_radius = R;
   return p;
 }
 

@@ -142,13 +142,6 @@ void expect_sound_union(const TriangleMesh& m, const Particle& p, double tol) {
   EXPECT_LE(r.volume, u.volume * (1 + 1e-12));
   EXPECT_GE(r.volume, u.volume - u.area * tol * R);
 }
-
-Particle enveloped(Particle p) {
-  double R = 0;
-  for (const auto& s : p.spheres) R = std::max(R, s.centre.norm() + s.radius);
-  p.enveloping_radius = R;
-  return p;
-}
 }  // namespace
 
 TEST(UnionMesh, ReferenceParticleHasAnOuterShellAndTheCoreAsACavity) {
@@ -174,7 +167,7 @@ TEST(UnionMesh, ClumpsThatAreNoRadialGraphAreMeshedWhole) {
   for (const Eigen::Vector3d& c : {Eigen::Vector3d(-1.2, 5, 0), Eigen::Vector3d(1.3, 5, 0.2)})
     for (const Sphere& b : ref.spheres) hollow2.spheres.push_back({c + b.centre, b.radius});
   for (Particle* p : {&chain, &tet, &random, &hollow2}) {
-    *p = enveloped(*p);
+    *p = test::with_envelope(*p);
     SCOPED_TRACE(p->spheres.size());
     expect_sound_union(mesh_union(*p, {2e-3}), *p, 2e-3);
   }

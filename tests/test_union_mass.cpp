@@ -19,6 +19,7 @@
 
 using namespace qsphere;
 using test::make_particle;
+using test::with_envelope;
 
 namespace {
 
@@ -90,13 +91,6 @@ void expect_matches(const MassProperties& got, const Moments& want, double R, do
   EXPECT_NEAR(got.volume, want.V, rel * want.V);
   EXPECT_LE((got.centroid - c).norm(), rel * R);
   EXPECT_LE((got.inertia - I).norm(), rel * want.V * R * R);
-}
-
-Particle with_envelope(Particle p) {
-  double R = 0;
-  for (const auto& s : p.spheres) R = std::max(R, s.centre.norm() + s.radius);
-  p.enveloping_radius = R;
-  return p;
 }
 
 }  // namespace

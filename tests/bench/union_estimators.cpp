@@ -14,9 +14,9 @@
 #include <numbers>
 #include <random>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
+#include "geometry/ball_grid.hpp"
 #include "geometry/counter_rng.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_io.hpp"
@@ -32,46 +32,29 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Point-in-union queries: balls hashed by centre into cells of the largest diameter.
+// Point-in-union queries over a BallGrid, and the clump's bounding box.
 class UnionQuery {
  public:
-  explicit UnionQuery(const std::vector<Sphere>& s) : s_(s) {
-    for (const Sphere& b : s) cell_ = std::max(cell_, 2 * b.radius);
+  explicit UnionQuery(const std::vector<Sphere>& s) : s_(s), grid_(s) {
     lo_ = Eigen::Vector3d::Constant(INFINITY);
     hi_ = -lo_;
-    for (std::uint32_t k = 0; k < s.size(); ++k) {
-      cells_[key(cell_of(s[k].centre))].push_back(k);
-      lo_ = lo_.cwiseMin(s[k].centre - Eigen::Vector3d::Constant(s[k].radius));
-      hi_ = hi_.cwiseMax(s[k].centre + Eigen::Vector3d::Constant(s[k].radius));
+    for (const Sphere& b : s) {
+      lo_ = lo_.cwiseMin(b.centre - Eigen::Vector3d::Constant(b.radius));
+      hi_ = hi_.cwiseMax(b.centre + Eigen::Vector3d::Constant(b.radius));
     }
   }
   bool inside(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3i c = cell_of(p);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells_.end()) continue;
-          for (std::uint32_t k : it->second)
-            if ((p - s_[k].centre).squaredNorm() < s_[k].radius * s_[k].radius) return true;
-        }
-    return false;
+    bool in = false;
+    grid_.for_each_near(p, [&](std::uint32_t k) { in = in || (p - s_[k].centre).squaredNorm() < s_[k].radius * s_[k].radius; });
+    return in;
   }
   const Eigen::Vector3d& lo() const { return lo_; }
   const Eigen::Vector3d& hi() const { return hi_; }
 
  private:
-  Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
-    return Eigen::Vector3i(int(std::floor(p.x() / cell_)), int(std::floor(p.y() / cell_)), int(std::floor(p.z() / cell_)));
-  }
-  static long long key(const Eigen::Vector3i& c) {
-    return (static_cast<long long>(c.x() + (1 << 20)) << 42) ^ (static_cast<long long>(c.y() + (1 << 20)) << 21) ^
-           static_cast<long long>(c.z() + (1 << 20));
-  }
   const std::vector<Sphere>& s_;
-  double cell_ = 0;
+  qsphere::BallGrid grid_;
   Eigen::Vector3d lo_, hi_;
-  std::unordered_map<long long, std::vector<std::uint32_t>> cells_;
 };
 
 // Sums over sample points of 1_in · (1, x, y, z, xx, yy, zz, xy, xz, yz) and of their squares.
