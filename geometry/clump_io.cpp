@@ -225,6 +225,11 @@ std::vector<Sphere> read_lammps(const std::string& text, const std::string& sour
   }
   const long long atoms = n.count("atoms") ? n["atoms"] : -1;
   if (atoms <= 0) throw InputError(source, "header", "needs 'N atoms' with N >= 1");
+  // Each atom needs a Coords row: a count beyond the file's lines is refused before the balls
+  // are allocated (a header of 10¹¹ atoms would otherwise exhaust memory).
+  if (static_cast<unsigned long long>(atoms) > lines.size())
+    throw InputError(source, "header", std::to_string(atoms) + " atoms, but the file has only " +
+                                           std::to_string(lines.size()) + " lines");
   std::vector<Sphere> s(static_cast<std::size_t>(atoms));
   std::vector<char> have_xyz(std::size_t(atoms), 0), have_d(std::size_t(atoms), 0);
   bool coords = false, diameters = false;

@@ -128,6 +128,7 @@ TEST(ClumpIo, MalformedFilesNameTheLineAndTheRule) {
       {InputFormat::LammpsMolecule, "t\n1 atoms\n\nCharges\n\n1 0\n\nVelocities\n", "line 8: unknown section 'Velocities'"},
       {InputFormat::LammpsMolecule, "t\n1 atoms\n\nDiameters\n\n1 -1\n\nCoords\n\n1 0 0 0\n", "line 6: diameter must be > 0"},
       {InputFormat::LammpsMolecule, "t\n\nCoords\n", "header: needs 'N atoms'"},
+      {InputFormat::LammpsMolecule, "t\n100000000000 atoms\n\nCoords\n\n1 0 0 0\n", "header: 100000000000 atoms, but the file has only 6 lines"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);
