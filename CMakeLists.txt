@@ -18,6 +18,9 @@ endif()
 option(QSPHERE_BUILD_TESTS "Build the tests" ON)
 option(QSPHERE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(QSPHERE_BUILD_PYTHON "Build the Python module qsphere (build/python/)" ON)
+# MPI (Debian's OpenMPI, libopenmpi-dev) spreads impact, reproduce and pareto over the ranks of
+# `mpirun`/`srun` (tools/mpi_ranks.hpp); without it qsphere is one process, as it was.
+option(QSPHERE_MPI "Use MPI when it is found" ON)
 # The libraries are static and also linked into the Python module (a shared object).
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
@@ -33,6 +36,15 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+if(QSPHERE_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only (no deprecated C++ bindings)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  message(STATUS "qsphere: MPI ${MPI_CXX_VERSION} (${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "qsphere: without MPI (install libopenmpi-dev for mpirun runs)")
+endif()
 
 add_subdirectory(geometry)
 add_subdirectory(optimize)

@@ -36,6 +36,22 @@ target_compile_definitions(qsphere_tests PRIVATE
 add_dependencies(qsphere_tests qsphere)
 gtest_discover_tests(qsphere_tests DISCOVERY_TIMEOUT 60)
 
+# qsphere under mpirun against one process (tests/test_mpi.cpp), when built with MPI. Under the
+# sanitizers LeakSanitizer would report OpenMPI's own start-up allocations (some 3000 blocks
+# that MPI_Finalize does not free), so these runs keep AddressSanitizer's other checks only.
+if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  add_executable(qsphere_mpi_tests test_mpi.cpp)
+  target_include_directories(qsphere_mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(qsphere_mpi_tests PRIVATE qsphere::geometry nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(qsphere_mpi_tests PRIVATE
+    QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    QSPHERE_BIN="$<TARGET_FILE:qsphere>"
+    QSPHERE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(qsphere_mpi_tests qsphere)
+  gtest_discover_tests(qsphere_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=0:exitcode=23")
+endif()
+
 if(QSPHERE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -21,6 +21,7 @@
 #include "geometry/particle_io.hpp"
 #include "geometry/version.hpp"
 #include "geometry/radial_depth.hpp"
+#include "study_compare.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -917,14 +918,6 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
   const Outcome b = run("--threads 4 " + study + " --jobs 2 --realisations 1");
   ASSERT_EQ(b.code, 0) << b.err;
   fs::rename(dir_ / "study", dir_ / "many/study");
-  std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& j) {
-    if (j.is_object()) {
-      for (const char* k : {"wall_time_s", "time_s", "run"}) j.erase(k);
-      for (auto& [k, v] : j.items()) strip(v);
-    } else if (j.is_array()) {
-      for (auto& v : j) strip(v);
-    }
-  };
   const fs::path one = dir_ / "one/study", many = dir_ / "many/study";
   // SIGKILL at random moments (a seeded draw in [0.1 s, half the uninterrupted run's time]), each time
   // after the steps it had started are gone, then a rerun: the same bytes as uninterrupted.
@@ -959,32 +952,11 @@ TEST_F(Cli, ReproduceWithEvaluationBudgetsGivesTheSameBytesAtAnyThreadsAndJobs) 
                               " --jobs 2 > /dev/null 2>&1";
     ASSERT_EQ(std::system(rerun.c_str()), 0);
   }
-  std::size_t compared = 0;
-  for (const auto& e : fs::recursive_directory_iterator(one)) {
-    if (!e.is_regular_file() || e.path().string().find("/.steps/") != std::string::npos) continue;
-    const fs::path rel = fs::relative(e.path(), one);
-    for (const fs::path& other : {many / rel, killed_dir / "study" / rel}) {
-      ASSERT_TRUE(fs::exists(other)) << other;
-      std::string x = slurp(e.path()), y = slurp(other);
-      if (rel.extension() == ".json") {
-        auto jx = nlohmann::json::parse(x), jy = nlohmann::json::parse(y);
-        strip(jx);
-        strip(jy);
-        EXPECT_EQ(jx, jy) << other;
-      } else {
-        EXPECT_TRUE(x == y) << other << " differs";
-      }
-    }
-    ++compared;
-  }
+  // The same files with the same bytes in all three; --realisations 1 given (the second run) is
+  // the default, so no realisation file was written. (That the default study is unchanged by the
+  // realisations code was checked against the binary before it.)
+  const std::size_t compared = qsphere::test::expect_same_study(one, {many, killed_dir / "study"});
   EXPECT_GE(compared, 70u);  // particles, profiles, meshes, clumps, renders, impacts, tables, figures, report
-  // --realisations 1 given (the second run) is the default: no realisation file was written. (That
-  // the default study is unchanged by the realisations code was checked against the binary before it.)
-  for (const auto& e : fs::recursive_directory_iterator(many)) {
-    if (e.is_regular_file() && e.path().string().find("/.steps/") == std::string::npos) {
-      EXPECT_TRUE(fs::exists(one / fs::relative(e.path(), many))) << e.path();
-    }
-  }
   const auto meta = qsphere::read_particle((one / "particles/a.json").string()).meta;
   EXPECT_EQ(meta["evaluations"], 400) << "the budget is evaluations, not seconds";
   EXPECT_NE(slurp(one / "report.md").find("400 evaluations of optimisation per particle"), std::string::npos);

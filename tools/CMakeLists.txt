@@ -1,8 +1,13 @@
 # The qsphere command: wires the modules into subcommands. The study plan's runner and the file
 # plumbing (atomic output, CSV tables, progress, signals) form a small library the tests link.
-add_library(qsphere_cli_support STATIC cli_support.cpp study_plan.cpp)
+add_library(qsphere_cli_support STATIC cli_support.cpp study_plan.cpp mpi_ranks.cpp)
 target_include_directories(qsphere_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere_cli_support PUBLIC nlohmann_json::nlohmann_json TBB::tbb)
+if(MPI_CXX_FOUND)
+  # mpi.h stays inside mpi_ranks.cpp; everything else sees the plain header.
+  set_source_files_properties(mpi_ranks.cpp PROPERTIES COMPILE_DEFINITIONS QSPHERE_WITH_MPI)
+  target_link_libraries(qsphere_cli_support PRIVATE MPI::MPI_CXX)
+endif()
 
 add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp
   cmd_impact.cpp cmd_bench_dem.cpp cmd_support.cpp

@@ -1,11 +1,15 @@
 // `qsphere impact`: an impact ensemble from a TOML scene, written as DIR/impacts.csv and
-// DIR/summary.json. SI units. Thread-safety: single-threaded driver over the parallel ensemble.
+// DIR/summary.json. Under MPI each rank runs its block of the orientations and rank 0 gathers
+// and writes. SI units. Thread-safety: single-threaded driver over the parallel ensemble.
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <span>
+#include <type_traits>
 
 #include "dem/ensemble.hpp"
 #include "dem/impact_summary.hpp"
@@ -15,19 +19,64 @@
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
+#include "tools/mpi_ranks.hpp"
 #include "optimize/scene_impact.hpp"
 
 namespace qsphere::cli {
+
+namespace {
+
+// Impact results as bytes for the gather at rank 0, field by field (every rank runs this binary,
+// so the representation is the same; bit-exact doubles keep the output byte-identical).
+static_assert(sizeof(dem::ImpactResult) == 152, "ImpactResult changed: pack and unpack each field");
+template <class T>
+void put(std::string& b, const T& v) {
+  static_assert(std::is_arithmetic_v<T>);
+  b.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+void take(const std::string& b, std::size_t& at, T& v) {
+  if (at + sizeof v > b.size()) throw std::logic_error("impact: a gathered block is truncated");
+  std::memcpy(&v, b.data() + at, sizeof v);
+  at += sizeof v;
+}
+std::string pack(std::span<const dem::ImpactResult> rs) {
+  std::string b;
+  for (const auto& r : rs) {
+    put(b, r.contacts_max), put(b, r.contacts_distinct), put(b, r.contact_phases);
+    put(b, r.f_max), put(b, r.t_contact), put(b, r.t_in_contact);
+    for (int k = 0; k < 3; ++k) put(b, r.v[k]), put(b, r.w[k]);
+    put(b, r.restitution), put(b, r.rotational_energy_fraction), put(b, r.energy_error), put(b, r.steps);
+    put(b, r.complete), put(b, r.first_subsphere), put(b, r.f_max_single), put(b, r.t_contact_single);
+    put(b, r.multi_contact_predicted);
+  }
+  return b;
+}
+void unpack(const std::string& b, std::vector<dem::ImpactResult>& out) {
+  for (std::size_t at = 0; at < b.size();) {
+    dem::ImpactResult r;
+    take(b, at, r.contacts_max), take(b, at, r.contacts_distinct), take(b, at, r.contact_phases);
+    take(b, at, r.f_max), take(b, at, r.t_contact), take(b, at, r.t_in_contact);
+    for (int k = 0; k < 3; ++k) take(b, at, r.v[k]), take(b, at, r.w[k]);
+    take(b, at, r.restitution), take(b, at, r.rotational_energy_fraction), take(b, at, r.energy_error), take(b, at, r.steps);
+    take(b, at, r.complete), take(b, at, r.first_subsphere), take(b, at, r.f_max_single), take(b, at, r.t_contact_single);
+    take(b, at, r.multi_contact_predicted);
+    out.push_back(r);
+  }
+}
+
+}  // namespace
 
 void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto* cmd = app.add_subcommand("impact", "an ensemble of wall impacts of a particle, from a TOML scene");
   cmd->footer(
       "Writes DIR/impacts.csv (one row per impact) and DIR/summary.json (means, standard\n"
       "deviations, 95 % confidence intervals of the means, histograms, the scene, seed, version;\n"
-      "its \"run\" block holds the wall time and thread count). World frame: wall z = 0, normal +z;\n"
+      "its \"run\" block holds the wall time, ranks and threads per rank). World frame: wall z = 0, normal +z;\n"
       "quaternions (qw,qx,qy,qz) map body to world; the particle touches the wall at t = 0 moving\n"
       "at (0, 0, -v0) without spin. SI units. The same seed gives byte-identical impacts.csv at any\n"
-      "--threads. Each row also holds the single-contact prediction made from the shape before the\n"
+      "--threads and on any number of MPI ranks (mpirun -np P: each rank its block of the\n"
+      "orientations with its threads; rank 0 writes). Each row also holds the single-contact prediction made from the shape before the\n"
       "impact is simulated (first_subsphere, f_max_single, t_contact_single, multi_contact_predicted;\n"
       "elastic, frictionless), and summary.json's \"prediction\" block compares it with the\n"
       "simulation. Scene format: data/scenes/paper.toml and the README.");
@@ -66,16 +115,29 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
         throw InputError(a->out, "", "exists and is not a directory");  // this much before the run
       Progress bar("impact", g);
       const auto t0 = std::chrono::steady_clock::now();
-      const auto r = dem::run_ensemble(engine, q, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
+      // This rank's block of the orientations (all of them for one rank); orientation i's impact
+      // depends on i alone, so the gathered blocks are the single process's results.
+      const int ranks = rank_count(), rank = this_rank();
+      const std::size_t lo = q.size() * std::size_t(rank) / std::size_t(ranks), hi = q.size() * std::size_t(rank + 1) / std::size_t(ranks);
+      auto r = dem::run_ensemble(engine, std::span(q).subspan(lo, hi - lo),
+                                 [&](std::size_t done, std::size_t total) { bar.update(done, total); });
+      if (ranks > 1) {
+        const auto blocks = gather_at_rank0(pack(r));
+        if (rank > 0) return 0;  // rank 0 writes
+        r.clear();
+        r.reserve(q.size());
+        for (const auto& b : blocks) unpack(b, r);
+        if (r.size() != q.size()) throw std::logic_error("impact: the gathered blocks do not hold every impact");
+      }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       nlohmann::json summary = dem::impact_summary(s, o, engine, particle, seed, r, kVersion);
       const auto threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
-      summary["run"] = {{"wall_time_s", wall}, {"threads", threads},
+      summary["run"] = {{"wall_time_s", wall}, {"ranks", ranks}, {"threads", threads},
                         {"impacts_per_s", double(r.size()) / wall}};
       write_files_atomic(a->out, {{"impacts.csv", dem::impacts_csv(q, r)}, {"summary.json", summary.dump(2) + "\n"}});
       const auto& st = summary["statistics"];
-      std::fprintf(stderr, "impact: %zu impacts in %.2f s (%.0f /s, %d threads); F_max %.4g ± %.2g N, T_c %.5g ± %.2g us, contacts %.3g\n",
-                   r.size(), wall, double(r.size()) / wall, threads,
+      std::fprintf(stderr, "impact: %zu impacts in %.2f s (%.0f /s, %d ranks x %d threads); F_max %.4g ± %.2g N, T_c %.5g ± %.2g us, contacts %.3g\n",
+                   r.size(), wall, double(r.size()) / wall, ranks, threads,
                    st["f_max"]["mean"].get<double>(), st["f_max"]["ci95"].get<double>(),
                    1e6 * st["t_contact"]["mean"].get<double>(), 1e6 * st["t_contact"]["ci95"].get<double>(),
                    st["contacts_max"]["mean"].get<double>());

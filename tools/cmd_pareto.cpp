@@ -157,7 +157,8 @@ void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action) {
       "F_max distributions, the fraction of impacts with more than one subsphere in contact, and\n"
       "whether the point meets the bars (depth <= 1 %, |dF|, |dT| <= 1 %, KS <= 0.05). pareto.svg:\n"
       "the front. Particles in DIR/particles/w<W>.json, impacts in DIR/impacts/. The steps form a\n"
-      "plan like reproduce's: --jobs at a time, unchanged steps skipped on a rerun.");
+      "plan like reproduce's: --jobs at a time, unchanged steps skipped on a rerun; under mpirun\n"
+      "the weights' optimisations and impacts run on every rank, --jobs at a time each.");
   struct Args {
     std::string reference, scene, out, weights = "0,0.3,1,3,10";
     std::size_t n = 160;

@@ -1,18 +1,49 @@
 // The qsphere command: parses the command line, runs one subcommand, and maps the library's one
 // error model (geometry/error.hpp) to exit codes, here and nowhere else: 0 ok, 2 bad input or
-// usage, 130 interrupted, a failed step's own code, 1 any other failure. Thread-safety:
-// single-threaded driver.
+// usage, 130 interrupted, a failed step's own code, 1 any other failure. Under mpirun/srun it
+// also decides what each rank does (impact: its block of impacts; reproduce and pareto: rank 0
+// runs the plan, the others serve its steps; anything else: rank 0 alone) and stops every rank
+// when one fails. Thread-safety: single-threaded driver.
 #include <tbb/global_control.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdarg>
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <string>
 
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
+#include "tools/mpi_ranks.hpp"
 #include "tools/study_plan.hpp"
+
+namespace {
+
+// An error message on stderr. With several ranks, a rank other than 0 waits a second first and
+// names itself: an error that every rank meets (bad input) is then printed once, by rank 0,
+// whose MPI_Abort stops the others before they print; one that only this rank meets (a file
+// its node cannot see) still reaches the user.
+void report(const char* format, ...) {
+  using namespace qsphere::cli;
+  if (rank_count() > 1 && this_rank() > 0) {
+    sleep(1);
+    std::fprintf(stderr, "qsphere (rank %d of %d): ", this_rank(), rank_count());
+  } else {
+    std::fprintf(stderr, "qsphere: ");
+  }
+  va_list args;
+  va_start(args, format);
+  std::vfprintf(stderr, format, args);
+  va_end(args);
+  std::fflush(stderr);
+}
+
+int run(int argc, char** argv);
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace qsphere;
@@ -21,6 +52,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "qsphere: the study that started this step (%s) has ended; nothing done\n", cli::kPlanParentVariable);
     return 130;
   }
+  cli::init_ranks(&argc, &argv);
+  return cli::finish_ranks(run(argc, argv));
+}
+
+namespace {
+
+int run(int argc, char** argv) {
+  using namespace qsphere;
   CLI::App app{
       "qsphere: randomly shaped quasi-spherical multi-sphere particles (Kacianauskas, Tumonis &\n"
       "Dziugys, Granular Matter 2014). Geometry is normalised by the enveloping radius R; impacts\n"
@@ -59,29 +98,44 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "qsphere: %s\nRun 'qsphere --help' for usage.\n", e.what());
+    report("%s\nRun 'qsphere --help' for usage.\n", e.what());
     return 2;
   }
   std::unique_ptr<tbb::global_control> limit;
   if (g.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                   static_cast<std::size_t>(g.threads));
+  // What each rank does: impact splits its impacts; reproduce and pareto run their plan on rank
+  // 0 and serve its steps elsewhere; other commands run on rank 0 alone (they are quick, or one
+  // optimisation, which is not divided).
+  const std::string command = app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name();
+  const bool plan_command = command == "reproduce" || command == "pareto";
+  const int ranks = cli::rank_count(), rank = cli::this_rank();
+  if (rank > 0) g.quiet = true;  // one progress bar: rank 0's
   try {
-    return action ? action() : 2;
+    if (ranks > 1 && rank > 0 && plan_command) return cli::serve_plan_steps(g.threads);
+    if (ranks > 1 && rank > 0 && command != "impact") return 0;
+    if (ranks > 1 && !plan_command && command != "impact")
+      std::fprintf(stderr, "qsphere: %s runs on rank 0 alone; ranks 1 to %d have nothing to do\n", command.c_str(), ranks - 1);
+    const int code = action ? action() : 2;
+    if (ranks > 1 && plan_command) cli::release_plan_servers();
+    return code;
   } catch (const InputError& e) {
-    std::fprintf(stderr, "qsphere: error: %s\n", e.what());
+    report("error: %s\n", e.what());
     return 2;
   } catch (const Interrupted& e) {
-    std::fprintf(stderr, "qsphere: %s\n", e.what());
+    report("%s\n", e.what());
     return 130;
   } catch (const StepError& e) {
-    std::fprintf(stderr, "qsphere: error: %s\n", e.what());
+    report("error: %s\n", e.what());
     return e.exit_code();
   } catch (const Error& e) {
-    std::fprintf(stderr, "qsphere: error: %s\n", e.what());
+    report("error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "qsphere: internal error: %s\n", e.what());
+    report("internal error: %s\n", e.what());
     return 1;
   }
 }
+
+}  // namespace

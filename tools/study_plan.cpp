@@ -21,6 +21,7 @@
 
 #include "geometry/error.hpp"
 #include "tools/cli_support.hpp"
+#include "tools/mpi_ranks.hpp"
 
 extern char** environ;
 
@@ -114,25 +115,76 @@ struct Fnv {
 
 using Clock = std::chrono::steady_clock;
 
-// A child that is running: its step, its start, its capture files.
+// The messages between rank 0's runner and the other ranks (JSON texts).
+enum Tag : int { kTask = 11, kResult = 12, kCancel = 13, kCancelled = 14, kStop = 15 };
+
+// A child's command line: this executable (quiet, with threads / jobs threads when the run
+// divides them) or `program`, then `args`. Thread counts never change a step's outputs, so they
+// stay out of its fingerprint.
+std::vector<std::string> child_argv(const std::string& program, const std::vector<std::string>& args, int threads, int jobs) {
+  std::vector<std::string> argv;
+  if (program.empty()) {
+    argv = {"/proc/self/exe", "--quiet"};
+    const int total = threads > 0 ? threads : tbb::info::default_concurrency();
+    if (threads > 0 || jobs > 1) argv.insert(argv.end(), {"--threads", std::to_string(std::max(1, total / std::max(1, jobs)))});
+  } else {
+    argv = {program};
+  }
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
+// Starts argv[0] (this executable when `self`, else found on PATH) in `cwd` with stderr to `err`
+// and stdout to `out` (/dev/null when empty). The child learns who its runner is
+// (kPlanParentVariable), so that a qsphere child asks the kernel for SIGTERM when the runner
+// dies, even by SIGKILL (tools/main.cpp); it does not see an MPI launcher's variables, or an
+// MPI-linked child would try to join the run.
+pid_t start_child(std::vector<std::string> argv, bool self, const fs::path& cwd, const fs::path& err, const fs::path& out,
+                  const std::string& step) {
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, out.empty() ? "/dev/null" : out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<std::string> env_text;
+  const std::size_t plan_len = std::strlen(kPlanParentVariable);
+  for (char** e = environ; *e; ++e)
+    if (!(std::strncmp(*e, kPlanParentVariable, plan_len) == 0 && (*e)[plan_len] == '=') && !is_launcher_variable(*e))
+      env_text.emplace_back(*e);
+  env_text.push_back(std::string(kPlanParentVariable) + "=" + std::to_string(getpid()));
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = self ? posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargv.data(), envp.data())
+                      : posix_spawnp(&pid, argv[0].c_str(), &fa, nullptr, cargv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw Error("step " + step + ": cannot start " + argv[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
+// A child that is running, here (key = its pid) or on another rank (key < 0): its step, its
+// start, its capture files.
 struct Running {
   std::size_t step;
   Clock::time_point start;
   fs::path err, out_tmp;
   std::string hash;
   std::vector<std::string> params;
+  int rank = 0;
 };
 
 class Runner {
  public:
-  Runner(const StudyPlan& plan, const RunnerOptions& o) : plan_(plan), o_(o) {
+  Runner(const StudyPlan& plan, const RunnerOptions& o) : plan_(plan), o_(o), in_flight_(std::size_t(rank_count()), 0) {
     fs::create_directories(o_.out / ".steps");
     // The executable's own bytes: a rebuilt qsphere reruns everything, whatever its version string.
     Fnv f;
     f.add(read_text("/proc/self/exe"));
     self_ = f.hex();
-    const int total = o_.threads > 0 ? o_.threads : tbb::info::default_concurrency();
-    child_threads_ = std::max(1, total / std::max(1, o_.jobs));
   }
 
   void run() {
@@ -143,17 +195,18 @@ class Runner {
     const auto deps = plan_.dependencies();
     enum class State { waiting, running, done };
     std::vector<State> state(steps.size(), State::waiting);
-    const std::size_t slots = std::size_t(std::max(1, o_.jobs));
     std::size_t finished = 0;
     try {
       while (finished < steps.size()) {
         // Start the ready steps, in plan order, while a slot is free; skip the unchanged ones.
         bool started = false;
-        for (std::size_t i = 0; i < steps.size() && running_.size() < slots; ++i) {
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+          const int rank = free_rank();
+          if (rank < 0) break;
           if (stop_->load()) throw Interrupted("interrupted: the running steps were stopped");
           if (state[i] != State::waiting) continue;
           if (!std::all_of(deps[i].begin(), deps[i].end(), [&](std::size_t d) { return state[d] == State::done; })) continue;
-          if (begin(i)) {
+          if (begin(i, rank)) {
             state[i] = State::running;
           } else {
             state[i] = State::done;
@@ -177,9 +230,19 @@ class Runner {
   }
 
  private:
+  // The rank that takes the next child: the one with the fewest running, the highest on a tie
+  // (rank 0 also runs the in-process steps and this loop); -1 when every slot is taken.
+  int free_rank() const {
+    int best = -1;
+    for (int r = int(in_flight_.size()) - 1; r >= 0; --r)
+      if (in_flight_[std::size_t(r)] < std::max(1, o_.jobs) && (best < 0 || in_flight_[std::size_t(r)] < in_flight_[std::size_t(best)]))
+        best = r;
+    return best;
+  }
+
   // Prepares step i: a fingerprint match finishes it (false); otherwise in-process work runs now
-  // (false) and a child is started (true: it is running).
-  bool begin(std::size_t i) {
+  // (false) and a child is started on `rank` (true: it is running).
+  bool begin(std::size_t i, int rank) {
     const PlanStep& s = plan_.steps()[i];
     std::vector<std::string> params;
     if (s.command) {
@@ -213,122 +276,225 @@ class Runner {
     const auto t0 = Clock::now();
     if (s.make) {
       for (const auto& [path, text] : s.make()) write_file_atomic(path.string(), text);
-      finish(s, hash, params, t0);
+      finish(s, hash, params, t0, 0);
       return false;
     }
-    spawn(i, std::vector<std::string>(params.begin() + 1, params.end()), hash, params, t0);
+    spawn(i, std::vector<std::string>(params.begin() + 1, params.end()), hash, params, t0, rank);
     return true;
   }
 
   fs::path manifest_of(const PlanStep& s) const { return o_.out / ".steps" / (s.name + ".json"); }
 
-  void finish(const PlanStep& s, const std::string& hash, const std::vector<std::string>& params, Clock::time_point t0) {
+  void finish(const PlanStep& s, const std::string& hash, const std::vector<std::string>& params, Clock::time_point t0, int rank) {
     const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
-    write_file_atomic(manifest_of(s).string(),
-                      nlohmann::json{{"hash", hash}, {"params", params}, {"seconds", sec}}.dump(2) + "\n");
-    std::fprintf(stderr, "%-30s done in %6.2f s\n", s.name.c_str(), sec);
+    nlohmann::json m{{"hash", hash}, {"params", params}, {"seconds", sec}};
+    if (rank_count() > 1) m["rank"] = rank;
+    write_file_atomic(manifest_of(s).string(), m.dump(2) + "\n");
+    if (rank_count() > 1)
+      std::fprintf(stderr, "%-30s done in %6.2f s (rank %d)\n", s.name.c_str(), sec, rank);
+    else
+      std::fprintf(stderr, "%-30s done in %6.2f s\n", s.name.c_str(), sec);
   }
 
   void spawn(std::size_t i, const std::vector<std::string>& args, const std::string& hash,
-             const std::vector<std::string>& params, Clock::time_point t0) {
+             const std::vector<std::string>& params, Clock::time_point t0, int rank) {
     const PlanStep& s = plan_.steps()[i];
-    std::vector<std::string> argv;
-    if (s.program.empty()) {
-      argv = {"/proc/self/exe", "--quiet"};
-      // Thread counts never change a step's outputs, so they stay out of its fingerprint.
-      if (o_.threads > 0 || o_.jobs > 1) argv.insert(argv.end(), {"--threads", std::to_string(child_threads_)});
+    Running r{i, t0, o_.out / ".steps" / (s.name + ".stderr"), o_.out / ".steps" / (s.name + ".stdout.tmp"), hash, params, rank};
+    const fs::path out = s.stdout_to.empty() ? fs::path() : r.out_tmp;
+    long key = 0;
+    if (rank == 0) {
+      key = start_child(child_argv(s.program, args, o_.threads, o_.jobs), s.program.empty(), {}, r.err, out, s.name);
     } else {
-      argv = {s.program};
+      // Paths as rank 0 sees them, from rank 0's directory: the other ranks share its file system.
+      key = -(++remote_tasks_);
+      send_to_rank(rank, kTask,
+                   nlohmann::json{{"key", key}, {"step", s.name}, {"program", s.program}, {"args", args}, {"threads", o_.threads},
+                                  {"jobs", o_.jobs}, {"cwd", fs::current_path().string()}, {"err", fs::absolute(r.err).string()},
+                                  {"out", out.empty() ? "" : fs::absolute(out).string()}}
+                       .dump());
     }
-    argv.insert(argv.end(), args.begin(), args.end());
-    std::vector<char*> cargv;
-    for (auto& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    Running r{i, t0, o_.out / ".steps" / (s.name + ".stderr"), o_.out / ".steps" / (s.name + ".stdout.tmp"), hash, params};
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 2, r.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 1, s.stdout_to.empty() ? "/dev/null" : r.out_tmp.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    // The child learns who its runner is (kPlanParentVariable), so that a qsphere child asks the
-    // kernel for SIGTERM when the runner dies, even by SIGKILL (tools/main.cpp).
-    std::vector<std::string> env_text;
-    for (char** e = environ; *e; ++e)
-      if (std::strncmp(*e, kPlanParentVariable, std::strlen(kPlanParentVariable)) != 0 ||
-          (*e)[std::strlen(kPlanParentVariable)] != '=')
-        env_text.emplace_back(*e);
-    env_text.push_back(std::string(kPlanParentVariable) + "=" + std::to_string(getpid()));
-    std::vector<char*> envp;
-    for (auto& e : env_text) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    pid_t pid = 0;
-    const int rc = s.program.empty() ? posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, cargv.data(), envp.data())
-                                     : posix_spawnp(&pid, s.program.c_str(), &fa, nullptr, cargv.data(), envp.data());
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) throw Error("step " + s.name + ": cannot start " + argv[0] + ": " + std::strerror(rc));
-    running_.emplace(pid, std::move(r));
+    ++in_flight_[std::size_t(rank)];
+    running_.emplace(key, std::move(r));
   }
 
-  // Waits for any running child; finishes its step and returns its index, or throws when it failed.
+  bool remote_running() const {
+    return std::any_of(in_flight_.begin() + 1, in_flight_.end(), [](int n) { return n > 0; });
+  }
+
+  // Forgets a child stopped by an interrupt or a failure elsewhere: no manifest, no capture files.
+  void drop(long key) {
+    const auto it = running_.find(key);
+    if (it == running_.end()) return;
+    std::error_code ec;
+    fs::remove(it->second.err, ec);
+    fs::remove(it->second.out_tmp, ec);
+    --in_flight_[std::size_t(it->second.rank)];
+    running_.erase(it);
+  }
+
+  // Waits for any running child, here or on another rank; finishes its step and returns its
+  // index, or throws when it failed.
   std::size_t wait_one() {
     int status = 0;
-    pid_t pid;
     for (;;) {
-      pid = waitpid(-1, &status, 0);
-      if (stop_->load()) {
-        if (const auto it = running_.find(pid); pid >= 0 && it != running_.end()) {  // ended just now
-          std::error_code ec;
-          fs::remove(it->second.err, ec);
-          fs::remove(it->second.out_tmp, ec);
-          running_.erase(it);
+      if (!remote_running()) {
+        // Only children of this process: block in waitpid (a signal interrupts it, EINTR).
+        const pid_t pid = waitpid(-1, &status, 0);
+        if (stop_->load()) {
+          if (pid > 0) drop(pid);  // ended just now
+          throw Interrupted("interrupted: the running steps were stopped");
         }
-        throw Interrupted("interrupted: the running steps were stopped");
+        if (pid > 0 && running_.count(pid)) return complete(pid, status, "");
+        if (pid < 0 && errno != EINTR) throw Error(std::string("study runner: waitpid: ") + std::strerror(errno));
+        continue;
       }
-      if (pid >= 0 && running_.count(pid)) break;
-      if (pid < 0 && errno != EINTR) throw Error(std::string("study runner: waitpid: ") + std::strerror(errno));
+      // Children here and on other ranks: poll both (a step runs for seconds; 2 ms costs nothing).
+      const pid_t pid = waitpid(-1, &status, WNOHANG);
+      if (pid > 0 && running_.count(pid)) {
+        if (stop_->load()) drop(pid);
+        else return complete(pid, status, "");
+      }
+      if (stop_->load()) throw Interrupted("interrupted: the running steps were stopped");
+      if (const auto m = poll_rank_message()) {
+        if (m->tag != kResult) throw std::logic_error("study runner: unexpected message " + std::to_string(m->tag));
+        const auto j = nlohmann::json::parse(m->bytes);
+        return complete(j.at("key").get<long>(), j.at("status").get<int>(), j.at("error").get<std::string>());
+      }
+      usleep(2000);
     }
-    const Running r = running_.at(pid);
-    running_.erase(pid);
+  }
+
+  // The end of child `key` with wait status `status` (or `error`: it could not start).
+  std::size_t complete(long key, int status, const std::string& error) {
+    const Running r = running_.at(key);
+    running_.erase(key);
+    --in_flight_[std::size_t(r.rank)];
     const PlanStep& s = plan_.steps()[r.step];
+    const std::string where = r.rank > 0 ? " on rank " + std::to_string(r.rank) : "";
+    if (!error.empty()) throw Error(error + where);
     const std::string msg = fs::exists(r.err) ? read_text(r.err.string()) : "";
     fs::remove(r.err);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
       fs::remove(r.out_tmp);
       std::fprintf(stderr, "%s", msg.c_str());
-      if (WIFSIGNALED(status)) throw StepError("step " + s.name + " killed by signal " + std::to_string(WTERMSIG(status)), 1);
-      throw StepError("step " + s.name + " failed (exit " + std::to_string(WEXITSTATUS(status)) + ")", WEXITSTATUS(status));
+      if (WIFSIGNALED(status))
+        throw StepError("step " + s.name + where + " killed by signal " + std::to_string(WTERMSIG(status)), 1);
+      throw StepError("step " + s.name + where + " failed (exit " + std::to_string(WEXITSTATUS(status)) + ")", WEXITSTATUS(status));
     }
     if (!s.stdout_to.empty()) {  // through write_file_atomic: synced before the manifest says done
       write_file_atomic(s.stdout_to.string(), read_text(r.out_tmp.string()));
       fs::remove(r.out_tmp);
     }
-    finish(s, r.hash, r.params, r.start);
+    finish(s, r.hash, r.params, r.start, r.rank);
     return r.step;
   }
 
-  // After a failure: the other children are stopped and reaped; none of them leaves a manifest.
+  // After a failure: the other children are stopped and reaped, here and (kCancel) on the other
+  // ranks, which answer once theirs are; none of them leaves a manifest.
   void stop_all() {
-    for (const auto& [pid, r] : running_) ::kill(pid, SIGTERM);
-    for (const auto& [pid, r] : running_) {
-      int status = 0;
-      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    for (const auto& [key, r] : running_)
+      if (key > 0) ::kill(pid_t(key), SIGTERM);
+    std::vector<int> asked;
+    for (std::size_t rank = 1; rank < in_flight_.size(); ++rank)
+      if (in_flight_[rank] > 0) {
+        send_to_rank(int(rank), kCancel, "{}");
+        asked.push_back(int(rank));
       }
-      std::error_code ec;
-      fs::remove(r.err, ec);
-      fs::remove(r.out_tmp, ec);
+    std::vector<long> keys;
+    for (const auto& [key, r] : running_) keys.push_back(key);
+    for (long key : keys) {
+      if (key > 0) {
+        int status = 0;
+        while (waitpid(pid_t(key), &status, 0) < 0 && errno == EINTR) {
+        }
+      }
+      drop(key);
     }
-    running_.clear();
+    // Their answers, a bounded wait: a rank that does not answer is stopped by MPI_Abort anyway.
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (!asked.empty() && Clock::now() < deadline) {
+      if (const auto m = poll_rank_message()) {
+        if (m->tag == kCancelled) asked.erase(std::remove(asked.begin(), asked.end(), m->from), asked.end());
+      } else {
+        usleep(2000);
+      }
+    }
   }
 
   const StudyPlan& plan_;
   RunnerOptions o_;
   const std::atomic<bool>* stop_ = nullptr;
   std::string self_;
-  int child_threads_ = 1;
-  std::map<pid_t, Running> running_;
+  std::vector<int> in_flight_;  // children running per rank
+  long remote_tasks_ = 0;
+  std::map<long, Running> running_;
 };
 
 }  // namespace
+
+int serve_plan_steps(int threads) {
+  const StopOnSignal stop;
+  struct Task {
+    long key;
+    fs::path err, out;
+  };
+  std::map<pid_t, Task> running;
+  auto stop_children = [&] {
+    for (const auto& [pid, t] : running) ::kill(pid, SIGTERM);
+    for (const auto& [pid, t] : running) {
+      int status = 0;
+      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      std::error_code ec;
+      fs::remove(t.err, ec);
+      if (!t.out.empty()) fs::remove(t.out, ec);
+    }
+    running.clear();
+  };
+  for (;;) {
+    if (stop.flag().load()) {
+      stop_children();
+      return 130;
+    }
+    int status = 0;
+    for (pid_t pid; (pid = waitpid(-1, &status, WNOHANG)) > 0;)
+      if (const auto it = running.find(pid); it != running.end()) {
+        send_to_rank(0, kResult, nlohmann::json{{"key", it->second.key}, {"status", status}, {"error", ""}}.dump());
+        running.erase(it);
+      }
+    const auto m = poll_rank_message();
+    if (!m) {
+      usleep(2000);
+      continue;
+    }
+    if (m->tag == kStop) {
+      stop_children();
+      return 0;
+    }
+    if (m->tag == kCancel) {
+      stop_children();
+      send_to_rank(0, kCancelled, "{}");
+      continue;
+    }
+    if (m->tag != kTask) throw std::logic_error("plan server: unexpected message " + std::to_string(m->tag));
+    const auto j = nlohmann::json::parse(m->bytes);
+    const long key = j.at("key");
+    const std::string program = j.at("program");
+    const fs::path err = j.at("err").get<std::string>(), out = j.at("out").get<std::string>();
+    try {
+      // This rank's threads (--threads, else its cores), divided among rank 0's jobs per rank.
+      const auto argv = child_argv(program, j.at("args").get<std::vector<std::string>>(), threads, j.at("jobs").get<int>());
+      const pid_t pid = start_child(argv, program.empty(), j.at("cwd").get<std::string>(), err, out, j.at("step"));
+      running.emplace(pid, Task{key, err, out});
+    } catch (const std::exception& e) {
+      send_to_rank(0, kResult, nlohmann::json{{"key", key}, {"status", 0}, {"error", e.what()}}.dump());
+    }
+  }
+}
+
+void release_plan_servers() {
+  for (int r = 1; r < rank_count(); ++r) send_to_rank(r, kStop, "{}");
+}
 
 void run_plan(const StudyPlan& plan, const RunnerOptions& options) { Runner(plan, options).run(); }
 

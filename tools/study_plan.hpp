@@ -2,8 +2,9 @@
 // dependencies follow from outputs → inputs; a runner executes the ready steps concurrently on k
 // slots (each child with threads/k), skips a step whose fingerprint (its parameters, its inputs'
 // contents and this executable's bytes) is unchanged and whose outputs exist, and keeps every
-// output atomic. Units: none. Thread-safety: a plan is built and run from one thread; children
-// run as processes.
+// output atomic. Under MPI every rank has k slots: rank 0 runs the plan and starts children
+// there and, through the other ranks (serve_plan_steps), on their nodes. Units: none.
+// Thread-safety: a plan is built and run from one thread; children run as processes.
 #pragma once
 
 #include <filesystem>
@@ -67,12 +68,23 @@ struct RunnerOptions {
   int jobs = 1;               ///< steps run at once; each child gets max(1, threads / jobs)
 };
 
-/// Runs the plan: ready steps start in plan order while a slot is free. Prints one line per step
+/// Runs the plan: ready steps start in plan order while a slot is free (with several ranks, on the
+/// rank with the fewest steps running, rank 0 last: it also runs the in-process steps; the
+/// others start the children their messages ask for, with their own threads / jobs, in rank 0's
+/// directory, which every rank must see: a shared file system). Prints one line per step
 /// to stderr ("done in", "unchanged, skipped"). When a step fails, the running ones are stopped
 /// (SIGTERM) and waited for, and the failure is rethrown: a StepError with the child's exit code
 /// (1 when it was killed by a signal), or the in-process step's own error; a SIGINT or SIGTERM to
 /// this process does the same with Interrupted. The failed and stopped steps leave no manifest,
 /// so a rerun redoes exactly them.
 void run_plan(const StudyPlan& plan, const RunnerOptions& options);
+
+/// On a rank other than 0: starts the children rank 0's runner sends, reports how each ended,
+/// until release_plan_servers(); returns 0 then (130 when stopped by SIGINT or SIGTERM: its
+/// children are stopped first). `threads` as --threads (0: this rank's cores).
+int serve_plan_steps(int threads);
+
+/// On rank 0, after the command: tells every other rank's serve_plan_steps to return.
+void release_plan_servers();
 
 }  // namespace qsphere::cli

@@ -1,0 +1,121 @@
+// The MPI layer behind tools/mpi_ranks.hpp: the only file that includes mpi.h. Without
+// QSPHERE_WITH_MPI every function is the one-rank answer. Units: none. Thread-safety: the main
+// thread only.
+#include "tools/mpi_ranks.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+#ifdef QSPHERE_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace qsphere::cli {
+
+namespace {
+int g_rank = 0, g_size = 1;
+}  // namespace
+
+bool is_launcher_variable(const char* e) {
+  for (const char* p : {"OMPI_", "PMIX_", "PMI_"})
+    if (std::strncmp(e, p, std::strlen(p)) == 0) return true;
+  return false;
+}
+
+int this_rank() { return g_rank; }
+int rank_count() { return g_size; }
+
+#ifdef QSPHERE_WITH_MPI
+
+namespace {
+bool g_active = false;  // MPI_Init was called
+}  // namespace
+
+bool mpi_built() { return true; }
+
+void init_ranks(int* argc, char*** argv) {
+  // Only under a launcher: a plain `qsphere` stays a plain process (no singleton MPI start-up,
+  // which costs time and needs a writable session directory).
+  bool launched = false;
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) launched = launched || std::getenv(v);
+  if (!launched) return;
+  int provided = 0;
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  g_active = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+}
+
+int finish_ranks(int code) {
+  if (!g_active) return code;
+  if (code != 0 && g_size > 1) MPI_Abort(MPI_COMM_WORLD, code);
+  MPI_Finalize();
+  g_active = false;
+  return code;
+}
+
+std::vector<std::string> gather_at_rank0(const std::string& mine) {
+  if (g_size == 1) return {mine};
+  // Lengths first, then the bytes (counts are int in MPI: a rank's part must stay below 2 GiB).
+  if (mine.size() > std::size_t(1) << 31) throw std::runtime_error("gather_at_rank0: a rank's part exceeds 2 GiB");
+  const int n = int(mine.size());
+  std::vector<int> sizes(g_rank == 0 ? g_size : 0), offsets;
+  MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (g_rank == 0) {
+    long long total = 0;
+    for (int s : sizes) offsets.push_back(int(total)), total += s;
+    if (total > (1ll << 31) - 1) throw std::runtime_error("gather_at_rank0: the gathered parts exceed 2 GiB");
+    all.resize(std::size_t(total));
+  }
+  MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
+  std::vector<std::string> parts;
+  if (g_rank == 0)
+    for (int r = 0; r < g_size; ++r) parts.push_back(all.substr(std::size_t(offsets[r]), std::size_t(sizes[r])));
+  return parts;
+}
+
+void send_to_rank(int to, int tag, const std::string& bytes) {
+  MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD);
+}
+
+namespace {
+RankMessage receive(const MPI_Status& probed) {
+  int n = 0;
+  MPI_Get_count(&probed, MPI_BYTE, &n);
+  RankMessage m{probed.MPI_SOURCE, probed.MPI_TAG, std::string(std::size_t(n), '\0')};
+  MPI_Recv(m.bytes.data(), n, MPI_BYTE, probed.MPI_SOURCE, probed.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return m;
+}
+}  // namespace
+
+std::optional<RankMessage> poll_rank_message() {
+  if (g_size == 1) return std::nullopt;
+  int flag = 0;
+  MPI_Status st;
+  MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+  if (!flag) return std::nullopt;
+  return receive(st);
+}
+
+RankMessage wait_rank_message() {
+  if (g_size == 1) throw std::logic_error("wait_rank_message: a single rank has nobody to hear from");
+  MPI_Status st;
+  MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+  return receive(st);
+}
+
+#else
+
+bool mpi_built() { return false; }
+void init_ranks(int*, char***) {}
+int finish_ranks(int code) { return code; }
+std::vector<std::string> gather_at_rank0(const std::string& mine) { return {mine}; }
+void send_to_rank(int, int, const std::string&) { throw std::logic_error("send_to_rank: built without MPI"); }
+std::optional<RankMessage> poll_rank_message() { return std::nullopt; }
+RankMessage wait_rank_message() { throw std::logic_error("wait_rank_message: built without MPI"); }
+
+#endif
+
+}  // namespace qsphere::cli

@@ -1,0 +1,49 @@
+// This process's place among the ranks of an MPI run (mpirun, srun), and the few messages
+// qsphere sends between them: byte strings, gathered at rank 0 or sent point to point. Without
+// MPI (built without OpenMPI, or not started by a launcher) it is rank 0 of 1 and nothing is sent.
+// Units: none. Thread-safety: the main thread only (MPI is initialised MPI_THREAD_FUNNELED).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace qsphere::cli {
+
+/// True when qsphere was built with MPI (OpenMPI found at configure time, QSPHERE_MPI on).
+bool mpi_built();
+
+/// Starts MPI when a launcher started this process (mpirun's OMPI_COMM_WORLD_SIZE, PMIx's or
+/// PMI's rank variables); otherwise nothing, and this process is rank 0 of 1. Call once, first.
+void init_ranks(int* argc, char*** argv);
+
+/// This process's rank (0 ≤ rank < rank_count()) and the number of ranks; 0 and 1 without MPI.
+int this_rank();
+int rank_count();
+
+/// Ends the ranks with this process's exit code: 0 → MPI_Finalize (every rank waits there for
+/// the others) and returns 0; a failure with more than one rank → MPI_Abort(code), which stops
+/// every rank at once (mpirun then exits with `code`), so that no rank waits for a failed one.
+int finish_ranks(int code);
+
+/// The environment variables a launcher sets (OMPI_*, PMIX_*, PMI_*): a process a rank starts
+/// must not see them, or an MPI-linked child would try to join the run.
+bool is_launcher_variable(const char* name_equals_value);
+
+/// At rank 0: every rank's `mine`, by rank; elsewhere an empty vector. Collective.
+std::vector<std::string> gather_at_rank0(const std::string& mine);
+
+/// One message between ranks: its sender, a tag and its bytes.
+struct RankMessage {
+  int from = -1, tag = 0;
+  std::string bytes;
+};
+
+/// Sends `bytes` to rank `to` with `tag` (blocking until the buffer may be reused).
+void send_to_rank(int to, int tag, const std::string& bytes);
+/// The next message from any rank if one has arrived, without waiting.
+std::optional<RankMessage> poll_rank_message();
+/// The next message from any rank, waiting for it.
+RankMessage wait_rank_message();
+
+}  // namespace qsphere::cli
