@@ -14,6 +14,27 @@
 namespace qsphere::dem {
 
 namespace {
+
+// x ≥ 0 where the monotone `tail` (a CDF, or a tail probability when `decreasing`) equals p:
+// the bracket doubles from [0, 1], then bisection until the midpoint is one of its ends (the last
+// bit). GSL's inverses (betainv behind the F, the chi-square's) fail to converge for degrees of
+// freedom near 10⁵ and above and then abort through GSL's error handler.
+template <class Tail>
+double invert_tail(Tail tail, double p, bool decreasing) {
+  auto below = [&](double x) { return decreasing ? tail(x) > p : tail(x) < p; };  // x is left of the root
+  double lo = 0, hi = 1;
+  while (below(hi) && hi < 1e300) lo = hi, hi *= 2;
+  for (int i = 0; i < 2200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    (below(mid) ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double chisq_quantile(double p, double df) {
+  return invert_tail([df](double x) { return gsl_cdf_chisq_P(x, df); }, p, false);
+}
 double mean_of(std::span<const double> x) {
   double s = 0;
   for (double v : x) s += v;
@@ -60,8 +81,8 @@ RealisationSpread realisation_spread(std::span<const double> means, std::span<co
   const double df = double(R - 1);
   r.between_sd = std::sqrt(ss / df);
   // (R − 1)s²/σ² ~ χ²_{R−1}: σ² lies in [(R−1)s²/χ²_{0.975}, (R−1)s²/χ²_{0.025}] with 95 %.
-  r.between_sd_ci_low = std::sqrt(ss / gsl_cdf_chisq_Pinv(0.975, df));
-  r.between_sd_ci_high = std::sqrt(ss / gsl_cdf_chisq_Pinv(0.025, df));
+  r.between_sd_ci_low = std::sqrt(ss / chisq_quantile(0.975, df));
+  r.between_sd_ci_high = std::sqrt(ss / chisq_quantile(0.025, df));
   const double s2 = ss / df, se2_mean = se2 / double(R);
   r.realisation_sd = std::sqrt(std::max(0.0, s2 - se2_mean));
   r.realisation_p_value = se2_mean > 0 ? gsl_cdf_chisq_Q(df * s2 / se2_mean, df) : (s2 > 0 ? 0.0 : 1.0);
@@ -172,6 +193,11 @@ LinearTrend linear_trend(std::span<const double> x, std::span<const double> y) {
   return t;
 }
 
+double f_critical_value(double alpha, double d1, double d2) {
+  require(alpha > 0 && alpha < 1 && d1 > 0 && d2 > 0, "f_critical_value", "alpha", "needs 0 < alpha < 1 and d1, d2 > 0");
+  return invert_tail([=](double x) { return gsl_cdf_fdist_Q(x, d1, d2); }, alpha, true);
+}
+
 double anova_power(std::span<const double> means, double sd, std::size_t R, double alpha) {
   require(means.size() >= 2 && sd > 0 && R >= 2, "anova_power", "means", "needs two group means, sd > 0 and R >= 2");
   const double k = double(means.size()), mu = mean_of(means);
@@ -179,7 +205,7 @@ double anova_power(std::span<const double> means, double sd, std::size_t R, doub
   for (double m : means) delta += (m - mu) * (m - mu);
   delta /= sd * sd;
   const double d1 = k - 1, d2 = k * double(R - 1);
-  return 1.0 - noncentral_f_cdf(gsl_cdf_fdist_Qinv(alpha, d1, d2), d1, d2, double(R) * delta);
+  return 1.0 - noncentral_f_cdf(f_critical_value(alpha, d1, d2), d1, d2, double(R) * delta);
 }
 
 std::size_t realisations_for_power(std::span<const double> means, double sd, double alpha, double power,

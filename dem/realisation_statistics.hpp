@@ -61,6 +61,11 @@ struct LinearTrend {
 };
 LinearTrend linear_trend(std::span<const double> x, std::span<const double> y);
 
+/// The upper-α point of the F(d1, d2) distribution: x with P(F > x) = α, 0 < α < 1, d1, d2 > 0,
+/// to the last bit of GSL's tail probability (bisection on gsl_cdf_fdist_Q: GSL's own inverse
+/// fails to converge, and aborts, for d2 near 10⁵ and above).
+double f_critical_value(double alpha, double d1, double d2);
+
 /// Power of the balanced one-way ANOVA with R ≥ 2 realisations per group to detect group means
 /// `means` with realisation SD `sd` > 0 at level `alpha` (exact, noncentral F, λ = R·Σ(μ_g − μ̄)²/σ²).
 double anova_power(std::span<const double> means, double sd, std::size_t R, double alpha = 0.05);

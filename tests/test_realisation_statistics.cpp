@@ -220,3 +220,31 @@ TEST(RealisationStatistics, NonFiniteInputsAreRefused) {
   // A huge but finite noncentrality is answered (≈ 0 below the critical value), in bounded work.
   EXPECT_LT(noncentral_f_cdf(3.0, 3, 28, 1e40), 1e-15);
 }
+
+TEST(FCriticalValue, AgreesWithGslWhereItConvergesAndWithTheChiSquareLimitBeyond) {
+  for (double d1 : {1.0, 3.0, 4.0, 10.0})
+    for (double d2 : {5.0, 100.0, 1000.0}) {
+      const double x = qsphere::dem::f_critical_value(0.05, d1, d2);
+      // GSL refines its own inverse to about 1e-10 relative; ours is bisected to the last bit.
+      EXPECT_NEAR(x, gsl_cdf_fdist_Qinv(0.05, d1, d2), 1e-9 * x) << d1 << " " << d2;
+      EXPECT_NEAR(gsl_cdf_fdist_Q(x, d1, d2), 0.05, 1e-14);
+    }
+  // Beyond GSL's reach (its inverse aborts from d2 ≈ 10⁵): d1·F → χ²(d1) as d2 → ∞, the upper
+  // point moving by about 9/d2 for d1 = 4 (measured between d2 = 10⁴ and the limit).
+  const double limit = gsl_cdf_chisq_Qinv(0.05, 4) / 4;
+  for (double d2 : {1e5, 4e5, 1e7, 1e9}) {
+    const double x = qsphere::dem::f_critical_value(0.05, 4, d2);
+    EXPECT_GT(x, limit);
+    EXPECT_NEAR(x, limit, 20 / d2) << d2;
+    EXPECT_NEAR(gsl_cdf_fdist_Q(x, 4, d2), 0.05, 1e-13);
+  }
+}
+
+TEST(RealisationsForPower, AnEffectTooSmallForTheCapIsReportedAsZeroNotAnAbort) {
+  // Found by a 100-realisation study on two MPI ranks with one-evaluation particles: the power
+  // search reached R = 10⁵ (d2 = 4·10⁵), where GSL's F inverse aborted the process.
+  const std::vector<double> means = {1.0, 1.0 + 1e-6, 1.0, 1.0};
+  EXPECT_EQ(qsphere::dem::realisations_for_power(means, 1.0), 0u);
+  // At the cap the effect (λ = R·Σ(μ − μ̄)²/σ² ≈ 7.5·10⁻⁸) is next to none: the power is the level.
+  EXPECT_NEAR(qsphere::dem::anova_power(means, 1.0, 100000), 0.05, 1e-6);
+}
