@@ -22,6 +22,7 @@
 #include "geometry/version.hpp"
 #include "geometry/radial_depth.hpp"
 #include "study_compare.hpp"
+#include "scratch_dir.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -50,15 +51,9 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
   return rows;
 }
 
-class Cli : public ::testing::Test {
+class Cli : public qsphere::test::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("qsphere_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Cli() : ScratchDirTest("qsphere_cli_") {}
 
   Outcome run(const std::string& args, const std::string& stdin_text = "") {
     const fs::path in = dir_ / "stdin.txt", out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
@@ -79,8 +74,6 @@ class Cli : public ::testing::Test {
   }
 
   static std::string invalid(const std::string& name) { return std::string(QSPHERE_DATA_DIR) + "/invalid/" + name; }
-
-  fs::path dir_;
 };
 
 }  // namespace

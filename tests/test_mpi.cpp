@@ -13,6 +13,7 @@
 #include <string>
 
 #include "study_compare.hpp"
+#include "scratch_dir.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -25,15 +26,9 @@ struct Outcome {
   std::string out, err;
 };
 
-class Mpi : public ::testing::Test {
+class Mpi : public qsphere::test::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("qsphere_mpi_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Mpi() : ScratchDirTest("qsphere_mpi_") {}
 
   // `args` as one process (ranks = 0) or under mpirun with `ranks` ranks. A hang would be a
   // failure, not a stuck suite: `timeout` ends a run after 10 minutes (exit 124).
@@ -62,8 +57,6 @@ class Mpi : public ::testing::Test {
     };
     return {count(" done in "), count("unchanged, skipped")};
   }
-
-  fs::path dir_;
 };
 
 const std::string kScene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
@@ -84,7 +77,11 @@ TEST_F(Mpi, ImpactOnTwoRanksIsByteIdenticalToOneProcess) {
   s1.erase("run");
   s2.erase("run");
   EXPECT_EQ(s1, s2);
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one summary line, from rank 0:\n" << r.err;
+  // One summary line, from rank 0 (OpenMPI may add its own warnings on some machines).
+  int summaries = 0;
+  for (std::size_t at = 0; (at = r.err.find("impact: 301 impacts", at)) != std::string::npos; ++at) ++summaries;
+  EXPECT_EQ(summaries, 1) << r.err;
+  EXPECT_NE(r.err.find("2 ranks x "), std::string::npos) << r.err;
 }
 
 TEST_F(Mpi, ReproduceOnTwoRanksGivesTheBytesOfOneProcessAndAnyRankCountFinishesWhatIsMissing) {

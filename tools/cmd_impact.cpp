@@ -136,8 +136,8 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
                         {"impacts_per_s", double(r.size()) / wall}};
       write_files_atomic(a->out, {{"impacts.csv", dem::impacts_csv(q, r)}, {"summary.json", summary.dump(2) + "\n"}});
       const auto& st = summary["statistics"];
-      std::fprintf(stderr, "impact: %zu impacts in %.2f s (%.0f /s, %d ranks x %d threads); F_max %.4g ± %.2g N, T_c %.5g ± %.2g us, contacts %.3g\n",
-                   r.size(), wall, double(r.size()) / wall, ranks, threads,
+      std::fprintf(stderr, "impact: %zu impacts in %.2f s (%.0f /s, %d rank%s x %d thread%s); F_max %.4g ± %.2g N, T_c %.5g ± %.2g us, contacts %.3g\n",
+                   r.size(), wall, double(r.size()) / wall, ranks, ranks > 1 ? "s" : "", threads, threads > 1 ? "s" : "",
                    st["f_max"]["mean"].get<double>(), st["f_max"]["ci95"].get<double>(),
                    1e6 * st["t_contact"]["mean"].get<double>(), 1e6 * st["t_contact"]["ci95"].get<double>(),
                    st["contacts_max"]["mean"].get<double>());

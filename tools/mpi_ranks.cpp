@@ -3,6 +3,8 @@
 // thread only.
 #include "tools/mpi_ranks.hpp"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -57,22 +59,31 @@ int finish_ranks(int code) {
 
 std::vector<std::string> gather_at_rank0(const std::string& mine) {
   if (g_size == 1) return {mine};
-  // Lengths first, then the bytes (counts are int in MPI: a rank's part must stay below 2 GiB).
-  if (mine.size() > std::size_t(1) << 31) throw std::runtime_error("gather_at_rank0: a rank's part exceeds 2 GiB");
-  const int n = int(mine.size());
-  std::vector<int> sizes(g_rank == 0 ? g_size : 0), offsets;
-  MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  std::string all;
-  if (g_rank == 0) {
-    long long total = 0;
-    for (int s : sizes) offsets.push_back(int(total)), total += s;
-    if (total > (1ll << 31) - 1) throw std::runtime_error("gather_at_rank0: the gathered parts exceed 2 GiB");
-    all.resize(std::size_t(total));
+  // Sizes first (64-bit), then each rank's bytes in pieces of at most 1 GiB (MPI counts are int),
+  // so 10⁸ impact results (15 GB) gather as well as 300.
+  constexpr std::uint64_t kPiece = std::uint64_t(1) << 30;
+  constexpr int kGatherTag = 1;
+  const std::uint64_t n = mine.size();
+  std::vector<std::uint64_t> sizes(g_rank == 0 ? std::size_t(g_size) : 0);
+  MPI_Gather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+  if (g_rank != 0) {
+    for (std::uint64_t at = 0; at < n || at == 0; at += kPiece) {
+      MPI_Send(mine.data() + at, int(std::min(kPiece, n - at)), MPI_BYTE, 0, kGatherTag, MPI_COMM_WORLD);
+      if (n == 0) break;
+    }
+    return {};
   }
-  MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), sizes.data(), offsets.data(), MPI_BYTE, 0, MPI_COMM_WORLD);
-  std::vector<std::string> parts;
-  if (g_rank == 0)
-    for (int r = 0; r < g_size; ++r) parts.push_back(all.substr(std::size_t(offsets[r]), std::size_t(sizes[r])));
+  std::vector<std::string> parts(static_cast<std::size_t>(g_size));
+  parts[0] = mine;
+  for (int r = 1; r < g_size; ++r) {
+    std::string& part = parts[std::size_t(r)];
+    part.resize(sizes[std::size_t(r)]);
+    for (std::uint64_t at = 0; at < part.size() || at == 0; at += kPiece) {
+      MPI_Recv(part.data() + at, int(std::min<std::uint64_t>(kPiece, part.size() - at)), MPI_BYTE, r, kGatherTag, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
+      if (part.empty()) break;
+    }
+  }
   return parts;
 }
 

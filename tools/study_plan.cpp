@@ -307,11 +307,11 @@ class Runner {
     } else {
       // Paths as rank 0 sees them, from rank 0's directory: the other ranks share its file system.
       key = -(++remote_tasks_);
-      send_to_rank(rank, kTask,
-                   nlohmann::json{{"key", key}, {"step", s.name}, {"program", s.program}, {"args", args}, {"threads", o_.threads},
-                                  {"jobs", o_.jobs}, {"cwd", fs::current_path().string()}, {"err", fs::absolute(r.err).string()},
-                                  {"out", out.empty() ? "" : fs::absolute(out).string()}}
-                       .dump());
+      const nlohmann::json task{{"key", key},   {"step", s.name}, {"program", s.program},
+                                {"args", args}, {"jobs", o_.jobs}, {"cwd", fs::current_path().string()},
+                                {"err", fs::absolute(r.err).string()},
+                                {"out", out.empty() ? "" : fs::absolute(out).string()}};
+      send_to_rank(rank, kTask, task.dump());
     }
     ++in_flight_[std::size_t(rank)];
     running_.emplace(key, std::move(r));
