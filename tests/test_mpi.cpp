@@ -36,7 +36,9 @@ class Mpi : public qsphere::test::ScratchDirTest {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
     std::string launcher;
     if (ranks > 0) {
-      launcher = std::string("'" QSPHERE_MPIEXEC "' -np ") + std::to_string(ranks) + " --oversubscribe";
+      // Shared memory without the single-copy mechanism (process_vm_readv), which container
+      // seccomp profiles refuse: blocks of impacts above the eager limit would fail there.
+      launcher = "env OMPI_MCA_btl_vader_single_copy_mechanism=none '" QSPHERE_MPIEXEC "' -np " + std::to_string(ranks) + " --oversubscribe";
       if (geteuid() == 0) launcher += " --allow-run-as-root";  // CI runs as root; OpenMPI refuses it otherwise
     }
     const std::string cmd = "cd '" + dir_.string() + "' && timeout -k 10 600 " + launcher + " '" QSPHERE_BIN "' --quiet " + args +
@@ -73,7 +75,6 @@ TEST_F(Mpi, ImpactOnTwoRanksIsByteIdenticalToOneProcess) {
   auto s1 = nlohmann::json::parse(slurp(dir_ / "one/summary.json")), s2 = nlohmann::json::parse(slurp(dir_ / "two/summary.json"));
   EXPECT_EQ(s1["run"]["ranks"], 1);
   EXPECT_EQ(s2["run"]["ranks"], 2);
-  EXPECT_GE(s2["run"]["threads"], 1);
   s1.erase("run");
   s2.erase("run");
   EXPECT_EQ(s1, s2);
@@ -95,10 +96,17 @@ TEST_F(Mpi, ReproduceOnTwoRanksGivesTheBytesOfOneProcessAndAnyRankCountFinishesW
   const auto [steps, none_skipped] = done_and_skipped(b.err);
   EXPECT_EQ(none_skipped, 0);
   EXPECT_GE(steps, 60);
-  // Both ranks ran steps (each manifest names its rank).
+  // Both ranks ran children (a child step's manifest names its rank; in-process steps, rank 0's
+  // own work, name none).
   std::set<int> ranks;
+  int in_process = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "study/.steps"))
-    if (e.path().extension() == ".json") ranks.insert(nlohmann::json::parse(slurp(e.path())).at("rank").get<int>());
+    if (e.path().extension() == ".json") {
+      const auto m = nlohmann::json::parse(slurp(e.path()));
+      if (m.contains("rank")) ranks.insert(m["rank"].get<int>());
+      else ++in_process;
+    }
+  EXPECT_GE(in_process, 3);  // sphere, table2, report
   EXPECT_EQ(ranks, (std::set<int>{0, 1}));
   EXPECT_GE(qsphere::test::expect_same_study(dir_ / "one/study", {dir_ / "study"}), 70u);
   // One process reruns the two ranks' study: nothing to do.

@@ -122,11 +122,10 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       auto r = dem::run_ensemble(engine, std::span(q).subspan(lo, hi - lo),
                                  [&](std::size_t done, std::size_t total) { bar.update(done, total); });
       if (ranks > 1) {
-        const auto blocks = gather_at_rank0(pack(r));
+        // Rank 0's block is the first: the others' follow in rank order, unpacked as they come.
+        if (rank == 0) r.reserve(q.size());
+        gather_at_rank0(rank == 0 ? std::string() : pack(r), [&](int, std::string block) { unpack(block, r); });
         if (rank > 0) return 0;  // rank 0 writes
-        r.clear();
-        r.reserve(q.size());
-        for (const auto& b : blocks) unpack(b, r);
         if (r.size() != q.size()) throw std::logic_error("impact: the gathered blocks do not hold every impact");
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -52,7 +52,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "qsphere: the study that started this step (%s) has ended; nothing done\n", cli::kPlanParentVariable);
     return 130;
   }
-  cli::init_ranks(&argc, &argv);
+  try {
+    cli::init_ranks(&argc, &argv);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "qsphere: error: %s\n", e.what());
+    return cli::finish_ranks(2);
+  }
   return cli::finish_ranks(run(argc, argv));
 }
 

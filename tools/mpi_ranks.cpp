@@ -9,6 +9,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "geometry/error.hpp"
+
 #ifdef QSPHERE_WITH_MPI
 #include <mpi.h>
 #endif
@@ -47,6 +49,8 @@ void init_ranks(int* argc, char*** argv) {
   g_active = true;
   MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
   MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+  // Only the main thread calls MPI (TBB's workers never do): FUNNELED is all that is needed.
+  if (provided < MPI_THREAD_FUNNELED) throw InputError("MPI", "", "the MPI library does not support MPI_THREAD_FUNNELED");
 }
 
 int finish_ranks(int code) {
@@ -57,10 +61,10 @@ int finish_ranks(int code) {
   return code;
 }
 
-std::vector<std::string> gather_at_rank0(const std::string& mine) {
-  if (g_size == 1) return {mine};
+void gather_at_rank0(const std::string& mine, const std::function<void(int, std::string)>& receive) {
+  if (g_size == 1) return;
   // Sizes first (64-bit), then each rank's bytes in pieces of at most 1 GiB (MPI counts are int),
-  // so 10⁸ impact results (15 GB) gather as well as 300.
+  // so 10⁸ impact results (14 GB) gather as well as 300; rank 0 holds one part at a time.
   constexpr std::uint64_t kPiece = std::uint64_t(1) << 30;
   constexpr int kGatherTag = 1;
   const std::uint64_t n = mine.size();
@@ -71,20 +75,17 @@ std::vector<std::string> gather_at_rank0(const std::string& mine) {
       MPI_Send(mine.data() + at, int(std::min(kPiece, n - at)), MPI_BYTE, 0, kGatherTag, MPI_COMM_WORLD);
       if (n == 0) break;
     }
-    return {};
+    return;
   }
-  std::vector<std::string> parts(static_cast<std::size_t>(g_size));
-  parts[0] = mine;
   for (int r = 1; r < g_size; ++r) {
-    std::string& part = parts[std::size_t(r)];
-    part.resize(sizes[std::size_t(r)]);
+    std::string part(sizes[std::size_t(r)], '\0');
     for (std::uint64_t at = 0; at < part.size() || at == 0; at += kPiece) {
       MPI_Recv(part.data() + at, int(std::min<std::uint64_t>(kPiece, part.size() - at)), MPI_BYTE, r, kGatherTag, MPI_COMM_WORLD,
                MPI_STATUS_IGNORE);
       if (part.empty()) break;
     }
+    receive(r, std::move(part));
   }
-  return parts;
 }
 
 void send_to_rank(int to, int tag, const std::string& bytes) {
@@ -120,9 +121,15 @@ RankMessage wait_rank_message() {
 #else
 
 bool mpi_built() { return false; }
-void init_ranks(int*, char***) {}
+void init_ranks(int*, char***) {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* n = std::getenv(v); n && std::atoi(n) > 1)
+      throw InputError("mpirun", "", std::string("started as one of ") + n +
+                                         " processes, but this qsphere was built without MPI: each would run the whole command "
+                                         "(rebuild with libopenmpi-dev installed, or run it without mpirun)");
+}
 int finish_ranks(int code) { return code; }
-std::vector<std::string> gather_at_rank0(const std::string& mine) { return {mine}; }
+void gather_at_rank0(const std::string&, const std::function<void(int, std::string)>&) {}
 void send_to_rank(int, int, const std::string&) { throw std::logic_error("send_to_rank: built without MPI"); }
 std::optional<RankMessage> poll_rank_message() { return std::nullopt; }
 RankMessage wait_rank_message() { throw std::logic_error("wait_rank_message: built without MPI"); }

@@ -4,6 +4,7 @@
 // Units: none. Thread-safety: the main thread only (MPI is initialised MPI_THREAD_FUNNELED).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,23 +16,28 @@ bool mpi_built();
 
 /// Starts MPI when a launcher started this process (mpirun's OMPI_COMM_WORLD_SIZE, PMIx's or
 /// PMI's rank variables); otherwise nothing, and this process is rank 0 of 1. Call once, first.
+/// Throws InputError when mpirun started several copies of a qsphere built without MPI (each
+/// would run the whole command and write the same files).
 void init_ranks(int* argc, char*** argv);
 
 /// This process's rank (0 ≤ rank < rank_count()) and the number of ranks; 0 and 1 without MPI.
 int this_rank();
 int rank_count();
 
-/// Ends the ranks with this process's exit code: 0 → MPI_Finalize (every rank waits there for
-/// the others) and returns 0; a failure with more than one rank → MPI_Abort(code), which stops
-/// every rank at once (mpirun then exits with `code`), so that no rank waits for a failed one.
+/// Ends the ranks with this process's exit code and returns it: 0, or any code with one rank →
+/// MPI_Finalize (every rank waits there for the others); a failure with more than one rank →
+/// MPI_Abort(code), which stops every rank at once (mpirun then exits with `code`), so that no
+/// rank waits for a failed one.
 int finish_ranks(int code);
 
 /// The environment variables a launcher sets (OMPI_*, PMIX_*, PMI_*): a process a rank starts
 /// must not see them, or an MPI-linked child would try to join the run.
 bool is_launcher_variable(const char* name_equals_value);
 
-/// At rank 0: every rank's `mine`, by rank; elsewhere an empty vector. Collective.
-std::vector<std::string> gather_at_rank0(const std::string& mine);
+/// Collective: every rank's `mine` reaches rank 0, where `receive(rank, bytes)` is called for
+/// ranks 1, 2, … in order, one part at a time (rank 0 keeps its own); parts of any size (sent in
+/// pieces of at most 1 GiB, MPI counts being int).
+void gather_at_rank0(const std::string& mine, const std::function<void(int, std::string)>& receive);
 
 /// One message between ranks: its sender, a tag and its bytes.
 struct RankMessage {

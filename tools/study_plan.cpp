@@ -1,5 +1,6 @@
-// The study plan's runner: dependency tracking, fingerprints, concurrent children on k slots,
-// manifests. Units: none. Thread-safety: single-threaded scheduler; children are processes.
+// The study plan's runner: dependency tracking, fingerprints, concurrent children on k slots per
+// rank, manifests; and the loop by which ranks other than 0 serve its children (messages through
+// tools/mpi_ranks). Units: none. Thread-safety: single-threaded scheduler; children are processes.
 #include "tools/study_plan.hpp"
 
 #include <fcntl.h>
@@ -276,7 +277,7 @@ class Runner {
     const auto t0 = Clock::now();
     if (s.make) {
       for (const auto& [path, text] : s.make()) write_file_atomic(path.string(), text);
-      finish(s, hash, params, t0, 0);
+      finish(s, hash, params, t0, -1);
       return false;
     }
     spawn(i, std::vector<std::string>(params.begin() + 1, params.end()), hash, params, t0, rank);
@@ -285,12 +286,13 @@ class Runner {
 
   fs::path manifest_of(const PlanStep& s) const { return o_.out / ".steps" / (s.name + ".json"); }
 
+  // Records step s as done; `rank` ran its child (-1: in-process work, here).
   void finish(const PlanStep& s, const std::string& hash, const std::vector<std::string>& params, Clock::time_point t0, int rank) {
     const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
     nlohmann::json m{{"hash", hash}, {"params", params}, {"seconds", sec}};
-    if (rank_count() > 1) m["rank"] = rank;
+    if (rank_count() > 1 && rank >= 0) m["rank"] = rank;
     write_file_atomic(manifest_of(s).string(), m.dump(2) + "\n");
-    if (rank_count() > 1)
+    if (rank_count() > 1 && rank >= 0)
       std::fprintf(stderr, "%-30s done in %6.2f s (rank %d)\n", s.name.c_str(), sec, rank);
     else
       std::fprintf(stderr, "%-30s done in %6.2f s\n", s.name.c_str(), sec);
@@ -317,8 +319,22 @@ class Runner {
     running_.emplace(key, std::move(r));
   }
 
-  bool remote_running() const {
-    return std::any_of(in_flight_.begin() + 1, in_flight_.end(), [](int n) { return n > 0; });
+  // Waits (up to a minute) until every file another rank's step wrote is visible here: a network
+  // file system may cache "no such file" for a while, and a directory that is not shared at
+  // all must fail with a reason, not as a missing input of the next step.
+  static void await_visible(const std::vector<fs::path>& files, const std::string& step) {
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    for (const auto& f : files) {
+      std::error_code ec;
+      while (!fs::exists(f, ec)) {
+        if (Clock::now() > deadline)
+          throw Error("step " + step + " finished, but rank 0 cannot see its output " + f.string() +
+                      " after 60 s: the study directory must be on a file system every rank shares");
+        for (auto it = fs::directory_iterator(f.parent_path(), ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+        }  // reading the directory revalidates a network file system's cached entries
+        usleep(50000);
+      }
+    }
   }
 
   // Forgets a child stopped by an interrupt or a failure elsewhere: no manifest, no capture files.
@@ -337,8 +353,9 @@ class Runner {
   std::size_t wait_one() {
     int status = 0;
     for (;;) {
-      if (!remote_running()) {
-        // Only children of this process: block in waitpid (a signal interrupts it, EINTR).
+      if (rank_count() == 1) {
+        // One process: block in waitpid (SIGINT or SIGTERM interrupts it, EINTR). Under MPI the
+        // runner polls instead: the signal may be delivered to one of MPI's own threads.
         const pid_t pid = waitpid(-1, &status, 0);
         if (stop_->load()) {
           if (pid > 0) drop(pid);  // ended just now
@@ -348,7 +365,8 @@ class Runner {
         if (pid < 0 && errno != EINTR) throw Error(std::string("study runner: waitpid: ") + std::strerror(errno));
         continue;
       }
-      // Children here and on other ranks: poll both (a step runs for seconds; 2 ms costs nothing).
+      // Several ranks: poll this process's children and the other ranks' messages (a step runs
+      // for seconds; 2 ms costs nothing).
       const pid_t pid = waitpid(-1, &status, WNOHANG);
       if (pid > 0 && running_.count(pid)) {
         if (stop_->load()) drop(pid);
@@ -358,6 +376,10 @@ class Runner {
       if (const auto m = poll_rank_message()) {
         if (m->tag != kResult) throw std::logic_error("study runner: unexpected message " + std::to_string(m->tag));
         const auto j = nlohmann::json::parse(m->bytes);
+        // Every rank must run this executable: its bytes are in every fingerprint.
+        if (j.at("exe").get<std::string>() != self_)
+          throw Error("rank " + std::to_string(m->from) + " runs another qsphere executable than rank 0 (" +
+                      j.at("exe").get<std::string>() + " against " + self_ + "): install the same build on every node");
         return complete(j.at("key").get<long>(), j.at("status").get<int>(), j.at("error").get<std::string>());
       }
       usleep(2000);
@@ -370,8 +392,16 @@ class Runner {
     running_.erase(key);
     --in_flight_[std::size_t(r.rank)];
     const PlanStep& s = plan_.steps()[r.step];
-    const std::string where = r.rank > 0 ? " on rank " + std::to_string(r.rank) : "";
+    const std::string where = rank_count() > 1 ? " on rank " + std::to_string(r.rank) : "";
     if (!error.empty()) throw Error(error + where);
+    if (r.rank > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      // What the child wrote; its stdout's file (stdout_to) is written here, from the capture.
+      std::vector<fs::path> files;
+      for (const auto& o : s.outputs)
+        if (o != s.stdout_to) files.push_back(o);
+      if (!s.stdout_to.empty()) files.push_back(r.out_tmp);
+      await_visible(files, s.name + where);
+    }
     const std::string msg = fs::exists(r.err) ? read_text(r.err.string()) : "";
     fs::remove(r.err);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
@@ -434,6 +464,8 @@ class Runner {
 
 int serve_plan_steps(int threads) {
   const StopOnSignal stop;
+  Fnv exe;  // as the runner's: rank 0 refuses a rank that runs other bytes
+  exe.add(read_text("/proc/self/exe"));
   struct Task {
     long key;
     fs::path err, out;
@@ -459,7 +491,7 @@ int serve_plan_steps(int threads) {
     int status = 0;
     for (pid_t pid; (pid = waitpid(-1, &status, WNOHANG)) > 0;)
       if (const auto it = running.find(pid); it != running.end()) {
-        send_to_rank(0, kResult, nlohmann::json{{"key", it->second.key}, {"status", status}, {"error", ""}}.dump());
+        send_to_rank(0, kResult, nlohmann::json{{"key", it->second.key}, {"status", status}, {"error", ""}, {"exe", exe.hex()}}.dump());
         running.erase(it);
       }
     const auto m = poll_rank_message();
@@ -487,7 +519,7 @@ int serve_plan_steps(int threads) {
       const pid_t pid = start_child(argv, program.empty(), j.at("cwd").get<std::string>(), err, out, j.at("step"));
       running.emplace(pid, Task{key, err, out});
     } catch (const std::exception& e) {
-      send_to_rank(0, kResult, nlohmann::json{{"key", key}, {"status", 0}, {"error", e.what()}}.dump());
+      send_to_rank(0, kResult, nlohmann::json{{"key", key}, {"status", 0}, {"error", e.what()}, {"exe", exe.hex()}}.dump());
     }
   }
 }

@@ -20,7 +20,8 @@ THREADS="${SLURM_CPUS_PER_TASK:-0}"                        # per rank (0: the no
 
 # One rank per node, not bound to a core: each rank's steps use the node's cores (--jobs steps
 # at once per rank, default one per thread). With a Slurm built with PMIx, the srun line does the
-# same: srun --mpi=pmix --cpu-bind=none "$QSPHERE" …
+# same: srun --mpi=pmix --cpu-bind=none "$QSPHERE" … (without --mpi=pmix or pmi2, every task would
+# run the whole study on its own).
 mpirun --map-by ppr:1:node --bind-to none \
   "$QSPHERE" --threads "$THREADS" reproduce \
     --realisations 100 --impacts 10000 --optimize-evals 3000 --seed 1 \
