@@ -10,6 +10,12 @@
 
 namespace qsphere::test {
 
+/// What a command run by a test returned: its exit code (-1: killed by a signal), stdout, stderr.
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
 class ScratchDirTest : public ::testing::Test {
  protected:
   /// `prefix` names the suite: the directory is TMP/<prefix><test name>.

@@ -31,10 +31,7 @@ using qsphere::test::slurp;
 
 namespace {
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
+using qsphere::test::Outcome;
 
 // Rows of a comma-separated text (no quoting), header first, empty last cells kept.
 std::vector<std::vector<std::string>> csv_rows(const std::string& text) {

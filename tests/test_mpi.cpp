@@ -21,10 +21,7 @@ using qsphere::test::slurp;
 
 namespace {
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
+using qsphere::test::Outcome;
 
 class Mpi : public qsphere::test::ScratchDirTest {
  protected:

@@ -236,6 +236,8 @@ TEST(FCriticalValue, AgreesWithGslWhereItConvergesAndWithTheChiSquareLimitBeyond
     const double x = qsphere::dem::f_critical_value(0.05, 4, d2);
     EXPECT_GT(x, limit);
     EXPECT_NEAR(x, limit, 20 / d2) << d2;
+    // The tail at the bisected point: one ulp of x moves Q by about its density × ulp ≈ 1e-16;
+    // 1e-13 leaves room for GSL's own rounding of Q at large d2.
     EXPECT_NEAR(gsl_cdf_fdist_Q(x, 4, d2), 0.05, 1e-13);
   }
 }

@@ -36,8 +36,6 @@ namespace {
 bool g_active = false;  // MPI_Init was called
 }  // namespace
 
-bool mpi_built() { return true; }
-
 void init_ranks(int* argc, char*** argv) {
   // Only under a launcher: a plain `qsphere` stays a plain process (no singleton MPI start-up,
   // which costs time and needs a writable session directory).
@@ -111,16 +109,8 @@ std::optional<RankMessage> poll_rank_message() {
   return receive(st);
 }
 
-RankMessage wait_rank_message() {
-  if (g_size == 1) throw std::logic_error("wait_rank_message: a single rank has nobody to hear from");
-  MPI_Status st;
-  MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
-  return receive(st);
-}
-
 #else
 
-bool mpi_built() { return false; }
 void init_ranks(int*, char***) {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
     if (const char* n = std::getenv(v); n && std::atoi(n) > 1)
@@ -132,7 +122,6 @@ int finish_ranks(int code) { return code; }
 void gather_at_rank0(const std::string&, const std::function<void(int, std::string)>&) {}
 void send_to_rank(int, int, const std::string&) { throw std::logic_error("send_to_rank: built without MPI"); }
 std::optional<RankMessage> poll_rank_message() { return std::nullopt; }
-RankMessage wait_rank_message() { throw std::logic_error("wait_rank_message: built without MPI"); }
 
 #endif
 

@@ -11,9 +11,6 @@
 
 namespace qsphere::cli {
 
-/// True when qsphere was built with MPI (OpenMPI found at configure time, QSPHERE_MPI on).
-bool mpi_built();
-
 /// Starts MPI when a launcher started this process (mpirun's OMPI_COMM_WORLD_SIZE, PMIx's or
 /// PMI's rank variables); otherwise nothing, and this process is rank 0 of 1. Call once, first.
 /// Throws InputError when mpirun started several copies of a qsphere built without MPI (each
@@ -47,9 +44,8 @@ struct RankMessage {
 
 /// Sends `bytes` to rank `to` with `tag` (blocking until the buffer may be reused).
 void send_to_rank(int to, int tag, const std::string& bytes);
-/// The next message from any rank if one has arrived, without waiting.
+/// The next message from any rank if one has arrived, without waiting (the runner and the
+/// servers poll: they also watch their children and a stop flag).
 std::optional<RankMessage> poll_rank_message();
-/// The next message from any rank, waiting for it.
-RankMessage wait_rank_message();
 
 }  // namespace qsphere::cli
