@@ -16,12 +16,18 @@ inline double tsuji_damping_force(double eta, double delta, double delta_rate) {
 
 /// The α for which a head-on Hertz impact with this damping rebounds with restitution e ∈ (0, 1].
 /// Tsuji's α makes e independent of the impact speed: in units of δ_max and δ_max/v0 the motion is
-/// x'' = −x^(3/2) − α x^(1/4) x', x(0) = 0, x'(0) = 1, whatever m, K and v0. Solved here by
-/// bisection on that ODE (classical RK4, step 1e-4 in those units, ~3e4 steps per contact), to
-/// |Δe| ≈ 2e-7 — below the integrator error of any practical DEM step. Throws InputError outside (0, 1].
+/// x'' = −x^(3/2) − α x^(1/4) x', x(0) = 0, x'(0) = 1, whatever m, K and v0. The result lies in
+/// [0, √5): from α = √5 on the particle never leaves the wall (see tsuji_restitution). Bisection
+/// on ln e to 1e-12 relative in α, so every positive double e has its α, in bounded time (≤ 0.14 s
+/// here, for the smallest); (1 − e)·√5/π within 1e-5 of 1. Throws InputError outside (0, 1].
 double tsuji_alpha(double restitution);
 
-/// The restitution of the dimensionless model above for a given α ≥ 0 (RK4, as tsuji_alpha).
+/// The restitution of the dimensionless model above for α ≥ 0: 1 at α = 0, falling to 0 as
+/// α → √5 (ln e ≈ −5π/√(10√5 (√5 − α))), exactly 0 from α = √5 on, where the damping holds the
+/// particle back for ever; π/√5·α ≈ 1 − e for small α. Solved in the model's scale-invariant
+/// variables (viscoelastic.cpp), so the cost does not grow as e → 0 (≤ 4.3e4 steps); |Δe| ≤ 1e-10
+/// (against itself at half the steps; within 1e-8 of RK4 in time at 5e-6). 0 where e is below
+/// the smallest positive double; 1 − (π/√5)α where that is within 1e-5 of 1.
 double tsuji_restitution(double alpha);
 
 }  // namespace qsphere::dem

@@ -1,15 +1,15 @@
 // Tests of the DEM impact engine against analytic Hertz impacts (Johnson 1985; Chung & Ooi 2011
 // tests 1, 2, 4), conservation laws, hard cases and determinism. SI units throughout.
-#include <gtest/gtest.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_sf_zeta.h>
+#include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
-#include "geometry/error.hpp"
 #include "dem/coulomb_friction.hpp"
 #include "dem/ensemble.hpp"
 #include "dem/hertz.hpp"
@@ -17,6 +17,7 @@
 #include "dem/impact.hpp"
 #include "dem/orientation.hpp"
 #include "dem/viscoelastic.hpp"
+#include "geometry/error.hpp"
 #include "geometry/regular_particle.hpp"
 #include "test_support.hpp"
 
@@ -188,11 +189,99 @@ TEST(ChungOoi, Test2SphereOnRigidPlaneAluminiumAndMagnesium) {
   }
 }
 
-TEST(Viscoelastic, CalibrationReproducesRestitution) {
-  for (double e : {0.1, 0.5, 0.9, 0.99}) EXPECT_NEAR(tsuji_restitution(tsuji_alpha(e)), e, 1e-9);
+// The dimensionless Tsuji contact x'' = −x^(3/2) − α x^(1/4) x' from x = 0, x' = 1, by classical
+// RK4 in time at step h until x returns to 0 (linear interpolation in the last step): the brute
+// force the scale-invariant solver is checked against. Its error is set by the δ^(1/4) onset
+// singularity (order 1.3-2): ≤ 2.6e-8 at h = 1e-5, ≤ 6.2e-9 at h = 5e-6 (measured).
+double restitution_in_time(double alpha, double h) {
+  auto acc = [alpha](double x, double v) {
+    return x <= 0 ? 0.0 : -x * std::sqrt(x) - alpha * std::sqrt(std::sqrt(x)) * v;
+  };
+  double x = 0, v = 1;
+  for (int i = 0; i < 100'000'000; ++i) {
+    const double k1x = v, k1v = acc(x, v);
+    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+    const double xn = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x),
+                 vn = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    if (i > 0 && xn <= 0) return -(v + x / (x - xn) * (vn - v));
+    x = xn;
+    v = vn;
+  }
+  return 0;
+}
+
+TEST(Viscoelastic, RestitutionAgreesWithFineTimeSteppingInTime) {
+  // Tolerance 1e-8: the brute force's own error at h = 5e-6 (measured ≤ 6.2e-9, halving the step
+  // from 1e-5 cuts it 2-4×) plus the solver's (≤ 1e-10).
+  for (double alpha : {1e-3, 0.1, 0.5, 1.0, 1.5, 2.0})
+    EXPECT_NEAR(tsuji_restitution(alpha), restitution_in_time(alpha, 5e-6), 1e-8)
+        << "alpha " << alpha;
+  // Past the bottleneck: e ≈ 3.1e-8 after a creep of 120 time units (1.2e7 brute-force steps);
+  // relative 1e-6 (measured 1e-7 at h = 1e-5).
+  EXPECT_NEAR(tsuji_restitution(2.2) / restitution_in_time(2.2, 1e-5), 1, 1e-6);
+}
+
+TEST(Viscoelastic, WeakDampingLosesPiOverRootFiveTimesAlpha) {
+  // First order: 1 − e = α ∫ x^(1/4) x'² dt over the undamped contact = (π/√5) α (a Beta
+  // integral). The next term is ≈ −0.70 α relative (measured), so 1e-3 relative at α = 1e-4
+  // and 1e-2 at 1e-3 leave a margin of ten; at α = 1e-7 the series itself is in use.
+  const double k = kPi / std::sqrt(5.0);
+  EXPECT_EQ(tsuji_restitution(0.0), 1.0);
+  EXPECT_NEAR((1 - tsuji_restitution(1e-7)) / (k * 1e-7), 1,
+              1e-8);  // 1 − e to the rounding of 1 − 1.4e-7
+  EXPECT_NEAR((1 - tsuji_restitution(1e-4)) / (k * 1e-4), 1, 1e-3);
+  EXPECT_NEAR((1 - tsuji_restitution(1e-3)) / (k * 1e-3), 1, 1e-2);
+  EXPECT_GT((1 - tsuji_restitution(1e-3)) / (k * 1e-3), 1 - 1e-3);  // not the series: it bends
+  EXPECT_LT((1 - tsuji_restitution(1e-3)) / (k * 1e-3), 1 - 1e-4);
+}
+
+TEST(Viscoelastic, FromRootFiveTheParticleNeverLeavesAndBelowItEVanishesEssentially) {
+  // In the scale-invariant variables the rebound has a fixed point iff α ≥ √5: the particle
+  // creeps back for ever (e = 0). Just below, the rebound passes a saddle-node bottleneck:
+  // ln e = −5π/√(10√5 δ) + O(1), δ = √5 − α. Tolerance 0.5 on ln e: the O(1) term is measured
+  // at 0.11, 0.035 and 0.011 (δ = 1e-2, 1e-3, 1e-4); an α_c off by 1e-5 would move ln e at
+  // δ = 1e-4 by 17.
+  const double root5 = std::sqrt(5.0), C = 5 * kPi / std::sqrt(10 * root5);
+  EXPECT_EQ(tsuji_restitution(root5), 0.0);
+  EXPECT_EQ(tsuji_restitution(3.0), 0.0);
+  EXPECT_EQ(tsuji_restitution(1e6), 0.0);
+  for (double d : {1e-2, 1e-3, 1e-4})
+    EXPECT_NEAR(std::log(tsuji_restitution(root5 - d)), -C / std::sqrt(d), 0.5) << d;
+  EXPECT_EQ(tsuji_restitution(std::nextafter(root5, 0.0)), 0.0);  // e below the smallest double
+  // Monotone on a fine grid, which the calibration's bisection relies on.
+  double previous = 1;
+  for (double alpha = 1e-2; alpha < root5; alpha += 1e-2) {
+    const double e = tsuji_restitution(alpha);
+    EXPECT_LE(e, previous) << alpha;
+    previous = e;
+  }
+}
+
+TEST(Viscoelastic, CalibrationReproducesEveryRestitutionDownToTheSmallestDouble) {
+  // Bisection to 1e-12 relative in α: ln e moves by at most 2e7 per unit α (at e = 1e-300), so
+  // |Δ ln e| ≤ 1e-9 + 1e-7 |ln e| (measured 1e-5 at e = 1e-300, ≤ 5e-10 from 1e-10 up).
+  for (double e : {1e-300, 1e-100, 1e-10, 0.1, 0.5, 0.8, 0.9, 0.99, 0.99999}) {
+    const double alpha = tsuji_alpha(e);
+    EXPECT_GT(alpha, 0.0);
+    EXPECT_LT(alpha, std::sqrt(5.0));
+    EXPECT_NEAR(std::log(tsuji_restitution(alpha)), std::log(e),
+                1e-9 + 1e-7 * std::abs(std::log(e)))
+        << "e " << e;
+  }
+  // The smallest positive double (the fuzzer's 1e-300 once took 23 s): α within 2e-5 of √5.
+  const double tiniest = tsuji_alpha(std::numeric_limits<double>::denorm_min());
+  EXPECT_LT(tiniest, std::sqrt(5.0));
+  EXPECT_GT(tiniest, std::sqrt(5.0) - 3e-5);
+  // Within 1e-5 of 1 the first-order result: α = (1 − e) √5/π.
+  EXPECT_DOUBLE_EQ(tsuji_alpha(1 - 1e-6), (1 - (1 - 1e-6)) * std::sqrt(5.0) / kPi);
   EXPECT_EQ(tsuji_alpha(1.0), 0.0);
   EXPECT_THROW(tsuji_alpha(0.0), qsphere::InputError);
+  EXPECT_THROW(tsuji_alpha(-0.5), qsphere::InputError);
   EXPECT_THROW(tsuji_alpha(1.1), qsphere::InputError);
+  EXPECT_THROW(tsuji_alpha(std::numeric_limits<double>::quiet_NaN()), qsphere::InputError);
+  EXPECT_THROW(tsuji_restitution(-1.0), qsphere::InputError);
 }
 
 TEST(Viscoelastic, ReboundGivesTargetRestitutionAtAnySpeed) {

@@ -2,8 +2,10 @@
 // that names the file, the key with its line, and the rule.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "dem/scene.hpp"
 #include "geometry/error.hpp"
@@ -72,6 +74,25 @@ TEST(Scene, ShippedScenesParse) {
   EXPECT_EQ(p.orientation, OrientationSampling::paper_angles);
   EXPECT_EQ(p.integrator.dt, 1e-7);
   EXPECT_EQ(p.scale, 2.5e-3);
+}
+
+TEST(Scene, ARestitutionNearZeroBuildsItsEngineWhoseDampingHoldsTheParticleBack) {
+  // The fuzzer found restitution = 1e-300 taking 23 s to calibrate (the time-domain solver crept
+  // with the particle); now any positive double calibrates in bounded time. Tsuji's model then
+  // has α within 3e-5 of √5: the damping holds the particle back, and at the default time limit
+  // (50 undamped contact times) it is still creeping off the wall at 1.8e-8 v0 (measured; bound
+  // 1e-6), the result marked incomplete.
+  for (const char* e : {"1e-300", "5e-324"}) {
+    const Scene s =
+        parse_scene(kMinimal + "[effects]\ndamping = \"viscoelastic\"\nrestitution = " + e + "\n",
+                    "scene.toml");
+    const std::vector<Subsphere> one{{Eigen::Vector3d::Zero(), 1.0}};
+    const ImpactEngine engine = make_engine(s, impact_options(s, one, nullptr), "p.json");
+    const ImpactResult r = engine.run(Eigen::Quaterniond::Identity());
+    EXPECT_LT(std::abs(r.restitution), 1e-6) << e;
+    EXPECT_FALSE(r.complete) << e;
+    EXPECT_TRUE(std::isfinite(r.f_max)) << e;
+  }
 }
 
 TEST(Scene, EveryRuleNamesKeyAndLine) {

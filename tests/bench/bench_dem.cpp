@@ -1,6 +1,6 @@
 // Impact throughput: the paper scene against a hand-written normal-only loop, the cost of each
-// effect when enabled, and scaling with the number of subspheres. SI units; impacts/s on the
-// benchmark's thread. Built by the tests, run by hand: build/tests/bench/bench_dem
+// effect when enabled, scaling with the number of subspheres; and Tsuji's calibration. SI units;
+// impacts/s on the benchmark's thread. Built by the tests, run by hand: build/tests/bench/bench_dem
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -9,6 +9,7 @@
 #include "dem/ensemble.hpp"
 #include "dem/hertz.hpp"
 #include "dem/impact.hpp"
+#include "dem/viscoelastic.hpp"
 #include "geometry/regular_particle.hpp"
 
 namespace {
@@ -141,6 +142,17 @@ BENCHMARK(BM_Effect)->DenseRange(0, 6);
 // Scaling with N at the reference's coverage (R_k = 0.2 R √(300/N)).
 void BM_Subspheres(benchmark::State& state) { run_impacts(state, paper_options(std::size_t(state.range(0)))); }
 BENCHMARK(BM_Subspheres)->Arg(40)->Arg(100)->Arg(300)->Arg(1000)->Arg(3000)->Arg(10000)->Arg(30000);
+
+// The one-off cost of Tsuji's calibration (once per engine) across restitutions, down to
+// where α is within 2e-5 of the sticking limit √5.
+void BM_TsujiAlpha(benchmark::State& state) {
+  constexpr double restitutions[] = {0.9, 0.5, 0.1, 1e-10, 1e-300};
+  constexpr const char* labels[] = {"e = 0.9", "e = 0.5", "e = 0.1", "e = 1e-10", "e = 1e-300"};
+  const double e = restitutions[state.range(0)];
+  for (auto _ : state) benchmark::DoNotOptimize(tsuji_alpha(e));
+  state.SetLabel(labels[state.range(0)]);
+}
+BENCHMARK(BM_TsujiAlpha)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
