@@ -341,6 +341,28 @@ TEST_F(Cli, ParticleWithAHoleHasNoOuterSurfaceMeshButAUnionMeshAndMassProperties
   EXPECT_EQ(run("impact " + scene + " --particle dumbbell.xyzr --mass solid --count 2 -o imp2").code, 0);
 }
 
+TEST_F(Cli, ImpactsThatReachTheTimeLimitAreNamedBesideTheStatistics) {
+  // restitution = 1e-300 puts Tsuji's α within 3e-5 of √5, where the particle sticks: every
+  // impact is still creeping off the wall at the default limit, so the summary's statistics
+  // (over the impacts that ended) are empty and stderr must say why. Bounded: one calibration.
+  std::ofstream(dir_ / "sticky.toml")
+      << "[particle]\nfile = \"" << QSPHERE_DATA_DIR
+      << "/particles/sphere.json\"\nscale = 2.5e-3\n"
+         "[particle.material]\nE = 71e9\nnu = 0.17\ndensity = 2200\n"
+         "[wall]\nE = 71e9\nnu = 0.17\n[impacts]\nv0 = 1\ncount = 3\n"
+         "[effects]\ndamping = \"viscoelastic\"\nrestitution = 1e-300\n";
+  const Outcome r = run("impact sticky.toml -o imp --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("3 of 3 impacts reached the time limit"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the statistics are over the 0 that ended"), std::string::npos) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "imp" / "summary.json"))["incomplete"], 3);
+  // A scene whose impacts all end says nothing of the kind.
+  const Outcome fine = run("impact " + std::string(QSPHERE_DATA_DIR) +
+                           "/scenes/sphere.toml --count 3 -o imp2 --quiet");
+  ASSERT_EQ(fine.code, 0) << fine.err;
+  EXPECT_EQ(fine.err.find("time limit"), std::string::npos) << fine.err;
+}
+
 TEST_F(Cli, OptimizeWritesAReproducibleParticleAndTable1ReadsIt) {
   ASSERT_EQ(run("generate regular --seed 1 -o ref.json").code, 0);
   const std::string cmd = "optimize --reference ref.json --n 40 --seed 3 --rays 20000 --max-evals 1500 --max-seconds 0 ";

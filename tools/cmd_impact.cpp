@@ -140,6 +140,16 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
                    st["f_max"]["mean"].get<double>(), st["f_max"]["ci95"].get<double>(),
                    1e6 * st["t_contact"]["mean"].get<double>(), 1e6 * st["t_contact"]["ci95"].get<double>(),
                    st["contacts_max"]["mean"].get<double>());
+      // Those statistics cover only the impacts that ended: say so where some did not (a particle
+      // damped to near-sticking creeps off the wall for many contact times).
+      if (const auto incomplete = summary["incomplete"].get<std::uint64_t>(); incomplete > 0)
+        std::fprintf(
+            stderr,
+            "impact: %llu of %zu impacts reached the time limit (%.4g s) before the particle left; "
+            "the "
+            "statistics are over the %llu that ended (integrator.max_time raises the limit)\n",
+            static_cast<unsigned long long>(incomplete), r.size(), engine.max_time(),
+            static_cast<unsigned long long>(r.size() - incomplete));
       return 0;
     };
   });
