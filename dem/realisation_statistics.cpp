@@ -22,6 +22,9 @@ namespace {
 template <class Tail>
 double invert_tail(Tail tail, double p, bool decreasing) {
   auto below = [&](double x) { return decreasing ? tail(x) > p : tail(x) < p; };  // x is left of the root
+  // Bounds, for any p: doubling stops before overflow (1e300 ≈ 2^997, far past any quantile
+  // asked for); halving [0, 2^997] to the spacing of the smallest doubles takes under 2100 steps
+  // (997 above 1 plus 1074 below), so 2200 never cuts a search short.
   double lo = 0, hi = 1;
   while (below(hi) && hi < 1e300) lo = hi, hi *= 2;
   for (int i = 0; i < 2200; ++i) {

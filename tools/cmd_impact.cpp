@@ -27,40 +27,37 @@ namespace qsphere::cli {
 namespace {
 
 // Impact results as bytes for the gather at rank 0, field by field (every rank runs this binary,
-// so the representation is the same; bit-exact doubles keep the output byte-identical).
-static_assert(sizeof(dem::ImpactResult) == 152, "ImpactResult changed: pack and unpack each field");
-template <class T>
-void put(std::string& b, const T& v) {
-  static_assert(std::is_arithmetic_v<T>);
-  b.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-template <class T>
-void take(const std::string& b, std::size_t& at, T& v) {
-  if (at + sizeof v > b.size()) throw std::logic_error("impact: a gathered block is truncated");
-  std::memcpy(&v, b.data() + at, sizeof v);
-  at += sizeof v;
+// so the representation is the same; bit-exact doubles keep the output byte-identical). The
+// fields are listed once, in `each_field`. A new field that the size check misses (one fitting
+// into padding) shows up in the test comparing 2 ranks with one process, if it is written out.
+static_assert(sizeof(dem::ImpactResult) == 152,
+              "ImpactResult changed: list the new field in each_field");
+template <class R, class F>
+void each_field(R& r, F&& f) {
+  f(r.contacts_max), f(r.contacts_distinct), f(r.contact_phases);
+  f(r.f_max), f(r.t_contact), f(r.t_in_contact);
+  for (int k = 0; k < 3; ++k) f(r.v[k]), f(r.w[k]);
+  f(r.restitution), f(r.rotational_energy_fraction), f(r.energy_error), f(r.steps);
+  f(r.complete), f(r.first_subsphere), f(r.f_max_single), f(r.t_contact_single);
+  f(r.multi_contact_predicted);
 }
 std::string pack(std::span<const dem::ImpactResult> rs) {
   std::string b;
-  for (const auto& r : rs) {
-    put(b, r.contacts_max), put(b, r.contacts_distinct), put(b, r.contact_phases);
-    put(b, r.f_max), put(b, r.t_contact), put(b, r.t_in_contact);
-    for (int k = 0; k < 3; ++k) put(b, r.v[k]), put(b, r.w[k]);
-    put(b, r.restitution), put(b, r.rotational_energy_fraction), put(b, r.energy_error), put(b, r.steps);
-    put(b, r.complete), put(b, r.first_subsphere), put(b, r.f_max_single), put(b, r.t_contact_single);
-    put(b, r.multi_contact_predicted);
-  }
+  for (const auto& r : rs)
+    each_field(r, [&](const auto& v) {
+      static_assert(std::is_arithmetic_v<std::remove_cvref_t<decltype(v)>>);
+      b.append(reinterpret_cast<const char*>(&v), sizeof v);
+    });
   return b;
 }
 void unpack(const std::string& b, std::vector<dem::ImpactResult>& out) {
   for (std::size_t at = 0; at < b.size();) {
     dem::ImpactResult r;
-    take(b, at, r.contacts_max), take(b, at, r.contacts_distinct), take(b, at, r.contact_phases);
-    take(b, at, r.f_max), take(b, at, r.t_contact), take(b, at, r.t_in_contact);
-    for (int k = 0; k < 3; ++k) take(b, at, r.v[k]), take(b, at, r.w[k]);
-    take(b, at, r.restitution), take(b, at, r.rotational_energy_fraction), take(b, at, r.energy_error), take(b, at, r.steps);
-    take(b, at, r.complete), take(b, at, r.first_subsphere), take(b, at, r.f_max_single), take(b, at, r.t_contact_single);
-    take(b, at, r.multi_contact_predicted);
+    each_field(r, [&](auto& v) {
+      if (at + sizeof v > b.size()) throw std::logic_error("impact: a gathered block is truncated");
+      std::memcpy(&v, b.data() + at, sizeof v);
+      at += sizeof v;
+    });
     out.push_back(r);
   }
 }

@@ -178,14 +178,19 @@ struct Running {
   int rank = 0;
 };
 
+// The executable's own bytes: a rebuilt qsphere reruns everything, whatever its version string,
+// and every rank must run the same bytes.
+std::string executable_fingerprint() {
+  Fnv f;
+  f.add(read_text("/proc/self/exe"));
+  return f.hex();
+}
+
 class Runner {
  public:
   Runner(const StudyPlan& plan, const RunnerOptions& o) : plan_(plan), o_(o), in_flight_(std::size_t(rank_count()), 0) {
     fs::create_directories(o_.out / ".steps");
-    // The executable's own bytes: a rebuilt qsphere reruns everything, whatever its version string.
-    Fnv f;
-    f.add(read_text("/proc/self/exe"));
-    self_ = f.hex();
+    self_ = executable_fingerprint();
   }
 
   void run() {
@@ -201,14 +206,14 @@ class Runner {
       while (finished < steps.size()) {
         // Start the ready steps, in plan order, while a slot is free; skip the unchanged ones.
         bool started = false;
-        for (std::size_t i = 0; i < steps.size(); ++i) {
-          const int rank = free_rank();
-          if (rank < 0) break;
+        int rank = free_rank();  // changes only when a child starts
+        for (std::size_t i = 0; i < steps.size() && rank >= 0; ++i) {
           if (stop_->load()) throw Interrupted("interrupted: the running steps were stopped");
           if (state[i] != State::waiting) continue;
           if (!std::all_of(deps[i].begin(), deps[i].end(), [&](std::size_t d) { return state[d] == State::done; })) continue;
           if (begin(i, rank)) {
             state[i] = State::running;
+            rank = free_rank();
           } else {
             state[i] = State::done;
             ++finished;
@@ -309,8 +314,14 @@ class Runner {
     } else {
       // Paths as rank 0 sees them, from rank 0's directory: the other ranks share its file system.
       key = -(++remote_tasks_);
-      const nlohmann::json task{{"key", key},   {"step", s.name}, {"program", s.program},
-                                {"args", args}, {"jobs", o_.jobs}, {"cwd", fs::current_path().string()},
+      // With rank 0's executable fingerprint: a rank that runs other bytes refuses before starting.
+      const nlohmann::json task{{"key", key},
+                                {"step", s.name},
+                                {"program", s.program},
+                                {"exe", self_},
+                                {"args", args},
+                                {"jobs", o_.jobs},
+                                {"cwd", fs::current_path().string()},
                                 {"err", fs::absolute(r.err).string()},
                                 {"out", out.empty() ? "" : fs::absolute(out).string()}};
       send_to_rank(rank, kTask, task.dump());
@@ -376,10 +387,6 @@ class Runner {
       if (const auto m = poll_rank_message()) {
         if (m->tag != kResult) throw std::logic_error("study runner: unexpected message " + std::to_string(m->tag));
         const auto j = nlohmann::json::parse(m->bytes);
-        // Every rank must run this executable: its bytes are in every fingerprint.
-        if (j.at("exe").get<std::string>() != self_)
-          throw Error("rank " + std::to_string(m->from) + " runs another qsphere executable than rank 0 (" +
-                      j.at("exe").get<std::string>() + " against " + self_ + "): install the same build on every node");
         return complete(j.at("key").get<long>(), j.at("status").get<int>(), j.at("error").get<std::string>());
       }
       usleep(2000);
@@ -394,12 +401,15 @@ class Runner {
     const PlanStep& s = plan_.steps()[r.step];
     const std::string where = rank_count() > 1 ? " on rank " + std::to_string(r.rank) : "";
     if (!error.empty()) throw Error(error + where);
-    if (r.rank > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-      // What the child wrote; its stdout's file (stdout_to) is written here, from the capture.
-      std::vector<fs::path> files;
-      for (const auto& o : s.outputs)
-        if (o != s.stdout_to) files.push_back(o);
-      if (!s.stdout_to.empty()) files.push_back(r.out_tmp);
+    if (r.rank > 0) {
+      // What the child wrote (its stderr capture always; on success its outputs, and its stdout's
+      // capture, from which stdout_to is written here).
+      std::vector<fs::path> files{r.err};
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+        for (const auto& o : s.outputs)
+          if (o != s.stdout_to) files.push_back(o);
+        if (!s.stdout_to.empty()) files.push_back(r.out_tmp);
+      }
       await_visible(files, s.name + where);
     }
     const std::string msg = fs::exists(r.err) ? read_text(r.err.string()) : "";
@@ -464,8 +474,8 @@ class Runner {
 
 int serve_plan_steps(int threads) {
   const StopOnSignal stop;
-  Fnv exe;  // as the runner's: rank 0 refuses a rank that runs other bytes
-  exe.add(read_text("/proc/self/exe"));
+  const std::string exe =
+      executable_fingerprint();  // must be rank 0's: its bytes are in every fingerprint
   struct Task {
     long key;
     fs::path err, out;
@@ -491,7 +501,9 @@ int serve_plan_steps(int threads) {
     int status = 0;
     for (pid_t pid; (pid = waitpid(-1, &status, WNOHANG)) > 0;)
       if (const auto it = running.find(pid); it != running.end()) {
-        send_to_rank(0, kResult, nlohmann::json{{"key", it->second.key}, {"status", status}, {"error", ""}, {"exe", exe.hex()}}.dump());
+        send_to_rank(
+            0, kResult,
+            nlohmann::json{{"key", it->second.key}, {"status", status}, {"error", ""}}.dump());
         running.erase(it);
       }
     const auto m = poll_rank_message();
@@ -514,12 +526,17 @@ int serve_plan_steps(int threads) {
     const std::string program = j.at("program");
     const fs::path err = j.at("err").get<std::string>(), out = j.at("out").get<std::string>();
     try {
+      if (j.at("exe").get<std::string>() != exe)
+        throw Error("step " + j.at("step").get<std::string>() +
+                    ": the qsphere executable differs from rank 0's (" + exe + " against " +
+                    j.at("exe").get<std::string>() + "; install the same build on every node)");
       // This rank's threads (--threads, else its cores), divided among rank 0's jobs per rank.
       const auto argv = child_argv(program, j.at("args").get<std::vector<std::string>>(), threads, j.at("jobs").get<int>());
       const pid_t pid = start_child(argv, program.empty(), j.at("cwd").get<std::string>(), err, out, j.at("step"));
       running.emplace(pid, Task{key, err, out});
     } catch (const std::exception& e) {
-      send_to_rank(0, kResult, nlohmann::json{{"key", key}, {"status", 0}, {"error", e.what()}, {"exe", exe.hex()}}.dump());
+      send_to_rank(0, kResult,
+                   nlohmann::json{{"key", key}, {"status", 0}, {"error", e.what()}}.dump());
     }
   }
 }

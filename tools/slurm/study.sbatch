@@ -20,8 +20,9 @@ THREADS="${SLURM_CPUS_PER_TASK:-0}"                        # per rank (0: the no
 
 # One rank per node, not bound to a core: each rank's steps use the node's cores (--jobs steps
 # at once per rank, default one per thread). With a Slurm built with PMIx, the srun line does the
-# same: srun --mpi=pmix --cpu-bind=none "$QSPHERE" … (without --mpi=pmix or pmi2, every task would
-# run the whole study on its own).
+# same: srun --mpi=pmix --cpu-bind=none --kill-on-bad-exit=1 "$QSPHERE" … (without --mpi=pmix or
+# pmi2, every task would run the whole study on its own; without --kill-on-bad-exit a rank that
+# dies may leave the others waiting until the time limit).
 mpirun --map-by ppr:1:node --bind-to none \
   "$QSPHERE" --threads "$THREADS" reproduce \
     --realisations 100 --impacts 10000 --optimize-evals 3000 --seed 1 \
