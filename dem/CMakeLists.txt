@@ -10,6 +10,7 @@ add_library(qsphere_dem
   single_contact.cpp
   realisation_statistics.cpp
   impact_summary.cpp
+  time_step.cpp
 )
 add_library(qsphere::dem ALIAS qsphere_dem)
 target_include_directories(qsphere_dem PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-// `qsphere bench dem`: what the impact accuracy costs in time. For a scene, steps from 4e-7 s down
+// `qsphere bench dem`: what the impact accuracy costs in time. For a scene, steps from 5e-6 s down
 // to 1e-9 s plus `auto`: errors of f_max, t_contact (against dt = 1e-10 s) and energy, and the time
 // per impact. SI units. Thread-safety: single-threaded driver over parallel ensembles.
 #include <tbb/global_control.h>
@@ -12,6 +12,8 @@
 
 #include "dem/ensemble.hpp"
 #include "dem/scene.hpp"
+#include "dem/time_step.hpp"
+#include "tools/data_dir.hpp"
 #include "tools/commands.hpp"
 #include "optimize/scene_impact.hpp"
 
@@ -25,7 +27,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
       "the scene's endpoint correction and (plain) without it.\n"
       "Time per impact is the wall time of --timing impacts divided by their number, on all threads.");
   struct Args {
-    std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", particle, csv, output;
+    std::string scene = (data_dir() / "scenes/paper.toml").string(), particle, csv, output;
     std::uint64_t count = 100, timing = 10000;
   };
   auto a = std::make_shared<Args>();
@@ -43,14 +45,14 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
       const std::vector<Eigen::Quaterniond> qc(q.begin(), q.begin() + std::min<std::size_t>(a->count, q.size()));
       const std::vector<Eigen::Quaterniond> qt(q.begin(), q.begin() + std::min<std::size_t>(a->timing, q.size()));
       Progress bar("bench dem", g);
-      const std::vector<double> dts = {4e-7, 2e-7, 1e-7, 5e-8, 2e-8, 1e-8, 1e-9, 0.0};
+      const std::vector<double> dts = {5e-6, 2e-6, 1e-6, 4e-7, 2e-7, 1e-7, 5e-8, 2e-8, 1e-8, 1e-9, 0.0};
       std::size_t done = 0;
       auto engine_at = [&](double dt, bool endpoint) {
         dem::ImpactOptions o = base;
         o.integrator.dt = dt;
         o.integrator.endpoint_correction = endpoint;
         o.integrator.max_time = 0;
-        return dem::make_engine(s, o);
+        return dem::make_engine(s, o, "particle", /*guard_step=*/false);  // the sweep goes past the guard on purpose
       };
       const auto converged = dem::run_ensemble(engine_at(1e-10, base.integrator.endpoint_correction), qc);
       bar.update(++done, dts.size() + 1);
@@ -59,10 +61,16 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
           << qt.size() << " impacts timed, " << tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)
           << " threads\n";
       char buf[256];
-      std::snprintf(buf, sizeof buf, "%-10s %10s %12s %12s %12s %12s %12s %12s %10s %12s\n", "dt", "steps", "f_max mean",
+      // The guard's measure (time_step.hpp): steps per the shortest contact the particle can have.
+      const double t_shortest = dem::contact_time_scale(base).t_contact;
+      const dem::TimeStepBounds guard;
+      out << "shortest contact the particle can have: " << t_shortest << " s (the time-step guard refuses below "
+          << guard.refuse_below << " steps per contact and warns below " << guard.warn_below << "; with damping or friction "
+          << guard.dissipative_refuse_below << " and " << guard.dissipative_warn_below << ")\n";
+      std::snprintf(buf, sizeof buf, "%-10s %9s %10s %12s %12s %12s %12s %12s %12s %10s %12s\n", "dt", "/contact", "steps", "f_max mean",
                     "f_max max", "t_c mean", "t_c max", "|dE/E| max", "plain max", "us/impact", "impacts/s");
       out << buf;
-      csv << "dt,steps_mean,f_max_err_mean,f_max_err_max,t_contact_err_mean,t_contact_err_max,energy_err_max,"
+      csv << "dt,steps_per_shortest_contact,steps_mean,f_max_err_mean,f_max_err_max,t_contact_err_mean,t_contact_err_max,energy_err_max,"
              "energy_err_max_plain,us_per_impact,impacts_per_s\n";
       for (double dt : dts) {
         const dem::ImpactEngine e = engine_at(dt, base.integrator.endpoint_correction);
@@ -86,10 +94,11 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
         char label[32];
         if (dt > 0) std::snprintf(label, sizeof label, "%.0e", dt);
         else std::snprintf(label, sizeof label, "auto %.2g", e.dt());
-        std::snprintf(buf, sizeof buf, "%-10s %10.1f %12.2e %12.2e %12.2e %12.2e %12.2e %12.2e %10.2f %12.0f\n", label, steps, fm,
+        std::snprintf(buf, sizeof buf, "%-10s %9.1f %10.1f %12.2e %12.2e %12.2e %12.2e %12.2e %12.2e %10.2f %12.0f\n", label,
+                      t_shortest / e.dt(), steps, fm,
                       fx, tm, tx, ex, ep, us, 1e6 / us);
         out << buf;
-        std::snprintf(buf, sizeof buf, "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", e.dt(), steps, fm, fx, tm, tx, ex, ep, us,
+        std::snprintf(buf, sizeof buf, "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", e.dt(), t_shortest / e.dt(), steps, fm, fx, tm, tx, ex, ep, us,
                       1e6 / us);
         csv << buf;
         bar.update(++done, dts.size() + 1);

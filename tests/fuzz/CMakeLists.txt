@@ -30,7 +30,7 @@ add_library(fuzz_geometry STATIC ${QSPHERE_ROOT}/geometry/particle.cpp ${QSPHERE
 target_link_libraries(fuzz_geometry PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 add_library(fuzz_dem STATIC ${QSPHERE_ROOT}/dem/viscoelastic.cpp ${QSPHERE_ROOT}/dem/impact.cpp
   ${QSPHERE_ROOT}/dem/ensemble.cpp ${QSPHERE_ROOT}/dem/scene.cpp ${QSPHERE_ROOT}/dem/impact_table.cpp
-  ${QSPHERE_ROOT}/dem/single_contact.cpp ${QSPHERE_ROOT}/dem/realisation_statistics.cpp)
+  ${QSPHERE_ROOT}/dem/single_contact.cpp ${QSPHERE_ROOT}/dem/realisation_statistics.cpp ${QSPHERE_ROOT}/dem/time_step.cpp)
 target_link_libraries(fuzz_dem PUBLIC Eigen3::Eigen TBB::tbb GSL::gsl tomlplusplus::tomlplusplus)
 add_library(fuzz_optimize STATIC ${QSPHERE_ROOT}/optimize/shape_checkpoint.cpp)
 target_link_libraries(fuzz_optimize PUBLIC nlohmann_json::nlohmann_json)
