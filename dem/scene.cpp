@@ -6,7 +6,10 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <fstream>
@@ -15,7 +18,9 @@
 #include <set>
 #include <sstream>
 
+#include "dem/time_step.hpp"
 #include "geometry/error.hpp"
+#include "geometry/nearest_name.hpp"
 
 namespace qsphere::dem {
 
@@ -72,6 +77,29 @@ std::string where(const std::string& key, const toml::node* n) {
   return key;
 }
 
+// Every key a section can hold, so an unknown key is named with the nearest known one before a
+// missing required key is reported (a misspelt "frction" is unknown, not "friction" missing).
+const std::map<std::string, std::vector<std::string>>& known_keys() {
+  static const std::map<std::string, std::vector<std::string>> k = {
+      {"", {"particle", "wall", "impacts", "effects", "integrator", "output"}},
+      {"particle", {"file", "scale", "mass", "mass_kg", "inertia", "centre_of_mass", "material"}},
+      {"particle.material", {"E", "nu", "density", "rigid"}},
+      {"wall", {"E", "nu", "density", "rigid"}},
+      {"impacts", {"v0", "count", "seed", "orientation", "orientation_file"}},
+      {"effects", {"normal", "damping", "restitution", "tangential", "friction", "gravity", "rotation"}},
+      {"integrator", {"scheme", "dt", "auto_fraction", "max_time", "endpoint_correction"}},
+      {"output", {"histogram_bins"}},
+  };
+  return k;
+}
+
+// " (did you mean \"effects.friction\"?)" for the known key nearest to `key`, when one is close.
+std::string nearest_key(const std::string& section, const std::string& key) {
+  const auto it = known_keys().find(section);
+  const std::string best = it == known_keys().end() ? "" : nearest_name(key, it->second);
+  return best.empty() ? "" : " (did you mean \"" + (section.empty() ? best : section + "." + best) + "\"?)";
+}
+
 // One TOML table being read: every key must be taken by a getter, so what is left is unknown.
 class Section {
  public:
@@ -79,6 +107,14 @@ class Section {
           std::map<std::string, std::size_t>& lines)
       : t_(t), name_(std::move(name)), source_(source), self_(self), lines_(lines) {
     if (!name_.empty() && self_ && self_->source().begin.line > 0) lines_[name_] = self_->source().begin.line;
+    // Unknown keys first, before any getter can report a required key as missing.
+    if (t_)
+      for (const auto& [k, v] : *t_) {
+        const auto it = known_keys().find(name_);
+        const std::string key(k.str());
+        if (it != known_keys().end() && std::find(it->second.begin(), it->second.end(), key) == it->second.end())
+          throw InputError(source_, where(full(key), &v), "unknown key" + nearest_key(name_, key));
+      }
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& rule) const {
@@ -172,7 +208,7 @@ class Section {
     if (!t_) return;
     for (const auto& [k, v] : *t_)
       if (!used_.count(std::string(k.str())))
-        throw InputError(source_, where(full(std::string(k.str())), &v), "unknown key");
+        throw InputError(source_, where(full(std::string(k.str())), &v), "unknown key" + nearest_key(name_, std::string(k.str())));
   }
 
  private:
@@ -214,6 +250,58 @@ void read_material(Section& m, Material& out, const std::string& no_density) {
     m.fail("density", no_density);
   }
   m.done();
+}
+
+// Values that are possible but far outside what their unit makes physical: most likely a value
+// in another unit (GPa for Pa, mm for m, g/cm^3 for kg/m^3). The ranges hold every solid a
+// granular study uses: from hydrogels (E ~ 1e3 Pa) to diamond (1.2e12 Pa), from aerogel
+// (density ~ 10 kg/m^3) to osmium (22 590), grains from 0.1 µm to 1 m.
+void unit_warnings(Scene& s) {
+  auto warn = [&](const std::string& key, const std::string& text) { s.warnings.push_back(s.where(key) + ": " + text); };
+  auto modulus = [&](const Material& m, const std::string& key) {
+    if (m.rigid) return;
+    char buf[320];
+    if (m.E < 1e3) {
+      std::snprintf(buf, sizeof buf, "E = %g Pa is softer than any solid (gels start near 1e3 Pa); E is in Pa: %g GPa is %g", m.E, m.E,
+                    m.E * 1e9);
+      warn(key, buf);
+    } else if (m.E > 2e12) {
+      std::snprintf(buf, sizeof buf, "E = %g Pa is stiffer than diamond (1.2e12 Pa); E is in Pa", m.E);
+      warn(key, buf);
+    }
+  };
+  modulus(s.particle, "particle.material.E");
+  modulus(s.wall, "wall.E");
+  char buf[320];
+  if (s.mass_model != MassModel::given && (s.particle.density < 10 || s.particle.density > 25000)) {
+    std::snprintf(buf, sizeof buf, "density = %g kg/m^3 is outside 10..25000 (aerogel to osmium); it is in kg/m^3: %g g/cm^3 is %g",
+                  s.particle.density, s.particle.density, s.particle.density * 1e3);
+    warn("particle.material.density", buf);
+  }
+  if (s.scale > 1) {
+    std::snprintf(buf, sizeof buf, "scale = %g m: a particle of radius %g m; scale is R in m (%g mm is %g)", s.scale, s.scale, s.scale,
+                  s.scale * 1e-3);
+    warn("particle.scale", buf);
+  } else if (s.scale < 1e-7) {
+    std::snprintf(buf, sizeof buf, "scale = %g m: a particle of radius below 0.1 um, where Hertz contact of rigid grains does not hold; scale is R in m",
+                  s.scale);
+    warn("particle.scale", buf);
+  }
+  if (s.v0 > 1000) {
+    std::snprintf(buf, sizeof buf, "v0 = %g m/s is beyond 1 km/s, far past where elastic Hertz contact holds; v0 is in m/s (%g mm/s is %g)",
+                  s.v0, s.v0, s.v0 * 1e-3);
+    warn("impacts.v0", buf);
+  }
+  if (s.effects.gravity && s.effects.g.z() > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "gravity [%g, %g, %g] m/s^2 points away from the wall (z = 0, normal +z: the particle comes from z > 0); "
+                  "towards the wall is [0, 0, -9.81]",
+                  s.effects.g.x(), s.effects.g.y(), s.effects.g.z());
+    warn("effects.gravity", buf);
+  } else if (s.effects.gravity && s.effects.g.norm() > 1e3) {
+    std::snprintf(buf, sizeof buf, "|gravity| = %g m/s^2 is over 100 g; gravity is in m/s^2 (9.81 on Earth)", s.effects.g.norm());
+    warn("effects.gravity", buf);
+  }
 }
 
 }  // namespace
@@ -325,6 +413,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   s.histogram_bins = out.integer("histogram_bins", s.histogram_bins, 1, 10000);
   out.done();
   top.done();
+  unit_warnings(s);
   return s;
 }
 
@@ -387,16 +476,27 @@ ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres,
   return o;
 }
 
-ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::string& particle_source) {
+ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::string& particle_source, bool guard_step) {
   if (const auto p = check(o); !p.empty()) {
     if (p.front().field.rfind("particle.spheres", 0) == 0) throw InputError(particle_source, p.front().field, p.front().rule);
     raise_first(s, p);
   }
+  std::optional<ImpactEngine> e;
   try {
-    return ImpactEngine(o);
-  } catch (const InputError& e) {  // the rules only the engine can check (an automatic step)
-    throw InputError(s.source, s.where(e.entry()), e.rule());
+    e.emplace(o);
+  } catch (const InputError& x) {  // the rules only the engine can check (an automatic step)
+    throw InputError(s.source, s.where(x.entry()), x.rule());
   }
+  if (guard_step)
+    if (const TimeStepCheck c = check_time_step(o, e->dt()); c.verdict == StepVerdict::refuse)
+      throw InputError(s.source, s.where("integrator.dt"), c.message);
+  return std::move(*e);
+}
+
+std::vector<std::string> scene_warnings(const Scene& s, const ImpactOptions& o, const ImpactEngine& e) {
+  std::vector<std::string> w = s.warnings;
+  if (const TimeStepCheck c = check_time_step(o, e.dt()); c.verdict != StepVerdict::ok) w.push_back(s.where("integrator.dt") + ": " + c.message);
+  return w;
 }
 
 std::vector<Eigen::Quaterniond> impact_orientations(const Scene& s, std::uint64_t count, std::uint64_t seed) {

@@ -44,6 +44,10 @@ struct Scene {
   /// The line of every key the file set ("effects.restitution" → 15), so that rules checked
   /// later (the engine's) can still name the line.
   std::map<std::string, std::size_t> key_lines;
+  /// Values that are valid but outside the physical range of their unit (E = 72 Pa, R = 2.5 m,
+  /// gravity pointing away from the wall), each "key (line N): what it is and what was probably
+  /// meant". Commands print them; they never change the result.
+  std::vector<std::string> warnings;
   /// Keys whose values a command-line flag replaced: key → flag ("effects.rotation" → "--rotation").
   std::map<std::string, std::string> overridden;
   /// Records that `flag` set `key`, so that messages about it name the flag, not the file's line.
@@ -98,7 +102,16 @@ ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres,
 
 /// The engine for `o`, with any rule it breaks reported as an InputError naming the scene's
 /// file and the key's line (check() of impact.hpp), or `particle_source` for the subspheres.
-ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::string& particle_source = "particle");
+/// `guard_step`: a step that resolves the shortest contact in fewer steps than
+/// TimeStepBounds::refuse_below is refused, naming integrator.dt and the contact time
+/// (time_step.hpp); only `bench dem`, which sweeps the step on purpose, turns it off.
+ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::string& particle_source = "particle",
+                         bool guard_step = true);
+
+/// The scene's warnings (Scene::warnings) and, for engine `e` built from `o`, a step below the
+/// warning bound of time_step.hpp; each "key (line N): sentence". Empty for the scenes in
+/// data/scenes/.
+std::vector<std::string> scene_warnings(const Scene& s, const ImpactOptions& o, const ImpactEngine& e);
 
 /// The orientations of the ensemble: the scene's file (its first `count` if count > 0), or
 /// `count` samples under `seed`.

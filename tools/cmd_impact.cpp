@@ -15,6 +15,7 @@
 #include "dem/impact_summary.hpp"
 #include "dem/impact_table.hpp"
 #include "dem/scene.hpp"
+#include "dem/time_step.hpp"
 #include "geometry/counter_rng.hpp"
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
@@ -76,7 +77,8 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       "orientations with its threads; rank 0 writes). Each row also holds the single-contact prediction made from the shape before the\n"
       "impact is simulated (first_subsphere, f_max_single, t_contact_single, multi_contact_predicted;\n"
       "elastic, frictionless), and summary.json's \"prediction\" block compares it with the\n"
-      "simulation. Scene format: data/scenes/paper.toml and the README.");
+      "simulation. Scene format: data/scenes/paper.toml and docs/commands.md; the time-step guard and unit\n"
+      "checks: docs/physics.md.");
   struct Args {
     std::string scene, particle, out;
     std::uint64_t count = 0, seed = 0;
@@ -99,10 +101,15 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
     a->seed_given = seed_opt->count() > 0;
     action = [a, &g] {
       dem::Scene s = dem::load_scene(a->scene);
+      // Values in implausible units first: they may be why the step is refused below.
+      if (this_rank() == 0)
+        for (const std::string& w : s.warnings) std::fprintf(stderr, "qsphere: warning: %s: %s\n", s.source.c_str(), w.c_str());
       dem::apply_overrides(s, {a->orientation, a->mass, a->rotation});
       const dem::ImpactOptions o = optimize::scene_impact_options(s, a->particle);
       const std::string particle = a->particle.empty() ? s.particle_file : a->particle;
       dem::ImpactEngine engine = dem::make_engine(s, o, particle);
+      if (const dem::TimeStepCheck c = dem::check_time_step(o, engine.dt()); this_rank() == 0 && c.verdict == dem::StepVerdict::warn)
+        std::fprintf(stderr, "qsphere: warning: %s: %s: %s\n", s.source.c_str(), s.where("integrator.dt").c_str(), c.message.c_str());
       if (a->seed_given && !s.orientation_file.empty())
         throw InputError("--seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
       const std::uint64_t seed = a->seed_given ? a->seed : s.seed;
@@ -110,7 +117,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto q = dem::impact_orientations(s, count, seed);
       if (std::filesystem::exists(a->out) && !std::filesystem::is_directory(a->out))
         throw InputError(a->out, "", "exists and is not a directory");  // this much before the run
-      Progress bar("impact", g);
+      Progress bar("impact", g, "impacts");
       const auto t0 = std::chrono::steady_clock::now();
       // This rank's block of the orientations (all of them for one rank); orientation i's impact
       // depends on i alone, so the gathered blocks are the single process's results.
@@ -137,6 +144,22 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
                    st["f_max"]["mean"].get<double>(), st["f_max"]["ci95"].get<double>(),
                    1e6 * st["t_contact"]["mean"].get<double>(), 1e6 * st["t_contact"]["ci95"].get<double>(),
                    st["contacts_max"]["mean"].get<double>());
+      // The energy balance is the integration's own error bar: say where it is beyond the flag.
+      {
+        double worst = 0;
+        std::size_t worst_i = 0, flagged = 0;
+        for (std::size_t i = 0; i < r.size(); ++i) {
+          const double e = std::abs(r[i].energy_error);
+          if (!(e <= dem::kEnergyErrorFlag)) ++flagged;  // NaN counts
+          if (!(e <= worst)) worst = e, worst_i = i;
+        }
+        std::fprintf(stderr, "impact: worst |dE/E| %.2g (impact %zu)", worst, worst_i);
+        if (flagged > 0)
+          std::fprintf(stderr, "; warning: %zu of %zu impacts beyond %.0e, the step is too coarse for them (integrator.dt)\n", flagged,
+                       r.size(), dem::kEnergyErrorFlag);
+        else
+          std::fprintf(stderr, ", every impact within %.0e\n", dem::kEnergyErrorFlag);
+      }
       // Those statistics cover only the impacts that ended: say so where some did not (a particle
       // damped to near-sticking creeps off the wall for many contact times).
       if (const auto incomplete = summary["incomplete"].get<std::uint64_t>(); incomplete > 0)

@@ -253,7 +253,7 @@ ParticlePtr as_particle(const py::object& o) {
   if (py::isinstance<py::str>(o) || py::hasattr(o, "__fspath__")) {
     const std::string path = py::str(py::module_::import("os").attr("fspath")(o));
     // Any one-clump file props reads: by the extension, qsphere JSON otherwise.
-    return std::make_shared<PyParticle>(read_clump(path, input_format_or_particle(path)).file, path);
+    return std::make_shared<PyParticle>(read_any_clump(path).file, path);
   }
   throw py::type_error("expected a qsphere.Particle or a path");
 }
@@ -368,20 +368,17 @@ py::dict props(const py::object& particle, double density, double scale, int thr
     return props_json(clump_properties(g), enveloping_sphere_properties(g.enveloping_radius()), scale, density);
   });
   j["particle"] = p->source();
-  if (p->file().meta.contains("file_origin") && p->file().meta["file_origin"].is_array()) {
-    nlohmann::json fo = p->file().meta["file_origin"];
-    for (auto& v : fo) v = double(v) * scale;
-    j["file_origin"] = fo;
-  }
+  // As `qsphere props`: computed about O, reported in the file's frame.
+  if (p->file().meta.contains("file_origin")) props_in_file_frame(j, file_origin(p->file()) * scale);
   return to_python(j);
 }
 
 py::list read_clumps_py(const py::object& path, const py::object& input_format) {
   const std::string file = as_path(path);
-  const InputFormat f = input_format.is_none() ? input_format_of(file, {})
-                                               : parse_input_format(input_format.cast<std::string>(), "input_format");
+  const std::optional<InputFormat> f =
+      input_format.is_none() ? std::nullopt : std::optional<InputFormat>(parse_input_format(input_format.cast<std::string>(), "input_format"));
   py::list out;
-  for (ClumpRecord& r : read_clumps(file, f))
+  for (ClumpRecord& r : read_any_clumps(file, f))
     out.append(py::make_tuple(r.id, std::make_shared<PyParticle>(std::move(r.file), r.id.empty() ? file : file + " (clump " + r.id + ")")));
   return out;
 }
@@ -398,10 +395,13 @@ py::tuple mesh(const py::object& particle, double tolerance, const py::object& p
   }
   const ParticleGeometry& g = p->geometry();
   Control control;
-  const TriangleMesh m = run_interruptible(threads, control, py::none(), [&] {
+  TriangleMesh m = run_interruptible(threads, control, py::none(), [&] {
     const bool outer = surface == "outer" || (surface == "auto" && g.radial_graph().radial_graph);
     return outer ? mesh_outer_surface(g, {tolerance}) : mesh_union(g.particle(), {tolerance});
   });
+  // As `qsphere mesh`: built about O, in the file's frame (another tool's clump, meta file_origin).
+  const Eigen::Vector3d o = file_origin(p->file());
+  for (auto& x : m.vertices) x += o;
   if (!out_path.empty()) cli::write_file_atomic(out_path, mesh_to_string(m, ext));
   py::array_t<double> V({ssize_t(m.vertices.size()), ssize_t(3)});
   auto v = V.mutable_unchecked<2>();
@@ -505,6 +505,10 @@ py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<s
   });
   const auto& q = run.q;
   const auto& r = run.r;
+  // The scene's physics warnings (units out of range, a coarse step) as Python warnings, after
+  // the run (its set-up ran off the GIL); the same sentences as `qsphere impact` prints.
+  for (const std::string& w : dem::scene_warnings(s, run.options, *run.engine))
+    if (PyErr_WarnEx(PyExc_UserWarning, (s.source + ": " + w).c_str(), 1) != 0) throw py::error_already_set();
   nlohmann::json summary = dem::impact_summary(s, run.options, *run.engine, source, the_seed, r, kVersion);
   summary["run"] = {{"wall_time_s", run.wall}, {"threads", run.threads}, {"impacts_per_s", double(r.size()) / run.wall}};
   py::dict columns;
