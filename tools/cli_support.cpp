@@ -211,26 +211,60 @@ double CsvTable::number(std::size_t row, std::size_t column) const {
   return v;
 }
 
-Progress::Progress(std::string label, const GlobalOptions& g)
-    : label_(std::move(label)),
-      enabled_(!g.quiet && ::isatty(STDERR_FILENO)),
-      start_(std::chrono::steady_clock::now()) {}
+Progress::Progress(std::string label, const GlobalOptions& g, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), start_(std::chrono::steady_clock::now()) {
+  if (g.quiet) return;
+  tty_ = ::isatty(STDERR_FILENO);
+  log_ = !tty_;
+  if (const char* e = std::getenv("QSPHERE_PROGRESS_SECONDS")) {
+    char* end = nullptr;
+    const double v = std::strtod(e, &end);
+    if (end != e && *end == '\0' && v >= 0 && std::isfinite(v)) interval_ = v;
+  }
+}
 
 Progress::~Progress() {
-  if (enabled_ && last_permille_ >= 0) std::fprintf(stderr, "\n");
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (tty_ && last_permille_ >= 0) std::fprintf(stderr, "\n");
+  // In a log, where the work stopped short of its end (an interrupt, an error).
+  if (log_ && logged_ && done_ < total_) std::fprintf(stderr, "%s, stopped\n", line(secs).c_str());
+}
+
+// "45.2 % (452000/1000000 impacts, 37k impacts/s), 12.3 s, ~15 s left"
+std::string Progress::line(double secs) const {
+  const double f = total_ ? double(done_) / double(total_) : 0.0;
+  char buf[256];
+  int n = std::snprintf(buf, sizeof buf, "%5.1f%%", 100 * f);
+  if (!unit_.empty())
+    n += std::snprintf(buf + n, sizeof buf - std::size_t(n), " (%llu/%llu %s, %.0f %s/s)", (unsigned long long)done_,
+                       (unsigned long long)total_, unit_.c_str(), secs > 0 ? double(done_) / secs : 0.0, unit_.c_str());
+  n += std::snprintf(buf + n, sizeof buf - std::size_t(n), " %6.1f s", secs);
+  if (f > 0.01 && f < 1) std::snprintf(buf + n, sizeof buf - std::size_t(n), ", ~%.0f s left", secs * (1 - f) / f);
+  return label_ + (tty_ ? " " : ": ") + buf;
 }
 
 void Progress::update(std::uint64_t done, std::uint64_t total) {
-  if (!enabled_ || total == 0) return;
+  if ((!tty_ && !log_) || total == 0) return;
+  done_ = done, total_ = total;
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (log_) {
+    // Every interval, and the end once where a line was written before (a short run stays quiet).
+    if (!done_final_ && (secs - last_log_ >= interval_ || (done == total && logged_))) {
+      done_final_ = done == total;
+      last_log_ = secs;
+      logged_ = true;
+      std::fprintf(stderr, "%s\n", line(secs).c_str());
+      std::fflush(stderr);
+    }
+    return;
+  }
   const int permille = static_cast<int>(1000.0 * double(done) / double(total));
   if (permille == last_permille_) return;
   last_permille_ = permille;
-  const double secs =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   constexpr int width = 30;
   const int fill = permille * width / 1000;
-  std::fprintf(stderr, "\r%s [%.*s%*s] %5.1f%% %6.1fs", label_.c_str(), fill,
-               "##############################", width - fill, "", permille / 10.0, secs);
+  std::fprintf(stderr, "\r\033[K%s [%.*s%*s] %s", label_.c_str(), fill, "##############################", width - fill, "",
+               line(secs).substr(label_.size() + 1).c_str());
   std::fflush(stderr);
 }
 

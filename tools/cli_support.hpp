@@ -83,18 +83,26 @@ class StopOnSignal {
   const std::atomic<bool>& flag() const;
 };
 
-/// A one-line progress bar on stderr, drawn only when stderr is a terminal and not --quiet.
+/// Progress on stderr, silenced by --quiet: on a terminal a one-line bar with the elapsed and the
+/// remaining time; otherwise (a log file, SLURM, `| tee`) a plain line at most every
+/// QSPHERE_PROGRESS_SECONDS seconds (default 10) and one when the work ends. `unit` (e.g.
+/// "impacts") shows the counts and their rate; without it, only the fraction.
 class Progress {
  public:
-  Progress(std::string label, const GlobalOptions& g);
+  Progress(std::string label, const GlobalOptions& g, std::string unit = "");
   ~Progress();
   void update(std::uint64_t done, std::uint64_t total);
 
  private:
-  std::string label_;
-  bool enabled_;
+  std::string label_, unit_;
+  bool tty_ = false, log_ = false;
+  double interval_ = 10;
   int last_permille_ = -1;
+  std::uint64_t done_ = 0, total_ = 0;
+  double last_log_ = 0;
+  bool logged_ = false, done_final_ = false;
   std::chrono::steady_clock::time_point start_;
+  std::string line(double secs) const;
 };
 
 }  // namespace qsphere::cli

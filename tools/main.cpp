@@ -15,8 +15,10 @@
 #include <string>
 
 #include "geometry/error.hpp"
+#include "geometry/nearest_name.hpp"
 #include "geometry/version.hpp"
 #include "tools/commands.hpp"
+#include "tools/data_dir.hpp"
 #include "tools/mpi_ranks.hpp"
 #include "tools/study_plan.hpp"
 
@@ -42,6 +44,68 @@ void report(const char* format, ...) {
 }
 
 int run(int argc, char** argv);
+
+// The subcommand chain named on the command line ("bench dem"), its deepest App, and the first
+// word that names none where a subcommand was expected (empty: none such). Options' values are
+// skipped for the global --threads only; a value elsewhere comes after its subcommand's name.
+struct CommandWords {
+  CLI::App* app = nullptr;
+  std::string path, stray;
+};
+CommandWords command_words(CLI::App& app, int argc, char** argv) {
+  CommandWords w{&app, "", ""};
+  for (int i = 1; i < argc; ++i) {
+    const std::string t = argv[i];
+    if (t == "--threads") {
+      ++i;
+      continue;
+    }
+    if (t.empty() || t[0] == '-') continue;
+    const auto subs = w.app->get_subcommands([&](const CLI::App* c) { return c->get_name() == t; });
+    if (subs.empty()) {
+      if (w.app == &app || !w.app->get_subcommands({}).empty()) w.stray = t;  // a subcommand was expected
+      break;
+    }
+    w.app = subs.front();
+    w.path += (w.path.empty() ? "" : " ") + t;
+  }
+  return w;
+}
+
+// A parse error in the user's words: the nearest subcommand or option to a misspelt one, and the
+// help of the subcommand that was meant.
+std::string explain(CLI::App& app, int argc, char** argv, const CLI::ParseError& e) {
+  const CommandWords w = command_words(app, argc, argv);
+  const std::string run_help = "Run 'qsphere " + (w.path.empty() ? "" : w.path + " ") + "--help' for ";
+  const std::string help = run_help + (w.path.empty() ? "the subcommands" : "its options") + ".";
+  if (!w.stray.empty()) {
+    std::vector<std::string> names;
+    if (w.app == &app) names.push_back("help");
+    for (const CLI::App* c : w.app->get_subcommands({})) names.push_back(c->get_name());
+    const std::string near = qsphere::nearest_name(w.stray, names);
+    return "unknown subcommand '" + w.stray + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") + "\n" + run_help +
+           (w.path.empty() ? "" : "its ") + "subcommands.";
+  }
+  // Options that neither the subcommand nor the program knows, with the nearest known one.
+  std::string unknown;
+  for (int i = 1; i < argc; ++i) {
+    std::string t = argv[i];
+    if (t.size() < 2 || t[0] != '-' || (t[1] >= '0' && t[1] <= '9') || t[1] == '.') continue;
+    if (const auto eq = t.find('='); eq != std::string::npos) t.resize(eq);
+    if (t == "--help" || t == "-h" || w.app->get_option_no_throw(t) || app.get_option_no_throw(t)) continue;
+    std::vector<std::string> names;
+    for (const CLI::App* a : {static_cast<const CLI::App*>(w.app), static_cast<const CLI::App*>(&app)})
+      for (const CLI::Option* o : a->get_options()) {
+        for (const auto& l : o->get_lnames()) names.push_back("--" + l);
+        for (const auto& s : o->get_snames()) names.push_back("-" + s);
+      }
+    const std::string near = qsphere::nearest_name(t, names);
+    unknown += (unknown.empty() ? "" : "\n") + std::string("unknown option ") + t +
+               (w.path.empty() ? "" : " for '" + w.path + "'") + (near.empty() ? "" : " (did you mean " + near + "?)");
+  }
+  if (!unknown.empty()) return unknown + "\n" + help;
+  return std::string(e.what()) + "\n" + help;
+}
 
 }  // namespace
 
@@ -70,6 +134,8 @@ int run(int argc, char** argv) {
       "Dziugys, Granular Matter 2014). Geometry is normalised by the enveloping radius R; impacts\n"
       "(impact, bench dem) are in SI units."};
   app.set_version_flag("--version", std::string(kVersion));
+  app.footer("Data (scenes, particles, the paper's tables): " + cli::data_dir().string() +
+             "\nDocs: docs/ in the source tree; 'qsphere help SUBCOMMAND' for a subcommand's options.");
   app.require_subcommand(1);
   // Global options are accepted after the subcommand too (`qsphere impact s.toml --threads 1`):
   // what a subcommand does not know falls through to here. Set before the subcommands, which
@@ -94,6 +160,26 @@ int run(int argc, char** argv) {
   cli::add_render(app, g, action);
   cli::add_reproduce(app, g, action);
   cli::add_pareto(app, g, action);
+  // `qsphere help [SUBCOMMAND...]` is `qsphere [SUBCOMMAND...] --help`.
+  if (argc >= 2 && std::string(argv[1]) == "help") {
+    CLI::App* target = &app;
+    std::string prefix;  // the usage line's words before the subcommand's own name
+    for (int i = 2; i < argc; ++i) {
+      const auto subs = target->get_subcommands([&](const CLI::App* c) { return c->get_name() == argv[i]; });
+      if (subs.empty()) {
+        std::vector<std::string> names;
+        for (const CLI::App* c : target->get_subcommands({})) names.push_back(c->get_name());
+        const std::string near = nearest_name(argv[i], names);
+        report("unknown subcommand '%s'%s\nRun 'qsphere --help' for the subcommands.\n", argv[i],
+               near.empty() ? "" : (" (did you mean '" + near + "'?)").c_str());
+        return 2;
+      }
+      prefix += (prefix.empty() ? "qsphere" : " " + target->get_name());
+      target = subs.front();
+    }
+    std::fputs(target->help(prefix).c_str(), stdout);
+    return 0;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -103,7 +189,7 @@ int run(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    report("%s\nRun 'qsphere --help' for usage.\n", e.what());
+    report("%s\n", explain(app, argc, argv, e).c_str());
     return 2;
   }
   std::unique_ptr<tbb::global_control> limit;
