@@ -307,6 +307,27 @@ ClumpRecord make_record(const std::string& source, InputFormat f, const std::str
   return r;
 }
 
+std::string read_whole(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw InputError(path, "", "is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open file for reading");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The clump `id` of `all` (the only one when `id` is empty), read from `path`.
+ClumpRecord pick_clump(std::vector<ClumpRecord> all, const std::string& path, const std::string& id) {
+  if (id.empty()) {
+    if (all.size() > 1)
+      throw InputError(path, "", "holds " + std::to_string(all.size()) + " clumps: choose one with --clump ID");
+    return std::move(all.front());
+  }
+  for (auto& r : all)
+    if (r.id == id) return std::move(r);
+  throw InputError(path, "clump " + id, "no clump with this id");
+}
+
 }  // namespace
 
 const char* to_string(InputFormat f) {
@@ -339,12 +360,6 @@ InputFormat input_format_of(const std::string& path, std::optional<InputFormat> 
                                  "' (.json, .xyzr, .txt, .csv, .mol): give --input-format");
 }
 
-InputFormat input_format_or_particle(const std::string& path) {
-  const std::string ext = lower(std::filesystem::path(path).extension().string());
-  for (const char* e : {".xyzr", ".txt", ".csv", ".mol", ".molecule"})
-    if (ext == e) return input_format_of(path, {});
-  return InputFormat::Particle;
-}
 
 std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string& source, InputFormat f) {
   std::vector<ClumpRecord> out;
@@ -368,25 +383,73 @@ std::vector<ClumpRecord> parse_clumps(const std::string& text, const std::string
   return out;
 }
 
-std::vector<ClumpRecord> read_clumps(const std::string& path, InputFormat f) {
-  if (std::filesystem::is_directory(path)) throw InputError(path, "", "is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open file for reading");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_clumps(s.str(), path, f);
+std::vector<ClumpRecord> read_clumps(const std::string& path, InputFormat f) { return parse_clumps(read_whole(path), path, f); }
+
+Eigen::Vector3d file_origin(const ParticleFile& f) {
+  const auto it = f.meta.find("file_origin");
+  if (it == f.meta.end() || !it->is_array() || it->size() != 3) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d o;
+  for (int i = 0; i < 3; ++i) {
+    if (!(*it)[i].is_number()) return Eigen::Vector3d::Zero();
+    o[i] = (*it)[i].get<double>();
+  }
+  return o.allFinite() ? o : Eigen::Vector3d::Zero();
+}
+
+InputFormat detect_input_format(const std::string& path, const std::string& text, std::optional<InputFormat> given) {
+  if (given) return *given;
+  // The first lines that are not blank: enough to see a JSON object, Yade's header or LAMMPS's.
+  std::istringstream in(text);
+  std::string line;
+  std::size_t seen = 0;
+  bool first = true;
+  while (seen < 8 && std::getline(in, line)) {
+    const std::string t = trim(line);
+    if (t.empty()) continue;
+    if (first && t.front() == '{') return InputFormat::Particle;
+    if (first && lower(t).rfind("#format", 0) == 0) return InputFormat::YadeClumps;
+    // LAMMPS molecule files: a title line, then header lines such as "300 atoms".
+    const std::vector<std::string> w = split_ws(strip_comment(t));
+    if (!first && w.size() == 2 && w[1] == "atoms" && std::all_of(w[0].begin(), w[0].end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+      return InputFormat::LammpsMolecule;
+    first = false;
+    ++seen;
+  }
+  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  for (const char* e : {".json", ".xyzr", ".txt", ".csv", ".mol", ".molecule"})
+    if (ext == e) return input_format_of(path, {});
+  return InputFormat::Xyzr;  // no extension or another: plain x y z r lines (LIGGGHTS' sphere files)
+}
+
+
+std::vector<ClumpRecord> read_any_clumps(const std::string& path, std::optional<InputFormat> given) {
+  const std::string text = read_whole(path);
+  const InputFormat f = detect_input_format(path, text, given);
+  try {
+    return parse_clumps(text, path, f);
+  } catch (const InputError& e) {
+    // Which other format reads it, so the error says what to ask for.
+    for (InputFormat g : {InputFormat::YadeClumps, InputFormat::Csv, InputFormat::Xyzr, InputFormat::LammpsMolecule, InputFormat::Particle}) {
+      if (g == f || (f == InputFormat::Liggghts && g == InputFormat::Xyzr)) continue;
+      try {
+        (void)parse_clumps(text, path, g);
+      } catch (const Error&) {
+        continue;
+      }
+      throw InputError(e.source(), e.entry(), e.rule() + " (read as " + to_string(f) + "; the file reads as " + to_string(g) +
+                                                  ": --input-format " + to_string(g) + ")");
+    }
+    throw;
+  }
+}
+
+ClumpRecord read_any_clump(const std::string& path, std::optional<InputFormat> given, const std::string& id) {
+  return pick_clump(read_any_clumps(path, given), path, id);
 }
 
 ClumpRecord read_clump(const std::string& path, InputFormat f, const std::string& id) {
-  std::vector<ClumpRecord> all = read_clumps(path, f);
-  if (id.empty()) {
-    if (all.size() > 1)
-      throw InputError(path, "", "holds " + std::to_string(all.size()) + " clumps: choose one with --clump ID");
-    return std::move(all.front());
-  }
-  for (auto& r : all)
-    if (r.id == id) return std::move(r);
-  throw InputError(path, "clump " + id, "no clump with this id");
+  return pick_clump(read_clumps(path, f), path, id);
 }
+
 
 }  // namespace qsphere

@@ -68,6 +68,17 @@ nlohmann::json props_json(const ClumpProperties& c, const MassProperties& envelo
   return j;
 }
 
+void props_in_file_frame(nlohmann::json& j, const Eigen::Vector3d& origin) {
+  j["file_origin"] = {origin.x(), origin.y(), origin.z()};
+  auto shift = [&](nlohmann::json& v) {
+    for (int i = 0; i < 3; ++i) v[i] = v[i].get<double>() + origin[i];
+  };
+  shift(j["centroid"]);
+  shift(j["union"]["centroid"]);
+  shift(j["enveloping_sphere"]["centroid"]);
+  for (auto& cv : j["cavities"]) shift(cv["centroid"]);
+}
+
 nlohmann::json exact_profile_json(const ExactProfile& e, double tol) {
   nlohmann::json j;
   j["format"] = "qsphere-exact-profile/1";

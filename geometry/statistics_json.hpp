@@ -29,4 +29,9 @@ nlohmann::json mass_properties_json(const MassProperties& m, double scale, doubl
 /// sphere, with lengths × `scale` and masses × `density`, without "particle".
 nlohmann::json props_json(const ClumpProperties& c, const MassProperties& envelope, double scale, double density);
 
+/// A props record of a clump read about its bounding-box centre O, put in the file's frame:
+/// "file_origin" (O in the file's frame, output units) set to `origin` and every centroid
+/// (solid, union, enveloping sphere, cavities) moved by it.
+void props_in_file_frame(nlohmann::json& props, const Eigen::Vector3d& origin);
+
 }  // namespace qsphere

@@ -13,7 +13,7 @@ namespace qsphere::optimize {
 dem::ImpactOptions scene_impact_options(const dem::Scene& s, const std::string& particle_path) {
   const std::string path = particle_path.empty() ? s.particle_file : particle_path;
   if (path.empty()) throw InputError(s.source, "particle.file", "no particle: give particle.file or --particle");
-  return scene_impact_options(s, normalised(read_clump(path, input_format_or_particle(path)).file.particle), path);
+  return scene_impact_options(s, normalised(read_any_clump(path).file.particle), path);
 }
 
 dem::ImpactOptions scene_impact_options(const dem::Scene& s, const Particle& p, const std::string& path) {

@@ -438,9 +438,19 @@ TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   ASSERT_TRUE(WIFEXITED(status)) << "ended by the signal, not cleanly";
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_TRUE(fs::exists(dir_ / "ck.json"));
-  EXPECT_FALSE(fs::exists(dir_ / "out.json")) << "no half-written particle";
   const auto ck = nlohmann::json::parse(slurp(dir_ / "ck.json"));
   const std::uint64_t done = ck["state"]["evals"];
+  // Stopped in the search: the best particle so far, complete and marked; in the set-up: none.
+  if (done > 0) {
+    ASSERT_TRUE(fs::exists(dir_ / "out.json")) << "the best particle so far is kept";
+    const auto best = nlohmann::json::parse(slurp(dir_ / "out.json"));
+    EXPECT_EQ(best["meta"]["interrupted"], true);
+    EXPECT_EQ(best["meta"]["evaluations"], done);
+    EXPECT_EQ(best["spheres"].size(), 40u);
+    EXPECT_DOUBLE_EQ(best["meta"]["goal"].get<double>(), ck["state"]["goal"].get<double>());
+  } else {
+    EXPECT_FALSE(fs::exists(dir_ / "out.json"));
+  }
   fs::copy_file(dir_ / "ck.json", dir_ / "saved.json");
   // Resume with an evaluation budget just above what was done: it continues, then finishes,
   // writes the particle and removes the checkpoint.
@@ -1160,9 +1170,11 @@ TEST_F(Cli, YadeFileWithTwoClumpsGivesTwoResultsAndMeshNeedsAClumpId) {
   const double lens = 2 * M_PI * 0.25 * 2.5 / 3;
   EXPECT_NEAR(double(j["clumps"][0]["volume"]), 8 * M_PI / 3 - lens, 1e-12);
   EXPECT_NEAR(double(j["clumps"][1]["volume"]), M_PI / 6, 1e-13);
-  // O at each clump's box centre: clump 3's is (0.5, 0, 0) in the file's frame, its centroid 0.
+  // O at each clump's box centre: clump 3's is (0.5, 0, 0) in the file's frame; the centroid is
+  // reported in the file's frame, midway between the two balls.
   EXPECT_NEAR(double(j["clumps"][0]["file_origin"][0]), 0.5, 1e-15);
-  EXPECT_NEAR(double(j["clumps"][0]["centroid"][0]), 0.0, 1e-13);
+  EXPECT_NEAR(double(j["clumps"][0]["centroid"][0]), 0.5, 1e-13);
+  EXPECT_NEAR(double(j["clumps"][1]["centroid"][0]), 10.0, 1e-13);
   const Outcome m = run("mesh two.txt --input-format yade -o m.off");
   EXPECT_EQ(m.code, 2);
   EXPECT_NE(m.err.find("two.txt: holds 2 clumps: choose one with --clump ID"), std::string::npos) << m.err;
@@ -1174,14 +1186,14 @@ TEST_F(Cli, MalformedClumpFilesExitTwoNamingTheLineAndWriteNothing) {
   std::ofstream(dir_ / "bad.xyzr") << "0 0 0 1\n1 2\n";
   std::ofstream(dir_ / "bad.csv") << "x,y,z,r,mass\n0,0,0,1,2\n";
   std::ofstream(dir_ / "bad.mol") << "t\n1 atoms\n\nCoords\n\n1 0 0 0\n";
-  std::ofstream(dir_ / "bad.dat") << "0 0 0 1\n";
+  std::ofstream(dir_ / "bad.dat") << "0 0 0 1\n0 0\n";  // an unknown extension: read as x y z r
   struct Case {
     std::string args, want;
   };
   for (const Case& c : {Case{"props bad.xyzr -o out.txt", "bad.xyzr: line 2: expected 4 numbers x y z r, found 2 fields"},
                         Case{"mesh bad.csv -o out.off", "bad.csv: line 1: unknown column 'mass'"},
                         Case{"export bad.mol --format xyzr -o out.xyzr", "bad.mol: Diameters: missing section"},
-                        Case{"props bad.dat", "bad.dat: cannot tell the format from the extension '.dat'"},
+                        Case{"props bad.dat", "bad.dat: line 2: expected 4 numbers x y z r, found 2 fields"},
                         Case{"props bad.xyzr --input-format yade", "bad.xyzr: line 1: expected 5 fields x y z r clumpId"}}) {
     const Outcome r = run(c.args);
     EXPECT_EQ(r.code, 2) << c.args;

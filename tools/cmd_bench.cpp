@@ -11,6 +11,7 @@
 #include "geometry/depth_profile.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/mesh_integrals.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/surface_mesh.hpp"
 #include "tools/commands.hpp"
@@ -62,7 +63,7 @@ void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
   acc->add_option("-o,--output", a->output, "write the table to this file (atomically) instead of stdout");
   acc->callback([a, &g, &action] {
     action = [a, &g] {
-      const Particle p = read_particle(a->particle).particle;
+      const Particle p = read_any_clump(a->particle).file.particle;
       using clock = std::chrono::steady_clock;
       auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
       ExactOptions ref_o;

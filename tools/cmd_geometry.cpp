@@ -32,15 +32,15 @@ struct ClumpInput {
   std::string path, format, clump;
   void add(CLI::App* cmd) {
     cmd->add_option("particle", path, "particle or clump file (.json, .xyzr/.txt, .csv, .mol; see --input-format)")->required();
-    cmd->add_option("--input-format", format, "particle | xyzr | csv | yade | liggghts | lammps (default: by extension)")
+    cmd->add_option("--input-format", format, "particle | xyzr | csv | yade | liggghts | lammps (default: by the content, else the extension)")
         ->check(CLI::IsMember({"particle", "xyzr", "csv", "yade", "liggghts", "lammps"}));
     cmd->add_option("--clump", clump, "the clump id, for files holding several (Yade textClumps, CSV with a clump column)");
   }
-  InputFormat input_format() const {
-    return input_format_of(path, format.empty() ? std::optional<InputFormat>() : parse_input_format(format));
+  std::optional<InputFormat> input_format() const {
+    return format.empty() ? std::optional<InputFormat>() : parse_input_format(format);
   }
   std::vector<ClumpRecord> all() const {
-    std::vector<ClumpRecord> r = read_clumps(path, input_format());
+    std::vector<ClumpRecord> r = read_any_clumps(path, input_format());
     if (!clump.empty()) {
       for (auto& c : r)
         if (c.id == clump) return {std::move(c)};
@@ -48,7 +48,7 @@ struct ClumpInput {
     }
     return r;
   }
-  ClumpRecord one() const { return read_clump(path, input_format(), clump); }
+  ClumpRecord one() const { return read_any_clump(path, input_format(), clump); }
   // The name of a clump in output: the file, and its id when it has one.
   std::string name(const ClumpRecord& c) const { return c.id.empty() ? path : path + " (clump " + c.id + ")"; }
 };
@@ -95,8 +95,8 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
         j["particle"] = a->in.path;
         if (!c.id.empty()) j["clump"] = c.id;
         if (c.file.meta.contains("file_origin")) {
-          const Eigen::Vector3d fo = c.file_origin * a->scale;
-          j["file_origin"] = {fo.x(), fo.y(), fo.z()};
+          // Computed about the clump's bounding-box centre O, reported in the file's frame.
+          props_in_file_frame(j, file_origin(c.file) * a->scale);
         }
         if (a->json) {
           records.push_back(std::move(j));
@@ -132,8 +132,9 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
           o << buf;
         }
         if (j.contains("file_origin")) {
-          std::snprintf(buf, sizeof buf, "O in the file's frame: %.17g %.17g %.17g\n", double(j["file_origin"][0]),
-                        double(j["file_origin"][1]), double(j["file_origin"][2]));
+          std::snprintf(buf, sizeof buf,
+                        "centroids in the file's frame; O (the bounding box's centre, about which rho is measured): %.17g %.17g %.17g\n",
+                        double(j["file_origin"][0]), double(j["file_origin"][1]), double(j["file_origin"][2]));
           o << buf;
         }
         o << "inertia of the solid about its centroid:\n";
@@ -196,7 +197,10 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
       const TriangleMesh m = outer ? mesh_outer_surface(geometry, {a->tolerance}) : mesh_union(geometry.particle(), {a->tolerance});
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const MeshReport r = outer ? check_mesh(m, geometry) : check_union_mesh(m, geometry.particle());
-      const std::string text = mesh_to_string(m, ext);
+      // Built about the clump's O, written in the file's frame (0 for qsphere particle files).
+      TriangleMesh in_file = m;
+      for (auto& v : in_file.vertices) v += file_origin(c.file);
+      const std::string text = mesh_to_string(in_file, ext);
       write_file_atomic(a->output, text);
       const double R = geometry.enveloping_radius();
       char buf[512];
@@ -257,8 +261,21 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
       o.density = a->density;
       const bool needs_mass = o.format == ClumpFormat::LammpsMolecule || o.format == ClumpFormat::DemeCsv;
       // The solid of any clump: the radial solid, or the union with its cavities filled.
-      const MassProperties m = needs_mass ? clump_properties(geometry).solid : MassProperties{};
-      const auto files = export_clump(geometry.particle(), m, o);
+      MassProperties m = needs_mass ? clump_properties(geometry).solid : MassProperties{};
+      // In the file's frame: the clump was read about its bounding-box centre (file_origin).
+      Particle in_file = geometry.particle();
+      const Eigen::Vector3d origin = file_origin(c.file);
+      for (auto& sp : in_file.spheres) sp.centre += origin;
+      m.centroid += origin;
+      const auto files = export_clump(in_file, m, o);
+      if (needs_mass) {
+        const Eigen::Vector3d at = m.centroid * o.scale;
+        std::fprintf(stderr,
+                     "export: %s coordinates are in the principal frame about the centroid, which is at %.17g %.17g %.17g in the "
+                     "input's frame (output units); principal axes (columns):\n",
+                     a->format.c_str(), at.x(), at.y(), at.z());
+        for (int i = 0; i < 3; ++i) std::fprintf(stderr, "  %.17g %.17g %.17g\n", m.axes(i, 0), m.axes(i, 1), m.axes(i, 2));
+      }
       for (const auto& f : files) write_file_atomic(a->output + f.suffix, f.content);
       return 0;
     };

@@ -15,12 +15,14 @@
 #include "dem/scene.hpp"
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/version.hpp"
 #include "geometry/particle_geometry.hpp"
 #include "optimize/particle_optimize.hpp"
 #include "optimize/shape_checkpoint.hpp"
 #include "optimize/shape_optimizer.hpp"
+#include "tools/data_dir.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {
@@ -98,7 +100,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       const StopOnSignal stop;
       optimize::check_options(a->o);  // before any file is read, as always
       const EmbreeDevice device;
-      const ParticleFile rf = read_particle(a->reference);
+      const ParticleFile rf = read_any_clump(a->reference).file;
       std::optional<optimize::CheckpointFile> saved;
       if (!a->checkpoint.empty() && std::filesystem::exists(a->checkpoint))
         saved = optimize::parse_checkpoint(read_text(a->checkpoint), a->checkpoint);
@@ -108,12 +110,21 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
       const optimize::ParticleOptimizeResult r =
           optimize::optimize_particle(rf, a->reference, a->o, device, saved ? &*saved : nullptr, a->checkpoint);
       if (r.interrupted) {
+        const auto evals = (unsigned long long)r.checkpoint.checkpoint.state.evals;
+        // A stop before the first evaluation has no particle to give.
+        if (evals > 0) {
+          write_file_atomic(a->output, particle_to_json(r.particle));
+          std::fprintf(stderr, "qsphere: interrupted after %llu evaluations; the best particle so far (training error %.3g %%, not checked "
+                       "on held-out rays) written to %s, marked \"interrupted\"\n",
+                       evals, 100 * r.checkpoint.checkpoint.state.goal, a->output.c_str());
+        } else {
+          std::fprintf(stderr, "qsphere: interrupted before the first evaluation; no particle written\n");
+        }
         if (a->checkpoint.empty()) {
-          std::fprintf(stderr, "qsphere: interrupted; nothing written (use --checkpoint to resume)\n");
+          std::fprintf(stderr, "qsphere: no checkpoint (use --checkpoint to resume)\n");
         } else {
           write_file_atomic(a->checkpoint, optimize::checkpoint_json(r.checkpoint));
-          std::fprintf(stderr, "qsphere: interrupted after %llu evaluations; state saved to %s\n",
-                       (unsigned long long)r.checkpoint.checkpoint.state.evals, a->checkpoint.c_str());
+          std::fprintf(stderr, "qsphere: state saved to %s\n", a->checkpoint.c_str());
         }
         return 130;
       }
@@ -134,7 +145,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
       "printed beside ours.");
   struct Args {
     std::vector<std::string> files;
-    std::string format = "md", paper = std::string(QSPHERE_DATA_DIR) + "/paper/table1.csv", csv, names, output;
+    std::string format = "md", paper = (data_dir() / "paper/table1.csv").string(), csv, names, output;
     int bins = 0;
   };
   auto a = std::make_shared<Args>();
@@ -155,7 +166,7 @@ void add_table1(CLI::App& app, const GlobalOptions&, Action& action) {
           throw InputError("--names", a->names, "give one name per file (" + std::to_string(a->files.size()) + ")");
       }
       std::vector<ParticleFile> pf;
-      for (const auto& f : a->files) pf.push_back(read_particle(f));
+      for (const auto& f : a->files) pf.push_back(read_any_clump(f).file);
       int bins = a->bins;
       if (bins <= 0 && pf.size() > 1 && pf[1].meta.contains("parameters") && pf[1].meta["parameters"].contains("bins"))
         bins = pf[1].meta["parameters"]["bins"];

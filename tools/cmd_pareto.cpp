@@ -18,6 +18,7 @@
 #include "dem/ensemble.hpp"
 #include "dem/scene.hpp"
 #include "geometry/error.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/particle_io.hpp"
 #include "tools/commands.hpp"
 #include "tools/impact_comparison.hpp"
@@ -187,7 +188,7 @@ void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action) {
       if (scene.mass_model == dem::MassModel::solid)
         throw InputError(a->scene, scene.where("particle.mass"),
                          "the contact goal needs a mass model that does not change with the shape (enveloping-sphere or given)");
-      read_particle(a->reference);  // a bad reference is named before anything runs
+      read_any_clump(a->reference);  // a bad reference is named before anything runs
       std::vector<std::string> weights;
       std::stringstream ws(a->weights);
       for (std::string w; std::getline(ws, w, ',');) {

@@ -10,6 +10,7 @@
 #include "geometry/error.hpp"
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_geometry.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/sphere_neighbours.hpp"
 #include "geometry/statistics_json.hpp"
@@ -135,7 +136,7 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto t0 = std::chrono::steady_clock::now();
       a->o.measure = a->measure == "paper-angles" ? Measure::PaperAngles : Measure::SolidAngle;
       if (a->range.size() == 2) a->o.range = std::make_pair(a->range[0], a->range[1]);
-      const ParticleGeometry geometry(read_particle(a->particle).particle, EmbreeDevice(), a->particle);
+      const ParticleGeometry geometry(read_any_clump(a->particle).file.particle, EmbreeDevice(), a->particle);
       if (a->exact) {
         ExactOptions eo;
         eo.tol = a->tol;

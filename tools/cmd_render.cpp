@@ -4,6 +4,7 @@
 
 #include "geometry/error.hpp"
 #include "geometry/particle_geometry.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/render.hpp"
 #include "tools/commands.hpp"
@@ -30,7 +31,7 @@ void add_render(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("--colour", a->colour, "plain | radius | depth")->capture_default_str()->check(CLI::IsMember({"plain", "radius", "depth"}));
   cmd->callback([a, &action] {
     action = [a] {
-      const ParticleFile pf = read_particle(a->particle);
+      const ParticleFile pf = read_any_clump(a->particle).file;
       RenderOptions o;
       o.size = a->size;
       o.view = Eigen::Vector3d(a->view[0], a->view[1], a->view[2]);

@@ -16,6 +16,7 @@
 #include "geometry/counter_rng.hpp"
 #include "geometry/error.hpp"
 #include "geometry/particle_io.hpp"
+#include "tools/data_dir.hpp"
 #include "tools/commands.hpp"
 #include "tools/study_plan.hpp"
 #include "tools/study_realisations.hpp"
@@ -114,7 +115,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       "--equivalent-weight against the scene, same budget): particles/<s>-star.json, their exact\n"
       "profiles, supports and impacts, rows in Tables 1-2 and the report's last section.");
   struct Args {
-    std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml", out;
+    std::string scene = (data_dir() / "scenes/paper.toml").string(), out;
     std::uint64_t impacts = 10000, seed = 1, rays = 0, optimize_evals = 0, realisations = 1;
     double optimize_seconds = 10, equivalent_weight = 1;
     int jobs = 0;
@@ -142,7 +143,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->callback([a, &g, &action] {
     action = [a, &g] {
       const auto t_start = std::chrono::steady_clock::now();
-      const fs::path out = a->out, data = QSPHERE_DATA_DIR;
+      const fs::path out = a->out, data = data_dir();
       if (!fs::exists(a->scene)) throw InputError(a->scene, "", "scene file not found");
       const dem::Scene scene = dem::load_scene(a->scene);
       // The study varies the orientation sampling (under --seed) and the mass model itself.

@@ -8,6 +8,7 @@
 
 #include "geometry/direction_lines.hpp"
 #include "geometry/error.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/radial_depth.hpp"
 #include "tools/commands.hpp"
@@ -32,7 +33,7 @@ void add_rho(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->add_option("-o,--output", *output, "write to this file (atomically) instead of stdout");
   cmd->callback([=, &action] {
     action = [=] {
-      const ParticleFile pf = read_particle(*particle);
+      const ParticleFile pf = read_any_clump(*particle).file;
       const std::string text = read_text(*dir_file);
       const auto dirs = parse_direction_lines(text, *dir_file == "-" ? "<stdin>" : *dir_file, *angles);
       RayCaster caster(pf.particle);

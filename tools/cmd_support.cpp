@@ -12,6 +12,7 @@
 #include "dem/single_contact.hpp"
 #include "geometry/counter_rng.hpp"
 #include "geometry/error.hpp"
+#include "geometry/clump_io.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/support.hpp"
 #include "geometry/version.hpp"
@@ -69,7 +70,7 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
     action = [a] {
       const auto t0 = std::chrono::steady_clock::now();
       const dem::Scene scene = dem::load_scene(a->scene);
-      const Particle p = normalised(read_particle(a->particle).particle);
+      const Particle p = normalised(read_any_clump(a->particle).file.particle);
       optimize::SupportReportOptions o;
       o.measure = a->measure;
       o.normals = a->normals;
