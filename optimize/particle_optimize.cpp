@@ -120,6 +120,17 @@ ParticleOptimizeResult optimize_particle(const ParticleFile& rf, const std::stri
   if (r.interrupted) {
     out.interrupted = true;
     out.checkpoint.checkpoint = r.checkpoint;
+    // The best particle so far, marked: its error is the search's training estimate only.
+    out.particle.particle = r.particle;
+    out.particle.meta = {{"generator", "hro-shape"},
+                         {"interrupted", true},
+                         {"note", "interrupted before the search ended: no held-out check; resume with --checkpoint"},
+                         {"reference", reference_source},
+                         {"seed", a.seed},
+                         {"goal", r.checkpoint.state.goal},
+                         {"histogram_error_training_percent", 100 * r.checkpoint.state.goal},
+                         {"evaluations", r.checkpoint.state.evals},
+                         {"version", kVersion}};
     return out;
   }
   out.particle.particle = r.particle;

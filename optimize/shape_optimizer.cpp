@@ -150,6 +150,10 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
     out.interrupted = true;
     out.checkpoint = {chains[chosen].seed, chains[chosen].result.state};
     out.chosen_start = chosen;
+    // The best point so far, unchecked (no held-out error): what a stopped run can still give.
+    out.particle = chains[chosen].problem->particle();
+    out.state = chains[chosen].result.state;
+    out.stop_reason = "interrupted";
     return out;
   }
   // Held out: the exact histogram of each chain's result on the reference's bins (and with a

@@ -24,6 +24,8 @@ add_executable(qsphere_tests
   test_study_realisations.cpp
   test_union_mass.cpp
   test_clump_io.cpp
+  test_time_step.cpp
+  test_interface.cpp
   # Tested on synthetic summaries; a source of the qsphere command, compiled here again so that
   # the command's cold build (tools/quickstart) does not wait for a library of its own.
   ${PROJECT_SOURCE_DIR}/tools/study_realisations.cpp
@@ -51,6 +53,15 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   gtest_discover_tests(qsphere_mpi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1500
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=0:exitcode=23")
 endif()
+
+# The docs' generated command-line reference is current, and the installed program works from
+# its prefix.
+add_test(NAME Docs.CliReferenceIsCurrent COMMAND bash ${PROJECT_SOURCE_DIR}/tools/cli_reference $<TARGET_FILE:qsphere> --check)
+if(QSPHERE_BUILD_PYTHON)
+  set(qsphere_install_python ${Python_EXECUTABLE})
+endif()
+add_test(NAME Install.InstalledProgramFindsItsDataAndModule
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_BINARY_DIR} "${qsphere_install_python}")
 
 if(QSPHERE_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -19,3 +19,10 @@ target_link_libraries(qsphere PRIVATE qsphere_cli_support qsphere::geometry qsph
 # mode): two unity batches of 8 parse it twice instead of twelve times and keep both cores busy (a
 # cold build of this target: 105 s → 38 s on the 2-core machine).
 set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+
+# cmake --install: the program in bin/, its data and plotting scripts in share/qsphere/ (found
+# beside the binary: tools/data_dir.hpp), so the installed program outlives the source tree.
+install(TARGETS qsphere RUNTIME DESTINATION bin)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION share/qsphere/data
+        PATTERN fuzz EXCLUDE PATTERN invalid EXCLUDE PATTERN hard EXCLUDE)
+install(FILES plot_study.py plot_accuracy.py DESTINATION share/qsphere/tools)

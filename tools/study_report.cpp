@@ -17,6 +17,7 @@
 #include "dem/material.hpp"
 #include "geometry/error.hpp"
 #include "geometry/version.hpp"
+#include "tools/data_dir.hpp"
 #include "tools/commands.hpp"
 #include "tools/impact_comparison.hpp"
 #include "tools/study_realisations.hpp"
@@ -236,7 +237,7 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
                          std::size_t realisations, double equivalent_weight) {
   std::ostringstream r;
   // The paper's published values (data/paper/): Table 1 by sample row, Table 2 likewise.
-  const fs::path data = QSPHERE_DATA_DIR;
+  const fs::path data = data_dir();
   // Each sample's values of the named columns, NaN where empty.
   auto paper_rows = [&](const char* file, std::vector<std::string_view> names) {
     std::map<std::string, std::vector<double>> rows;
