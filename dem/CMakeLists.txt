@@ -11,6 +11,7 @@ add_library(qsphere_dem
   realisation_statistics.cpp
   impact_summary.cpp
   time_step.cpp
+  two_sample.cpp
 )
 add_library(qsphere::dem ALIAS qsphere_dem)
 target_include_directories(qsphere_dem PUBLIC ${PROJECT_SOURCE_DIR})

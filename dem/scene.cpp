@@ -417,6 +417,82 @@ Scene parse_scene(std::string_view text, const std::string& source) {
   return s;
 }
 
+namespace {
+toml::table parse_toml(std::string_view text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(source, "line " + std::to_string(e.source().begin.line), std::string(e.description()));
+  }
+}
+std::vector<std::string> split_key(const std::string& key) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) parts.push_back(key.substr(start, dot - start));
+  parts.push_back(key.substr(start));
+  for (const auto& p : parts)
+    if (p.empty()) throw InputError(key, "", "a scene key is dotted names, such as effects.friction");
+  return parts;
+}
+void collect_keys(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string full = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = v.as_table()) collect_keys(*sub, full, out);
+    else out.push_back(full);
+  }
+}
+}  // namespace
+
+std::string scene_text_with(std::string_view text, const std::string& source, const std::string& key, const std::string& value) {
+  toml::table root = parse_toml(text, source);
+  const std::vector<std::string> parts = split_key(key);
+  toml::table* t = &root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* n = t->get(parts[i]);
+    if (!n) {
+      if (value.empty()) return std::string(text);  // removing what is not there
+      n = &t->insert_or_assign(parts[i], toml::table{}).first->second;
+    }
+    if (!n->is_table()) throw InputError(key, "", parts[i] + " is not a table");
+    t = n->as_table();
+  }
+  if (value.empty()) {
+    t->erase(parts.back());
+  } else {
+    toml::table v;
+    try {
+      v = toml::parse("v = " + value);
+    } catch (const toml::parse_error& e) {
+      throw InputError(key, "", "not a TOML value: " + value);
+    }
+    t->insert_or_assign(parts.back(), *v.get("v"));
+  }
+  std::ostringstream out;
+  out << root << "\n";
+  return out.str();
+}
+
+std::string scene_value(std::string_view text, const std::string& source, const std::string& key) {
+  const toml::table root = parse_toml(text, source);
+  const toml::node* n = &root;
+  for (const auto& p : split_key(key)) {
+    const toml::table* t = n->as_table();
+    n = t ? t->get(p) : nullptr;
+    if (!n) return "";
+  }
+  std::ostringstream out;
+  if (n->is_table()) out << *n->as_table();
+  else if (n->is_array()) out << *n->as_array();
+  else n->visit([&](const auto& v) { out << v; });
+  return out.str();
+}
+
+std::vector<std::string> scene_keys(std::string_view text, const std::string& source) {
+  std::vector<std::string> out;
+  collect_keys(parse_toml(text, source), "", out);
+  return out;
+}
+
 const char* name(Damping d) { return name_in_table(d); }
 const char* name(Tangential t) { return name_in_table(t); }
 const char* name(Rotation r) { return name_in_table(r); }
@@ -503,7 +579,7 @@ std::vector<Eigen::Quaterniond> impact_orientations(const Scene& s, std::uint64_
   if (!s.orientation_file.empty()) {
     std::vector<Eigen::Quaterniond> q = read_orientations(s.orientation_file);
     if (count > q.size())
-      throw InputError("--count", "", "the orientation file " + s.orientation_file + " has only " + std::to_string(q.size()) +
+      throw InputError("--impacts", "", "the orientation file " + s.orientation_file + " has only " + std::to_string(q.size()) +
                                           " orientations");
     if (count) q.resize(count);
     return q;

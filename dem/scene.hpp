@@ -85,6 +85,19 @@ void apply_overrides(Scene& s, const SceneOverrides& o, const std::string& prefi
 Scene parse_scene(std::string_view text, const std::string& source);
 Scene load_scene(const std::string& path);
 
+/// The scene text `text` (named `source` in errors) with the key `key` ("effects.friction",
+/// dotted as in the docs) set to `value`, a TOML value as text (0.3, "coulomb", [0, 0, -9.81],
+/// true), the tables made as needed; an empty `value` removes the key. The result is TOML text to
+/// parse_scene, which checks it by the scene's rules. InputError naming `key` for a value that is
+/// not TOML or a path through a key that is not a table.
+std::string scene_text_with(std::string_view text, const std::string& source, const std::string& key, const std::string& value);
+
+/// The value of `key` in the scene text as TOML text, or "" when the text does not set it.
+std::string scene_value(std::string_view text, const std::string& source, const std::string& key);
+
+/// The keys the scene text sets, dotted, sorted.
+std::vector<std::string> scene_keys(std::string_view text, const std::string& source);
+
 /// The particle solid's mass properties per unit density in units of R, about O in the particle
 /// frame (geometry's mass_properties of the normalised particle): what mass = "solid" needs.
 struct UnitSolid {

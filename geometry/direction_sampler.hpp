@@ -55,7 +55,7 @@ struct DirectionSampler {
 };
 
 inline std::string to_string(Measure m) {
-  return m == Measure::SolidAngle ? "solid-angle" : "paper-angles";
+  return m == Measure::SolidAngle ? "uniform" : "paper-angles";
 }
 
 }  // namespace qsphere

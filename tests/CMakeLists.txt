@@ -34,6 +34,7 @@ target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb)
 target_compile_definitions(qsphere_tests PRIVATE
   QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  QSPHERE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   QSPHERE_BIN="$<TARGET_FILE:qsphere>")
 add_dependencies(qsphere_tests qsphere)
 gtest_discover_tests(qsphere_tests DISCOVERY_TIMEOUT 60)
@@ -76,6 +77,6 @@ if(QSPHERE_BUILD_PYTHON)
     add_test(NAME Python.${name}
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
     set_tests_properties(Python.${name} PROPERTIES TIMEOUT 600
-      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;QSPHERE_EXE=$<TARGET_FILE:qsphere>;QSPHERE_DATA=${PROJECT_SOURCE_DIR}/data;QSPHERE_EXAMPLES=${PROJECT_SOURCE_DIR}/tools/examples;PYTHONDONTWRITEBYTECODE=1")
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;QSPHERE_EXE=$<TARGET_FILE:qsphere>;QSPHERE_DATA=${PROJECT_SOURCE_DIR}/data;QSPHERE_SOURCE=${PROJECT_SOURCE_DIR};QSPHERE_EXAMPLES=${PROJECT_SOURCE_DIR}/tools/examples;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()

@@ -189,7 +189,7 @@ TEST_F(Cli, EveryWriterReportsAFullDiskAndLeavesNoFile) {
       {"generate regular --seed 1 -o out.json", "out.json"},
       {"rho ref.json --directions dirs.txt -o out.txt", "out.txt"},
       {"profile ref.json --rays 1000 -o out.txt", "out.txt"},
-      {"profile ref.json --exact --tol 1e-6 -o out.txt", "out.txt"},
+      {"profile ref.json --exact --tolerance 1e-6 -o out.txt", "out.txt"},
       {"props ref.json -o out.txt", "out.txt"},
       {"mesh ref.json --tolerance 0.05 -o out.off", "out.off"},
       {"export ref.json --format yade -o out.py", "out.py"},
@@ -197,9 +197,9 @@ TEST_F(Cli, EveryWriterReportsAFullDiskAndLeavesNoFile) {
       {"render ref.json --size 32 -o out.png", "out.png"},
       {"table1 ref.json -o out.md", "out.md"},
       {"table1 ref.json --csv out.csv", "out.csv"},
-      {"impact " + data + "/scenes/paper.toml --particle ref.json --count 20 -o out", "out/impacts.csv"},
+      {"impact " + data + "/scenes/paper.toml --particle ref.json --impacts 20 -o out", "out/impacts.csv"},
       {"optimize --reference ref.json --n 40 --max-evals 50 --rays 2000 -o out.json", "out.json"},
-      {"bench dem " + data + "/scenes/sphere.toml --count 2 --timing 2 -o out.txt", "out.txt"},
+      {"bench dem " + data + "/scenes/sphere.toml --impacts 2 --timing 2 -o out.txt", "out.txt"},
   };
   // The limit holds for the command alone; its messages go through a pipe to a process without it.
   const fs::path script = fs::temp_directory_path() / ("qsphere_full_disk_" + std::to_string(getpid()) + ".sh");
@@ -302,7 +302,10 @@ TEST_F(Cli, ExactProfilePropsMeshAndExportWriteTheirFiles) {
   for (const char* f : {"xyzr", "liggghts", "yade", "lammps", "deme", "vtp"})
     EXPECT_EQ(run(std::string("export p.json --scale 0.0025 --format ") + f + " -o c." + f).code, 0) << f;
   EXPECT_TRUE(fs::exists(dir_ / "c.deme.props.txt"));
-  EXPECT_EQ(files_in_dir(), 1u + 5u + 6u + 1u);
+  // The particle, 5 meshes, 6 exports, DEM-Engine's mass file, and the ready commands: LIGGGHTS
+  // .in, Yade .py, LAMMPS .in and .body, DEM-Engine .cpp.
+  for (const char* s : {"c.liggghts.in", "c.yade.py", "c.lammps.in", "c.lammps.body", "c.deme.cpp"}) EXPECT_TRUE(fs::exists(dir_ / s)) << s;
+  EXPECT_EQ(files_in_dir(), 1u + 5u + 6u + 1u + 5u);
 }
 
 TEST_F(Cli, ParticleWithAHoleHasNoOuterSurfaceMeshButAUnionMeshAndMassProperties) {
@@ -331,14 +334,14 @@ TEST_F(Cli, ParticleWithAHoleHasNoOuterSurfaceMeshButAUnionMeshAndMassProperties
   // Impacts with the solid's mass: the ball's own, 2200 kg/m³ × (4/3)π(0.3 · 2.5 mm)³ (the
   // paper scene), its inertia 2/5 m r² about its centre; and a clump read from an xyzr file.
   const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
-  const Outcome i = run("impact " + scene + " --particle hole.json --mass solid --count 2 -o imp");
+  const Outcome i = run("impact " + scene + " --particle hole.json --mass solid --impacts 2 -o imp");
   ASSERT_EQ(i.code, 0) << i.err;
   const auto sj = nlohmann::json::parse(slurp(dir_ / "imp" / "summary.json"));
   const double rb = 0.3 * 2.5e-3, m = 2200 * 4.0 / 3.0 * M_PI * rb * rb * rb;
   EXPECT_NEAR(double(sj["scene"]["mass_kg"]), m, 1e-12 * m);
   EXPECT_NEAR(double(sj["scene"]["inertia_kg_m2"][0]), 0.4 * m * rb * rb, 1e-11 * m * rb * rb);
   std::ofstream(dir_ / "dumbbell.xyzr") << "0 0 0 1\n1.5 0 0 0.8\n";
-  EXPECT_EQ(run("impact " + scene + " --particle dumbbell.xyzr --mass solid --count 2 -o imp2").code, 0);
+  EXPECT_EQ(run("impact " + scene + " --particle dumbbell.xyzr --mass solid --impacts 2 -o imp2").code, 0);
 }
 
 TEST_F(Cli, ImpactsThatReachTheTimeLimitAreNamedBesideTheStatistics) {
@@ -358,7 +361,7 @@ TEST_F(Cli, ImpactsThatReachTheTimeLimitAreNamedBesideTheStatistics) {
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "imp" / "summary.json"))["incomplete"], 3);
   // A scene whose impacts all end says nothing of the kind.
   const Outcome fine = run("impact " + std::string(QSPHERE_DATA_DIR) +
-                           "/scenes/sphere.toml --count 3 -o imp2 --quiet");
+                           "/scenes/sphere.toml --impacts 3 -o imp2 --quiet");
   ASSERT_EQ(fine.code, 0) << fine.err;
   EXPECT_EQ(fine.err.find("time limit"), std::string::npos) << fine.err;
 }
@@ -624,9 +627,9 @@ TEST_F(Cli, ParetoOnASmallCaseTabulatesEachWeightAgainstItsImpacts) {
 TEST_F(Cli, GlobalOptionsAreAcceptedAfterTheSubcommand) {
   const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
   const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
-  const Outcome after = run("impact " + scene + " --particle " + ref + " --count 20 --threads 1 -o late");
+  const Outcome after = run("impact " + scene + " --particle " + ref + " --impacts 20 --threads 1 -o late");
   ASSERT_EQ(after.code, 0) << after.err;
-  const Outcome before = run("--threads 1 impact " + scene + " --particle " + ref + " --count 20 -o early");
+  const Outcome before = run("--threads 1 impact " + scene + " --particle " + ref + " --impacts 20 -o early");
   ASSERT_EQ(before.code, 0) << before.err;
   EXPECT_EQ(slurp(dir_ / "late/impacts.csv"), slurp(dir_ / "early/impacts.csv"));
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "late/summary.json"))["run"]["threads"], 1);
@@ -771,14 +774,14 @@ TEST_F(Cli, APlanParentVariableOutsideAPlanIsHarmlessUnlessItsRunnerIsGone) {
 TEST_F(Cli, HelpDescribesTheMeasures) {
   const Outcome r = run("profile --help");
   EXPECT_EQ(r.code, 0);
-  EXPECT_NE(r.out.find("solid-angle"), std::string::npos);
+  EXPECT_NE(r.out.find("uniform | paper-angles"), std::string::npos);
   EXPECT_NE(r.out.find("paper-angles"), std::string::npos);
 }
 
 TEST_F(Cli, ImpactIsByteIdenticalAtAnyThreadCount) {
   const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
-  ASSERT_EQ(run("--threads 1 impact '" + scene + "' --count 300 --seed 5 -o one").code, 0);
-  const Outcome r = run("--threads 2 impact '" + scene + "' --count 300 --seed 5 -o two");
+  ASSERT_EQ(run("--threads 1 impact '" + scene + "' --impacts 300 --seed 5 -o one").code, 0);
+  const Outcome r = run("--threads 2 impact '" + scene + "' --impacts 300 --seed 5 -o two");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(dir_ / "one/impacts.csv");
   EXPECT_EQ(csv, slurp(dir_ / "two/impacts.csv"));

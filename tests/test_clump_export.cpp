@@ -130,7 +130,9 @@ TEST(ClumpExport, LammpsMoleculeIsInThePrincipalFrameWithExactMass) {
 TEST(ClumpExport, DemEngineCsvIsInThePrincipalFrameWithMassFile) {
   const Fixture f;
   const auto files = f.run(ClumpFormat::DemeCsv);
-  ASSERT_EQ(files.size(), 2u);
+  ASSERT_EQ(files.size(), 3u);  // the CSV, the mass file, the LoadClumpType call
+  EXPECT_EQ(files[2].suffix, ".cpp");
+  EXPECT_NE(files[2].content.find("DEMSim.LoadClumpType("), std::string::npos);
   EXPECT_EQ(files[0].content.substr(0, 8), "x,y,z,r\n");
   const auto r = rows(files[0].content.substr(8), ',');
   ASSERT_EQ(r.size(), f.p.spheres.size());

@@ -65,8 +65,8 @@ const std::string kReference = std::string(QSPHERE_DATA_DIR) + "/particles/refer
 
 TEST_F(Mpi, ImpactOnTwoRanksIsByteIdenticalToOneProcess) {
   // 301 impacts: blocks of 150 and 151, so an off-by-one at the seam would show.
-  ASSERT_EQ(run(0, "--threads 2 impact '" + kScene + "' --count 301 --seed 7 -o one").code, 0);
-  const Outcome r = run(2, "impact '" + kScene + "' --count 301 --seed 7 -o two");
+  ASSERT_EQ(run(0, "--threads 2 impact '" + kScene + "' --impacts 301 --seed 7 -o one").code, 0);
+  const Outcome r = run(2, "impact '" + kScene + "' --impacts 301 --seed 7 -o two");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(slurp(dir_ / "one/impacts.csv"), slurp(dir_ / "two/impacts.csv"));
   auto s1 = nlohmann::json::parse(slurp(dir_ / "one/summary.json")), s2 = nlohmann::json::parse(slurp(dir_ / "two/summary.json"));

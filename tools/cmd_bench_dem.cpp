@@ -23,7 +23,7 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
   auto* cmd = bench.add_subcommand("dem", "impact accuracy (f_max, t_contact, energy) against time per impact, per dt");
   cmd->footer(
       "Errors are relative, per impact against the same orientation at dt = 1e-10 s, over\n"
-      "--count orientations of the scene (mean and max); energy is |dE|/E of the run itself, with\n"
+      "--impacts orientations of the scene (mean and max); energy is |dE|/E of the run itself, with\n"
       "the scene's endpoint correction and (plain) without it.\n"
       "Time per impact is the wall time of --timing impacts divided by their number, on all threads.");
   struct Args {
@@ -33,7 +33,8 @@ void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("scene", a->scene, "scene file (TOML)")->capture_default_str();
   cmd->add_option("--particle", a->particle, "particle file (overrides the scene's)");
-  cmd->add_option("--count", a->count, "orientations compared with the converged run")->capture_default_str()->check(in_range(1, 100000));
+  cmd->add_option("--impacts", a->count, "impacts (orientations) compared with the converged run")->capture_default_str()->check(in_range(1, 100000));
+  former_name(cmd, "--count", "--impacts", a->count)->check(in_range(1, 100000));
   cmd->add_option("--timing", a->timing, "impacts timed per step size")->capture_default_str()->check(in_range(1, 10000000));
   cmd->add_option("--csv", a->csv, "also write the table as CSV");
   cmd->add_option("-o,--output", a->output, "write the table to this file (atomically) instead of stdout");

@@ -1,7 +1,11 @@
 // `qsphere generate regular`: the paper's reference particle. Normalised units.
 // Thread-safety: single-threaded CLI.
+#include <cmath>
+#include <cstdio>
 #include <memory>
 
+#include "geometry/embree_device.hpp"
+#include "geometry/particle_geometry.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/regular_particle.hpp"
 #include "tools/commands.hpp"
@@ -30,7 +34,37 @@ void add_generate(CLI::App& app, const GlobalOptions&, Action& action) {
   reg->callback([o, out, grid, &action] {
     action = [o, out, grid] {
       o->grid = *grid == "icosphere" ? GridKind::Icosphere : GridKind::Fibonacci;
-      write_file_atomic(*out, particle_to_json(generate_regular_particle(*o)));
+      const ParticleFile pf = generate_regular_particle(*o);
+      write_file_atomic(*out, particle_to_json(pf));
+      // A radius too small for N leaves holes between the subspheres: the exact commands refuse
+      // such a particle later. Say so now, with the smallest radius (same N, depth, seed) that
+      // closes the outer surface, found by bisection on the radial-graph check.
+      const EmbreeDevice device;
+      auto closed = [&](double radius) {
+        RegularParticleOptions t = *o;
+        t.radius = radius;
+        return ParticleGeometry(generate_regular_particle(t).particle, device, "generate").radial_graph().radial_graph;
+      };
+      if (!ParticleGeometry(pf.particle, device, *out).radial_graph().radial_graph) {
+        double lo = o->radius, hi = 1 - o->depth;
+        if (!closed(hi)) {
+          std::fprintf(stderr, "generate: warning: %s: the outer surface has holes or overhangs (not a closed radial graph from O), "
+                       "which profile --exact, props' radial solid and mesh --surface outer refuse; no radius up to %g closes it "
+                       "with --depth %g\n", out->c_str(), hi, o->depth);
+        } else {
+          while (hi - lo > 1e-4 * hi) {
+            const double mid = 0.5 * (lo + hi);
+            (closed(mid) ? hi : lo) = mid;
+          }
+          // Rounded up to 3 significant digits, and checked there.
+          const double step = std::pow(10.0, std::floor(std::log10(hi)) - 2);
+          double shown = std::ceil(hi / step) * step;
+          while (!closed(shown)) shown += step;
+          std::fprintf(stderr, "generate: warning: %s: --radius %g leaves holes between the %zu subspheres (the outer surface is "
+                       "not a closed radial graph from O), which profile --exact, props' radial solid and mesh --surface outer "
+                       "refuse; --radius %.3g closes it (same --n, --depth and --seed)\n", out->c_str(), o->radius, o->n, shown);
+        }
+      }
       return 0;
     };
   });

@@ -237,11 +237,17 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
       "(VTK PolyData of the centres with a radius array, for ParaView's sphere glyphs). The solid's\n"
       "mass properties are exact for any clump (props: its cavities filled). The input is any clump\n"
       "file props reads, so this converts between the codes' formats.\n"
-      "--scale multiplies lengths (e.g. 0.0025 for R = 2.5 mm in metres); --density gives masses.");
+      "--scale multiplies lengths (e.g. 0.0025 for R = 2.5 mm in metres); --density gives masses. Beside\n"
+      "the file, a ready command or script (unless --no-snippet): LIGGGHTS FILE.in (fix\n"
+      "particletemplate/multisphere with the exact mass and inertia_tensor), Yade FILE.py (the clump\n"
+      "with its exact mass and principal moments), LAMMPS FILE.in (molecule, create_atoms, fix\n"
+      "rigid/small), DEM-Engine FILE.cpp (LoadClumpType). xyzr, liggghts, yade and vtp keep the input's\n"
+      "frame; lammps and deme are in the principal frame about the centroid (printed).");
   struct Args {
     ClumpInput in;
     std::string output, format = "xyzr";
-    double scale = 1.0, density = 2200.0;
+    ExportOptions o;
+    bool no_snippet = false;
   };
   auto a = std::make_shared<Args>();
   a->in.add(cmd);
@@ -249,34 +255,40 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
       ->capture_default_str()
       ->check(CLI::IsMember({"xyzr", "liggghts", "yade", "lammps", "deme", "vtp"}));
   cmd->add_option("-o,--output", a->output, "output file")->required();
-  cmd->add_option("--scale", a->scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
-  cmd->add_option("--density", a->density, "mass density in output units (kg/m^3: fused silica 2200)")->capture_default_str()->check(at_least_zero(false));
-  cmd->callback([a, &action] {
-    action = [a] {
+  auto* scale = cmd->add_option("--scale", a->o.scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
+  auto* density = cmd->add_option("--density", a->o.density, "mass density in output units (kg/m^3 with --scale in m; 1: per unit density)")
+                      ->capture_default_str()->check(at_least_zero(false));
+  cmd->add_flag("--no-snippet", a->no_snippet, "do not write the ready command or script beside the file");
+  cmd->callback([a, scale, density, &action] {
+    action = [a, scale, density] {
       const ClumpRecord c = a->in.one();
       const ParticleGeometry geometry(c.file.particle, EmbreeDevice(), a->in.name(c));
-      ExportOptions o;
+      ExportOptions o = a->o;
       o.format = parse_clump_format(a->format);
-      o.scale = a->scale;
-      o.density = a->density;
-      const bool needs_mass = o.format == ClumpFormat::LammpsMolecule || o.format == ClumpFormat::DemeCsv;
+      o.origin = file_origin(c.file);  // the file's frame, for a clump read from another tool
+      o.file_name = std::filesystem::path(a->output).filename().string();
+      o.snippets = !a->no_snippet;
+      const bool needs_mass = export_needs_mass(o.format);
       // The solid of any clump: the radial solid, or the union with its cavities filled.
-      MassProperties m = needs_mass ? clump_properties(geometry).solid : MassProperties{};
-      // In the file's frame: the clump was read about its bounding-box centre (file_origin).
-      Particle in_file = geometry.particle();
-      const Eigen::Vector3d origin = file_origin(c.file);
-      for (auto& sp : in_file.spheres) sp.centre += origin;
-      m.centroid += origin;
-      const auto files = export_clump(in_file, m, o);
-      if (needs_mass) {
-        const Eigen::Vector3d at = m.centroid * o.scale;
+      const MassProperties m = needs_mass ? clump_properties(geometry).solid : MassProperties{};
+      const auto files = export_clump(geometry.particle(), m, o);
+      for (const auto& f : files) write_file_atomic(a->output + f.suffix, f.content);
+      if (needs_mass && (scale->count() == 0 || density->count() == 0))
+        std::fprintf(stderr,
+                     "export: the mass and inertia written use %s%s%s: a particle of radius %g output units; give --scale (m per "
+                     "particle unit) and --density (kg/m^3) for a DEM input\n",
+                     scale->count() ? "" : "the default --scale 1", scale->count() || density->count() ? "" : " and ",
+                     density->count() ? "" : "the default --density 1 (per unit density)", geometry.enveloping_radius() * o.scale);
+      if (o.format == ClumpFormat::LammpsMolecule || o.format == ClumpFormat::DemeCsv) {
+        const Eigen::Vector3d at = (m.centroid + o.origin) * o.scale;
         std::fprintf(stderr,
                      "export: %s coordinates are in the principal frame about the centroid, which is at %.17g %.17g %.17g in the "
                      "input's frame (output units); principal axes (columns):\n",
                      a->format.c_str(), at.x(), at.y(), at.z());
         for (int i = 0; i < 3; ++i) std::fprintf(stderr, "  %.17g %.17g %.17g\n", m.axes(i, 0), m.axes(i, 1), m.axes(i, 2));
       }
-      for (const auto& f : files) write_file_atomic(a->output + f.suffix, f.content);
+      for (const auto& f : files)
+        if (!f.suffix.empty() && f.suffix != ".props.txt") std::fprintf(stderr, "export: ready command in %s%s\n", a->output.c_str(), f.suffix.c_str());
       return 0;
     };
   });

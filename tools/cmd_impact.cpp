@@ -88,7 +88,8 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("scene", a->scene, "scene file (TOML)")->required();
   cmd->add_option("--particle", a->particle, "particle file (overrides the scene's particle.file)");
-  cmd->add_option("--count", a->count, "number of impacts (overrides impacts.count)")->check(in_range(std::uint64_t(1), std::uint64_t(100'000'000)));
+  cmd->add_option("--impacts", a->count, "number of impacts (overrides impacts.count)")->check(in_range(std::uint64_t(1), std::uint64_t(100'000'000)));
+  former_name(cmd, "--count", "--impacts", a->count)->check(in_range(std::uint64_t(1), std::uint64_t(100'000'000)));
   auto* seed_opt = cmd->add_option("--seed", a->seed, "orientation seed (overrides impacts.seed)");
   cmd->add_option("--orientation", a->orientation, "uniform | paper-angles (overrides impacts.orientation)")
       ->check(CLI::IsMember({"uniform", "paper-angles"}));
@@ -117,6 +118,8 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto q = dem::impact_orientations(s, count, seed);
       if (std::filesystem::exists(a->out) && !std::filesystem::is_directory(a->out))
         throw InputError(a->out, "", "exists and is not a directory");  // this much before the run
+      // Ctrl-C stops between chunks of impacts, says how far it got and writes nothing.
+      const StopOnSignal stop;
       Progress bar("impact", g, "impacts");
       const auto t0 = std::chrono::steady_clock::now();
       // This rank's block of the orientations (all of them for one rank); orientation i's impact
@@ -124,7 +127,12 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const int ranks = rank_count(), rank = this_rank();
       const std::size_t lo = q.size() * std::size_t(rank) / std::size_t(ranks), hi = q.size() * std::size_t(rank + 1) / std::size_t(ranks);
       auto r = dem::run_ensemble(engine, std::span(q).subspan(lo, hi - lo),
-                                 [&](std::size_t done, std::size_t total) { bar.update(done, total); });
+                                 [&](std::size_t done, std::size_t total) {
+                                   bar.update(done, total);
+                                   if (stop.flag())
+                                     throw Interrupted("impact: interrupted after " + std::to_string(done) + " of " + std::to_string(total) +
+                                                       " impacts; nothing written");
+                                 });
       if (ranks > 1) {
         // Rank 0's block is the first: the others' follow in rank order, unpacked as they come.
         if (rank == 0) r.reserve(q.size());

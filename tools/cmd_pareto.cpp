@@ -216,7 +216,7 @@ void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action) {
       auto impact = [&](const std::string& name, const fs::path& particle) {
         const fs::path dir = out / "impacts" / name;
         plan.add(child_step("impact-" + name,
-                            {"impact", a->scene, "--particle", particle.string(), "--count", count, "--seed", seed, "-o", dir.string()},
+                            {"impact", a->scene, "--particle", particle.string(), "--impacts", count, "--seed", seed, "-o", dir.string()},
                             {a->scene, particle}, {dir / "impacts.csv", dir / "summary.json"}));
       };
       impact("reference", ref);

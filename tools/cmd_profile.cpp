@@ -22,7 +22,7 @@ namespace qsphere::cli {
 namespace {
 
 struct ProfileArgs {
-  std::string particle, output, measure = "solid-angle";
+  std::string particle, output, measure = "uniform";
   std::vector<double> range;
   bool json = false, exact = false, force = false;
   double tol = 1e-10;
@@ -45,7 +45,7 @@ std::string render_exact_text(const ProfileArgs& a, const ExactProfile& e, doubl
   std::snprintf(buf, sizeof buf, "depth /R      min %.12f  max %.12f\n", e.z_min, e.z_max);
   o << buf;
   for (const auto* m : {&e.solid_angle, &e.surface}) {
-    const char* name = m == &e.solid_angle ? "solid-angle" : "surface";
+    const char* name = m == &e.solid_angle ? "uniform" : "surface";
     std::snprintf(buf, sizeof buf, "%-13s mean %.12f (± %.1e)  median %.12f  std %.12f\n", name, m->z_mean,
                   m->z_mean_error, m->z_median, m->z_std);
     o << buf;
@@ -106,7 +106,7 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
       "min (exact), max (sampled and the exact deepest corner/crease point), histogram p_j on\n"
       "--bins equal bins over [0, z_max], hole fraction, ISO 25178 Sa Sq Ssk Sku Sp Sv Sz of the\n"
       "height eta = z_mean - z.\n"
-      "Measures: solid-angle weights directions by solid angle (the paper's Eq. 2 with A = 4 pi R^2;\n"
+      "Measures: uniform weights directions by solid angle (the paper's Eq. 2 with A = 4 pi R^2;\n"
       "deterministic spherical Fibonacci set, or uniform random with --random); paper-angles takes\n"
       "phi in [0,pi], psi in [0,2pi] uniformly as the paper's white-noise angles (over-weights the\n"
       "poles; deterministic rank-1 lattice in (phi, psi), or uniform random with --random).\n"
@@ -115,25 +115,31 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
       "maximum and the geometric candidates. Statistics exclude holes.");
   auto a = std::make_shared<ProfileArgs>();
   cmd->add_option("particle", a->particle, "particle file (JSON)")->required();
-  cmd->add_option("--rays", a->o.rays, "number of directions (at most 1e9: 8 bytes each are kept for the median)")
+  auto* rays = cmd->add_option("--rays", a->o.rays, "number of directions (at most 1e9: 8 bytes each are kept for the median)")
       ->capture_default_str()->check(in_range<std::uint64_t>(1, kMaxProfileRays));
   cmd->add_option("--bins", a->o.bins, "histogram bins")->capture_default_str()->check(in_range(1, 100000));
-  cmd->add_option("--measure", a->measure, "solid-angle | paper-angles")
+  cmd->add_option("--measure", a->measure, "uniform | paper-angles (sampling; --exact gives both)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"solid-angle", "paper-angles"}));
-  cmd->add_flag("--random", a->o.random, "Monte Carlo directions from --seed instead of a lattice");
-  cmd->add_option("--seed", a->o.seed, "seed for --random")->capture_default_str();
+      ->check(CLI::IsMember({"uniform", "paper-angles", "solid-angle"}));
+  auto* random = cmd->add_flag("--random", a->o.random, "Monte Carlo directions from --seed instead of a lattice");
+  cmd->add_option("--seed", a->o.seed, "seed for --random")->capture_default_str()->needs(random);
   cmd->add_option("--range", a->range, "histogram range lo hi (/R) instead of [0, z_max]")->expected(2);
   cmd->add_flag("--json", a->json, "JSON output");
-  cmd->add_flag("--exact", a->exact,
+  auto* exact = cmd->add_flag("--exact", a->exact,
                 "exact values from the outer-surface arrangement (both measures, exact histogram\n"
                 "bands, medians and ISO parameters, with an error estimate) instead of sampling");
-  cmd->add_flag("--force", a->force, "--exact: print values even when the outer boundary is not a closed radial graph");
-  cmd->add_option("--tol", a->tol, "--exact: target absolute error of z_mean /R")->capture_default_str()->check(at_least_zero(false));
+  // Flags of the other mode would be ignored: refused, naming both.
+  rays->excludes(exact);
+  random->excludes(exact);
+  cmd->add_flag("--force", a->force, "--exact: print values even when the outer boundary is not a closed radial graph")->needs(exact);
+  cmd->add_option("--tolerance", a->tol, "--exact: target absolute error of z_mean /R")->capture_default_str()->check(at_least_zero(false))
+      ->needs(exact);
+  former_name(cmd, "--tol", "--tolerance", a->tol)->check(at_least_zero(false))->needs(exact);
   cmd->add_option("-o,--output", a->output, "write to this file (atomically) instead of stdout");
   cmd->callback([a, &g, &action] {
     action = [a, &g] {
       const auto t0 = std::chrono::steady_clock::now();
+      if (a->measure == "solid-angle") std::fprintf(stderr, "qsphere: warning: --measure solid-angle is now uniform (docs/vocabulary.md)\n");
       a->o.measure = a->measure == "paper-angles" ? Measure::PaperAngles : Measure::SolidAngle;
       if (a->range.size() == 2) a->o.range = std::make_pair(a->range[0], a->range[1]);
       const ParticleGeometry geometry(read_any_clump(a->particle).file.particle, EmbreeDevice(), a->particle);
@@ -151,8 +157,12 @@ void add_profile(CLI::App& app, const GlobalOptions& g, Action& action) {
         write_result(text, a->output);
         return 0;
       }
-      Progress bar("profile", g);
-      a->o.progress = [&bar](std::uint64_t d, std::uint64_t t) { bar.update(d, t); };
+      const StopOnSignal stop;  // Ctrl-C stops between chunks of rays
+      Progress bar("profile", g, "rays");
+      a->o.progress = [&bar, &stop](std::uint64_t d, std::uint64_t t) {
+        bar.update(d, t);
+        if (stop.flag()) throw Interrupted("profile: interrupted after " + std::to_string(d) + " of " + std::to_string(t) + " rays; nothing written");
+      };
       const DepthProfile r = depth_profile(geometry, a->o);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const std::string text = a->json ? render_json(*a, r, secs) : render_text(*a, r, secs);

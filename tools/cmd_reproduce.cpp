@@ -231,8 +231,10 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         }
         for (const char* f : {"xyzr", "liggghts"}) {
           const fs::path c = out / "clumps" / (s.name + "." + f);
-          child("clump-" + s.name + "-" + f, {"export", p.string(), "--format", f, "--scale", format_double(scene.scale), "-o", c.string()},
-                {p}, {c});
+          // The scene's density for the masses (a scene with mass = "given" has none: per unit density).
+          std::vector<std::string> args = {"export", p.string(), "--format", f, "--scale", format_double(scene.scale), "-o", c.string()};
+          if (scene.particle.density > 0) args.insert(args.end() - 2, {"--density", format_double(scene.particle.density)});
+          child("clump-" + s.name + "-" + f, args, {p}, {c});
         }
         const fs::path img = out / "figures" / ("render_" + s.name + ".png");
         child("render-" + s.name, {"render", p.string(), "--colour", s.name == "reference" ? "depth" : "radius", "--size", "600", "-o", img.string()},
@@ -245,7 +247,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       const std::string count = std::to_string(a->impacts);
       auto impact = [&](const std::string& name, const fs::path& particle, std::vector<std::string> extra) {
         const fs::path dir = out / "impacts" / name;
-        std::vector<std::string> args = {"impact", a->scene, "--particle", particle.string(), "--count", count, "--seed", seed, "-o", dir.string()};
+        std::vector<std::string> args = {"impact", a->scene, "--particle", particle.string(), "--impacts", count, "--seed", seed, "-o", dir.string()};
         args.insert(args.end(), extra.begin(), extra.end());
         child("impact-" + name, args, {a->scene, particle}, {dir / "impacts.csv", dir / "summary.json"});
       };

@@ -1,6 +1,6 @@
 // `qsphere support`: where a wall meets the particle — its support-function owner regions, the
 // support-depth and contact-radius distributions, and the single-contact impacts a scene predicts
-// from them, exact (or sampled with --normals). Geometry /R, forces N, times s. Thread-safety:
+// from them, exact (or sampled with --rays). Geometry /R, forces N, times s. Thread-safety:
 // single-threaded CLI (the statistics run on TBB).
 #include <chrono>
 #include <cstdio>
@@ -37,7 +37,7 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       "frictionless: damping and friction are not in the prediction). A second subsphere is\n"
       "predicted to touch when its support gap is within the reach of the first contact (its\n"
       "overlap and the turn it gives the body, to first order); that probability is sampled on the\n"
-      "measure's lattice. --exact (default) integrates the owner regions exactly; --normals M\n"
+      "measure's lattice. --exact (default) integrates the owner regions exactly; --rays M\n"
       "samples M directions instead. Geometry /R, forces in N, times in s.");
   struct Args {
     std::string particle, scene, measure, output;
@@ -54,14 +54,15 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       ->check(CLI::IsMember({"uniform", "paper-angles"}));
   auto* ex = cmd->add_flag("--exact", a->exact, "exact integrals over the owner regions (the default)");
   // The sampled statistics hold 20 bytes per direction (owner, support, depth): 10⁸ is 2 GB.
-  auto* normals = cmd->add_option("--normals", a->normals, "sample this many directions of the measure's lattice instead (at most 1e8)")
+  auto* normals = cmd->add_option("--rays", a->normals, "sample this many directions of the measure's lattice instead (at most 1e8)")
                       ->check(in_range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
-  auto* random = cmd->add_flag("--random", a->random, "--normals: Monte Carlo directions from --seed instead of the lattice")
-                     ->needs(normals);
+  former_name(cmd, "--normals", "--rays", a->normals)->check(in_range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
+  auto* random = cmd->add_flag("--random", a->random, "--rays: Monte Carlo directions from --seed instead of the lattice");
   cmd->add_option("--seed", a->seed, "seed for --random")->capture_default_str()->needs(random);
   cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(in_range(1, 100000));
-  cmd->add_option("--tol", a->tol, "error budget of the exact integrals")->capture_default_str()->check(at_least_zero(false))
+  cmd->add_option("--tolerance", a->tol, "error budget of the exact integrals")->capture_default_str()->check(at_least_zero(false))
       ->excludes(normals);
+  former_name(cmd, "--tol", "--tolerance", a->tol)->check(at_least_zero(false))->excludes(normals);
   cmd->add_option("--multi-contact-directions", a->multi, "lattice directions for the multi-contact probability (exact mode)")
       ->capture_default_str()->check(in_range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(normals);
   cmd->add_flag("--json", a->json, "JSON output (format qsphere-support/1)");
@@ -69,6 +70,7 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
   cmd->callback([a, &action] {
     action = [a] {
       const auto t0 = std::chrono::steady_clock::now();
+      if (a->random && a->normals == 0) throw InputError("--random", "", "needs --rays: it draws the sampled directions");
       const dem::Scene scene = dem::load_scene(a->scene);
       const Particle p = normalised(read_any_clump(a->particle).file.particle);
       optimize::SupportReportOptions o;

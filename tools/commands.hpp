@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <sstream>
@@ -53,6 +54,16 @@ inline CLI::Validator at_least_zero(bool zero_allowed) {
       zero_allowed ? ">= 0" : "> 0");
 }
 
+/// A former spelling of option `now` (docs/vocabulary.md): accepted into the same `target`,
+/// hidden from --help, and warned about on stderr, so scripts keep working while the command
+/// line speaks one vocabulary.
+template <class T>
+CLI::Option* former_name(CLI::App* cmd, const std::string& old_name, const std::string& now, T& target) {
+  return cmd->add_option(old_name, target)->group("")->each([old_name, now](const std::string&) {
+    std::fprintf(stderr, "qsphere: warning: %s is now %s (docs/vocabulary.md)\n", old_name.c_str(), now.c_str());
+  });
+}
+
 void add_generate(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_rho(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_profile(CLI::App& app, const GlobalOptions& g, Action& action);
@@ -67,6 +78,7 @@ void add_support(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_render(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action);
+void add_compare(CLI::App& app, const GlobalOptions& g, Action& action);
 
 /// A rerun of the reference's impacts with one of the scene's modelling choices changed.
 struct StudyVariant {

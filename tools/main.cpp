@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdarg>
 #include <cstdio>
 #include <exception>
@@ -44,6 +45,15 @@ void report(const char* format, ...) {
 }
 
 int run(int argc, char** argv);
+
+// Ctrl-C or SIGTERM in a command that does not stop cleanly by itself (those that do install
+// StopOnSignal over this): say so, and exit as the shell expects (128 + the signal). Every output
+// is written to a temporary file renamed when complete, so none is left half-written.
+extern "C" void on_interrupt(int sig) {
+  static const char message[] = "qsphere: interrupted; nothing more was written\n";
+  [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, message, sizeof message - 1);
+  ::_exit(128 + sig);
+}
 
 // The subcommand chain named on the command line ("bench dem"), its deepest App, and the first
 // word that names none where a subcommand was expected (empty: none such). Options' values are
@@ -111,6 +121,8 @@ std::string explain(CLI::App& app, int argc, char** argv, const CLI::ParseError&
 
 int main(int argc, char** argv) {
   using namespace qsphere;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   // A step of a study plan goes when its runner goes (SIGKILL included), before any work.
   if (!cli::follow_plan_parent()) {
     std::fprintf(stderr, "qsphere: the study that started this step (%s) has ended; nothing done\n", cli::kPlanParentVariable);
@@ -160,6 +172,7 @@ int run(int argc, char** argv) {
   cli::add_render(app, g, action);
   cli::add_reproduce(app, g, action);
   cli::add_pareto(app, g, action);
+  cli::add_compare(app, g, action);
   // `qsphere help [SUBCOMMAND...]` is `qsphere [SUBCOMMAND...] --help`.
   if (argc >= 2 && std::string(argv[1]) == "help") {
     CLI::App* target = &app;

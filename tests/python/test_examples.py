@@ -15,7 +15,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(EXAMPLES)))
 
 def test_study_prints_the_reference_row_and_draws_fig6(tmp_path):
     figure = tmp_path / "fig6.png"
-    r = subprocess.run([sys.executable, os.path.join(EXAMPLES, "study.py"), "--count", "400", "--figure", str(figure)],
+    r = subprocess.run([sys.executable, os.path.join(EXAMPLES, "study.py"), "--impacts", "400", "--figure", str(figure)],
                        capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     row = re.search(r"\| reference \| 300 \| ([\d.]+) ± ([\d.]+) \| 32\.17 \| ([\d.]+) ± ([\d.]+) \| 16\.70 \|", r.stdout)

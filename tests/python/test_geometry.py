@@ -111,12 +111,15 @@ def test_mesh_writes_the_cli_file_and_returns_its_arrays(reference, reference_pa
 
 @pytest.mark.parametrize("fmt", ["xyzr", "liggghts", "yade", "lammps", "deme", "vtp"])
 def test_export_writes_the_cli_files(reference, reference_path, tmp_path, fmt):
-    written = qsphere.export(reference, fmt, tmp_path / "py", scale=2.5e-3, density=2200)
-    cli("export", reference_path, "--format", fmt, "-o", tmp_path / "cli", "--scale", 2.5e-3, "--density", 2200)
+    # The same name in two folders: the snippets name their file.
+    (tmp_path / "py").mkdir()
+    (tmp_path / "cli").mkdir()
+    written = qsphere.export(reference, fmt, tmp_path / "py" / "c", scale=2.5e-3, density=2200)
+    cli("export", reference_path, "--format", fmt, "-o", tmp_path / "cli" / "c", "--scale", 2.5e-3, "--density", 2200)
     assert written
+    assert len(written) == len(list((tmp_path / "cli").iterdir()))
     for w in written:
-        assert os.path.basename(w).startswith("py")
-        other = tmp_path / ("cli" + os.path.basename(w)[2:])
+        other = tmp_path / "cli" / os.path.basename(w)
         assert open(w, "rb").read() == other.read_bytes()
 
 
@@ -125,8 +128,8 @@ def test_support_equals_the_cli_json(reference, reference_path, data):
     scene = qsphere.Scene.load(scene_path)
     ours = qsphere.support(reference, scene, multi_contact_directions=20000)
     same(ours, cli_json("support", reference_path, "--scene", scene_path, "--multi-contact-directions", 20000, "--json"))
-    sampled = qsphere.support(reference, scene, normals=20000, random=True, seed=4)
-    same(sampled, cli_json("support", reference_path, "--scene", scene_path, "--normals", 20000, "--random", "--seed", 4, "--json"))
+    sampled = qsphere.support(reference, scene, rays=20000, random=True, seed=4)
+    same(sampled, cli_json("support", reference_path, "--scene", scene_path, "--rays", 20000, "--random", "--seed", 4, "--json"))
 
 
 def test_clumps_of_other_tools_read_as_the_cli_reads_them(tmp_path):

@@ -20,8 +20,8 @@ def read_csv_columns(path):
 
 def test_impacts_equal_qsphere_impact(data, tmp_path):
     scene_path = os.path.join(data, "scenes", "paper.toml")
-    columns, summary = qsphere.impacts(qsphere.Scene.load(scene_path), count=300, seed=11)
-    cli("impact", scene_path, "--count", 300, "--seed", 11, "-o", tmp_path / "run")
+    columns, summary = qsphere.impacts(qsphere.Scene.load(scene_path), impacts=300, seed=11)
+    cli("impact", scene_path, "--impacts", 300, "--seed", 11, "-o", tmp_path / "run")
     theirs = read_csv_columns(tmp_path / "run" / "impacts.csv")
     assert list(columns) == list(theirs)  # the columns of impacts.csv, in order
     for name, values in columns.items():
@@ -39,22 +39,22 @@ def test_impacts_of_a_given_particle_with_overrides_equal_the_cli(data, tmp_path
     p.save(tmp_path / "p.json")
     scene = qsphere.Scene.load(scene_path, mass="solid", rotation="full", orientation="uniform")
     assert (scene.mass_model, scene.rotation, scene.orientation) == ("solid", "full", "uniform")
-    columns, summary = qsphere.impacts(scene, particle=str(tmp_path / "p.json"), count=100, seed=5)
-    cli("impact", scene_path, "--particle", tmp_path / "p.json", "--count", 100, "--seed", 5, "--mass", "solid",
+    columns, summary = qsphere.impacts(scene, particle=str(tmp_path / "p.json"), impacts=100, seed=5)
+    cli("impact", scene_path, "--particle", tmp_path / "p.json", "--impacts", 100, "--seed", 5, "--mass", "solid",
         "--rotation", "full", "--orientation", "uniform", "-o", tmp_path / "run")
     theirs = read_csv_columns(tmp_path / "run" / "impacts.csv")
     assert np.array_equal(columns["f_max"], np.array([float(x) for x in theirs["f_max"]]))
     with open(tmp_path / "run" / "summary.json") as f:
         same(summary, json.load(f), ignore=("run",))
     # A Particle object gives the same impacts as its file.
-    by_object, _ = qsphere.impacts(scene, particle=p, count=100, seed=5)
+    by_object, _ = qsphere.impacts(scene, particle=p, impacts=100, seed=5)
     assert np.array_equal(by_object["f_max"], columns["f_max"])
 
 
 def test_impacts_are_the_same_at_any_thread_count(data):
     scene = qsphere.Scene.load(os.path.join(data, "scenes", "paper.toml"))
-    one, _ = qsphere.impacts(scene, count=400, seed=3, threads=1)
-    two, _ = qsphere.impacts(scene, count=400, seed=3, threads=2)
+    one, _ = qsphere.impacts(scene, impacts=400, seed=3, threads=1)
+    two, _ = qsphere.impacts(scene, impacts=400, seed=3, threads=2)
     for k in one:
         assert np.array_equal(one[k], two[k]), k
 
@@ -69,8 +69,8 @@ def test_scene_errors_are_value_errors_with_the_cli_message(data, tmp_path):
     scene_path = os.path.join(data, "scenes", "paper.toml")
     with pytest.raises(ValueError, match="mass: unknown value 'heavy'"):
         qsphere.Scene.load(scene_path, mass="heavy")
-    with pytest.raises(ValueError, match="count"):
-        qsphere.impacts(qsphere.Scene.load(scene_path), count=0)
+    with pytest.raises(ValueError, match="impacts"):
+        qsphere.impacts(qsphere.Scene.load(scene_path), impacts=0)
     with open(scene_path) as f:
         text = f.read().replace("[impacts]", "[impacts]\ncolour = 1", 1)
     with pytest.raises(ValueError, match=r"^<string>: impacts.colour \(line \d+\): unknown key"):

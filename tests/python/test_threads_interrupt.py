@@ -83,7 +83,7 @@ def test_ctrl_c_interrupts_an_impact_ensemble(data):
         scene = qsphere.Scene.load(os.path.join(os.environ["QSPHERE_DATA"], "scenes", "paper.toml"))
         print("started", flush=True)
         try:
-            qsphere.impacts(scene, count=1_000_000)
+            qsphere.impacts(scene, impacts=1_000_000)
             print("finished")
         except KeyboardInterrupt:
             print("interrupted")

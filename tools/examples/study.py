@@ -4,7 +4,7 @@ contact force F_max), from Python: the reference particle generated as the paper
 ensemble in the paper's scene, the perfect sphere beside it.
 
 Usage (from the repository, after tools/test or tools/quickstart):
-    PYTHONPATH=build/python /usr/bin/python3 tools/examples/study.py [--count 10000] [--seed 1]
+    PYTHONPATH=build/python /usr/bin/python3 tools/examples/study.py [--impacts 10000] [--seed 1]
         [--figure fig6.png] [--threads 0]
 Units: N, µs. The same seed gives the same numbers at any thread count.
 """
@@ -23,7 +23,7 @@ DATA = os.path.join(ROOT, "data")
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--count", type=int, default=10000, help="impacts (the paper: 10000)")
+    ap.add_argument("--impacts", type=int, default=10000, help="impacts (the paper: 10000)")
     ap.add_argument("--seed", type=int, default=1, help="orientation seed")
     ap.add_argument("--figure", default="fig6.png", help="F_max histogram (PNG); empty: none")
     ap.add_argument("--threads", type=int, default=0, help="0: all cores")
@@ -45,9 +45,9 @@ def main():
             done[0] = step
             print(f"\rimpacts [{'#' * step}{' ' * (40 - step)}]", end="" if f < 1 else "\n", file=sys.stderr)
 
-    columns, summary = qsphere.impacts(scene, particle=reference, count=a.count, seed=a.seed, threads=a.threads,
+    columns, summary = qsphere.impacts(scene, particle=reference, impacts=a.impacts, seed=a.seed, threads=a.threads,
                                        progress=progress)
-    sphere_columns, _ = qsphere.impacts(qsphere.Scene.load(os.path.join(DATA, "scenes", "sphere.toml")), count=1)
+    sphere_columns, _ = qsphere.impacts(qsphere.Scene.load(os.path.join(DATA, "scenes", "sphere.toml")), impacts=1)
 
     with open(os.path.join(DATA, "paper", "table2.csv")) as f:
         paper = {row["sample"]: row for row in csv.DictReader(f)}["reference"]

@@ -26,7 +26,7 @@ a = qsphere.optimize(ref, n=40, seed=1, max_seconds=0, max_evals=3000)  # an eva
 print(f"N = {len(a)}: histogram error {a.meta['histogram_error_heldout_percent']:.2f} % (exact, held out)")
 
 scene = qsphere.Scene.load("data/scenes/paper.toml")
-columns, summary = qsphere.impacts(scene, particle=a, count=10_000, seed=1)
+columns, summary = qsphere.impacts(scene, particle=a, impacts=10_000, seed=1)
 f = summary["statistics"]["f_max"]
 print(f"{summary['count']} impacts: F_max {f['mean']:.3f} ± {f['ci95']:.3f} N, "
       f"multiple contacts in {np.mean(columns['contacts_max'] >= 2):.1%}")

@@ -33,7 +33,7 @@ particle = qsphere.Particle(particle_path)
 scene = qsphere.Scene.load(scene_path)
 # qsphere's impacts 0..index of the scene's seed: the orientation to reproduce, its F_max, and the
 # mass model's mass and inertia (kg, kg m^2) as the scene sets them.
-columns, summary = qsphere.impacts(scene, particle=particle, count=index + 1)
+columns, summary = qsphere.impacts(scene, particle=particle, impacts=index + 1)
 q = [columns[k][index] for k in ("qw", "qx", "qy", "qz")]
 mass = summary["scene"]["mass_kg"]
 ixx, iyy, izz, ixy, ixz, iyz = summary["scene"]["inertia_kg_m2"]

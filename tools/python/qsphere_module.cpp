@@ -317,12 +317,28 @@ py::array_t<double> rho(const py::object& particle, py::array_t<double, py::arra
 
 // ---------------------------------------------------------------------------------------------
 
-py::dict profile(const py::object& particle, std::uint64_t rays, int bins, const std::string& measure, bool random,
+// A former keyword (docs/vocabulary.md): its value, when given, replaces the new keyword's, with a
+// DeprecationWarning naming both, so scripts keep working while the module speaks one vocabulary.
+template <class T>
+void former_keyword(const py::object& old_value, const char* old_name, const char* now, T& target) {
+  if (old_value.is_none()) return;
+  const std::string msg = std::string(old_name) + "= is now " + now + "= (docs/vocabulary.md)";
+  if (PyErr_WarnEx(PyExc_DeprecationWarning, msg.c_str(), 2) != 0) throw py::error_already_set();
+  target = old_value.cast<T>();
+}
+
+py::dict profile(const py::object& particle, std::uint64_t rays, int bins, std::string measure, bool random,
                  std::uint64_t seed, const std::optional<std::pair<double, double>>& range, bool exact, double tol,
-                 bool force, int threads, const py::object& progress) {
+                 bool force, int threads, const py::object& progress, const py::object& tol_former) {
+  former_keyword(tol_former, "tol", "tolerance", tol);
   const ParticlePtr p = as_particle(particle);
-  if (measure != "solid-angle" && measure != "paper-angles")
-    throw InputError("measure", measure, "must be solid-angle or paper-angles");
+  if (measure == "solid-angle") {
+    if (PyErr_WarnEx(PyExc_DeprecationWarning, "measure='solid-angle' is now 'uniform' (docs/vocabulary.md)", 1) != 0)
+      throw py::error_already_set();
+    measure = "uniform";
+  }
+  if (measure != "uniform" && measure != "paper-angles")
+    throw InputError("measure", measure, "must be uniform or paper-angles");
   if (rays < 1 || rays > kMaxProfileRays) throw InputError("rays", std::to_string(rays), "must be an integer from 1 to 1e9");
   if (bins < 1 || bins > 100000) throw InputError("bins", std::to_string(bins), "must be an integer from 1 to 100000");
   const ParticleGeometry& g = p->geometry();
@@ -330,7 +346,7 @@ py::dict profile(const py::object& particle, std::uint64_t rays, int bins, const
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json j;
   if (exact) {
-    if (!(tol > 0)) throw InputError("tol", "", "must be a number > 0");
+    if (!(tol > 0)) throw InputError("tolerance", "", "must be a number > 0");
     ExactOptions eo;
     eo.tol = tol;
     eo.bins = bins;
@@ -429,7 +445,9 @@ py::list export_clump_files(const py::object& particle, const std::string& forma
   o.format = parse_clump_format(format);
   o.scale = scale;
   o.density = density;
-  const bool needs_mass = o.format == ClumpFormat::LammpsMolecule || o.format == ClumpFormat::DemeCsv;
+  o.origin = file_origin(p->file());  // as `qsphere export`: the file's frame
+  o.file_name = std::filesystem::path(out).filename().string();
+  const bool needs_mass = export_needs_mass(o.format);
   const ParticleGeometry& g = p->geometry();
   Control control;
   const MassProperties m = run_interruptible(threads, control, py::none(), [&] {
@@ -446,25 +464,94 @@ py::list export_clump_files(const py::object& particle, const std::string& forma
 // ---------------------------------------------------------------------------------------------
 // Scenes and impacts.
 
+// A scene as Python holds it: its TOML text (what a key set changes), the checked scene parsed
+// from it, and the load-time overrides, applied again after each change.
 struct PyScene {
   dem::Scene scene;
+  std::string text;
+  dem::SceneOverrides overrides;
 };
 
-PyScene load_scene(const py::object& path, const std::string& orientation, const std::string& mass, const std::string& rotation) {
-  PyScene s{dem::load_scene(as_path(path))};
-  dem::apply_overrides(s.scene, {orientation, mass, rotation}, "");
+PyScene make_scene(const std::string& text, const std::string& source, const dem::SceneOverrides& o) {
+  PyScene s{dem::parse_scene(text, source), text, o};
+  dem::apply_overrides(s.scene, o, "");
   return s;
+}
+
+PyScene load_scene(const py::object& path, const std::string& orientation, const std::string& mass, const std::string& rotation) {
+  const std::string file = as_path(path);
+  return make_scene(cli::read_text(file), file, {orientation, mass, rotation});
 }
 
 PyScene parse_scene(const std::string& text, const std::string& source, const std::string& orientation,
                     const std::string& mass, const std::string& rotation) {
-  PyScene s{dem::parse_scene(text, source)};
-  dem::apply_overrides(s.scene, {orientation, mass, rotation}, "");
-  return s;
+  return make_scene(text, source, {orientation, mass, rotation});
+}
+
+// A Python value as a TOML value: numbers, booleans, strings and (nested) lists of them.
+std::string toml_value(const py::handle& v, const std::string& key) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
+  if (py::isinstance<py::float_>(v)) {
+    const double x = v.cast<double>();
+    if (std::isnan(x)) return "nan";
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    std::string r = py::repr(v).cast<std::string>();  // the shortest round-trip decimal
+    if (r.find_first_of(".eE") == std::string::npos) r += ".0";
+    return r;
+  }
+  if (py::isinstance<py::str>(v)) return py::module_::import("json").attr("dumps")(v).cast<std::string>();
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) || py::hasattr(v, "tolist")) {
+    const py::object seq = py::hasattr(v, "tolist") ? v.attr("tolist")() : py::reinterpret_borrow<py::object>(v);
+    std::string out = "[";
+    for (const auto& e : seq) out += (out.size() > 1 ? ", " : "") + toml_value(e, key);
+    return out + "]";
+  }
+  throw InputError(key, "", std::string("cannot be set to a ") + py::str(v.get_type().attr("__name__")).cast<std::string>() +
+                                " (numbers, booleans, strings and lists of them)");
+}
+
+// scene[key] = value: the text changed, then checked by the scene's own rules; a broken rule is
+// reported with the key (not a line of the regenerated text) and leaves the scene as it was.
+void update_scene(PyScene& s, const py::dict& values) {
+  std::string text = s.text, key;
+  for (const auto& [k, v] : values) {
+    key = py::str(k).cast<std::string>();
+    text = dem::scene_text_with(text, s.scene.source, key, v.is_none() ? "" : toml_value(v, key));
+  }
+  try {
+    PyScene next = make_scene(text, s.scene.source, s.overrides);
+    // The text is regenerated: its line numbers are not the file's, so messages name keys alone.
+    next.scene.key_lines.clear();
+    for (std::string& w : next.scene.warnings)
+      if (const auto at = w.find(" (line "); at != std::string::npos) w.erase(at, w.find(')', at) + 1 - at);
+    s = std::move(next);
+  } catch (const InputError& e) {
+    std::string entry = e.entry();
+    if (const auto at = entry.find(" (line "); at != std::string::npos) entry.resize(at);
+    throw InputError(entry.empty() ? key : entry, "", e.rule());
+  }
+}
+
+void set_scene_key(PyScene& s, const std::string& key, const py::object& value) {
+  py::dict d;
+  d[py::str(key)] = value;
+  update_scene(s, d);
+}
+
+py::object get_scene_key(const PyScene& s, const std::string& key) {
+  const std::string v = dem::scene_value(s.text, s.scene.source, key);
+  if (v.empty()) throw py::key_error(key + ": not set in the scene (its default applies: docs/commands.md)");
+  return py::module_::import("tomllib").attr("loads")("v = " + v)["v"];
 }
 
 py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<std::uint64_t> count,
-                  std::optional<std::uint64_t> seed, int threads, const py::object& progress) {
+                  std::optional<std::uint64_t> seed, int threads, const py::object& progress, const py::object& count_former) {
+  if (!count_former.is_none()) {
+    std::uint64_t c = 0;
+    former_keyword(count_former, "count", "impacts", c);
+    count = c;
+  }
   const dem::Scene& s = ps.scene;
   ParticlePtr p;
   std::string source = s.particle_file;
@@ -472,7 +559,7 @@ py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<s
     p = as_particle(particle);
     source = p->source();
   }
-  if (count && (*count < 1 || *count > 100'000'000)) throw InputError("count", std::to_string(*count), "must be an integer from 1 to 100000000");
+  if (count && (*count < 1 || *count > 100'000'000)) throw InputError("impacts", std::to_string(*count), "must be an integer from 1 to 100000000");
   if (seed && !s.orientation_file.empty())
     throw InputError("seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
   const std::uint64_t the_seed = seed ? *seed : s.seed;
@@ -532,7 +619,10 @@ py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<s
 }
 
 py::dict support(const py::object& particle, const PyScene& ps, const std::string& measure, std::uint64_t normals,
-                 bool random, std::uint64_t seed, int bins, double tol, std::uint64_t multi_contact_directions, int threads) {
+                 bool random, std::uint64_t seed, int bins, double tol, std::uint64_t multi_contact_directions, int threads,
+                 const py::object& normals_former, const py::object& tol_former) {
+  former_keyword(normals_former, "normals", "rays", normals);
+  former_keyword(tol_former, "tol", "tolerance", tol);
   const ParticlePtr p = as_particle(particle);
   optimize::SupportReportOptions o;
   o.measure = measure;
@@ -684,13 +774,14 @@ PYBIND11_MODULE(qsphere, m) {
         "normalised as `qsphere rho` does) or, with angles=True, M×2 of phi, psi in radians. Returns M "
         "float64, NaN where the ray meets no subsphere. Bit-identical to `qsphere rho`.");
 
-  m.def("profile", &profile, "particle"_a, "rays"_a = 1'000'000, "bins"_a = 30, "measure"_a = "solid-angle",
-        "random"_a = false, "seed"_a = 0, "range"_a = py::none(), "exact"_a = false, "tol"_a = 1e-10, "force"_a = false,
-        "threads"_a = 0, "progress"_a = py::none(),
+  m.def("profile", &profile, "particle"_a, "rays"_a = 1'000'000, "bins"_a = 30, "measure"_a = "uniform",
+        "random"_a = false, "seed"_a = 0, "range"_a = py::none(), "exact"_a = false, "tolerance"_a = 1e-10, "force"_a = false,
+        "threads"_a = 0, "progress"_a = py::none(), "tol"_a = py::none(),
         "Depth statistics z = R − ρ (/R): the dict `qsphere profile --json` prints (qsphere-profile/1; with "
         "exact=True, qsphere-exact-profile/1 of `profile --exact --json`), arrays as numpy arrays. "
-        "measure: solid-angle | paper-angles; range: (lo, hi) of the histogram instead of [0, z_max]; "
-        "progress: called with the fraction of rays cast (sampled profiles; the exact one reports only its end).");
+        "measure: uniform | paper-angles; range: (lo, hi) of the histogram instead of [0, z_max]; "
+        "progress: called with the fraction of rays cast (sampled profiles; the exact one reports only its end). "
+        "Former keyword: tol (now tolerance).");
 
   m.def("props", &props, "particle"_a, "density"_a = 1.0, "scale"_a = 1.0, "threads"_a = 0,
         "Exact mass properties of any clump: its solid (cavities filled), the union of its subspheres (cavities "
@@ -710,10 +801,11 @@ PYBIND11_MODULE(qsphere, m) {
         "edges (nc×2 vertex indices: edges between triangles on different subspheres). tolerance: chord error "
         "bound /R. With `path` (.off .obj .ply .stl .vtp) also writes the file `qsphere mesh` writes.");
 
-  m.def("export", &export_clump_files, "particle"_a, "format"_a, "path"_a, "scale"_a = 1.0, "density"_a = 2200.0,
+  m.def("export", &export_clump_files, "particle"_a, "format"_a, "path"_a, "scale"_a = 1.0, "density"_a = 1.0,
         "threads"_a = 0,
         "Writes the subspheres in a DEM code's clump format (xyzr, liggghts, yade, lammps, deme, vtp) as "
-        "`qsphere export` does; returns the paths written.");
+        "`qsphere export` does (with the ready command or script beside it); returns the paths written. "
+        "density 1: per unit density, as props.");
 
   py::class_<PyScene>(m, "Scene", "An impact scene (TOML): particle, scale, mass model, materials, impacts, effects, integrator.")
       .def_static("load", &load_scene, "path"_a, "orientation"_a = "", "mass"_a = "", "rotation"_a = "",
@@ -730,20 +822,35 @@ PYBIND11_MODULE(qsphere, m) {
       .def_property_readonly("mass_model", [](const PyScene& s) { return std::string(dem::name(s.scene.mass_model)); })
       .def_property_readonly("orientation", [](const PyScene& s) { return std::string(dem::name(s.scene.orientation)); })
       .def_property_readonly("rotation", [](const PyScene& s) { return std::string(dem::name(s.scene.effects.rotation)); })
+      .def("__getitem__", &get_scene_key, "key"_a, "The value of a scene key, dotted as in the docs: scene['effects.friction'].")
+      .def("__setitem__", &set_scene_key, "key"_a, "value"_a,
+           "Sets a scene key (scene['integrator.dt'] = 5e-8; None removes it), checked at once by the scene's rules "
+           "(the messages of `qsphere impact`, naming the key); a refused value leaves the scene unchanged.")
+      .def("update", &update_scene, "values"_a,
+           "Sets several keys at once, checked together (a choice and the value it needs: "
+           "{'effects.tangential': 'coulomb', 'effects.friction': 0.3}).")
+      .def("__contains__", [](const PyScene& s, const std::string& key) { return !dem::scene_value(s.text, s.scene.source, key).empty(); })
+      .def("keys", [](const PyScene& s) { return dem::scene_keys(s.text, s.scene.source); }, "The keys the scene sets, dotted.")
+      .def("copy", [](const PyScene& s) { return s; }, "An independent copy, to change without changing this one.")
+      .def_property_readonly("text", [](const PyScene& s) { return s.text; }, "The scene as TOML text.")
+      .def_property_readonly("warnings", [](const PyScene& s) { return s.scene.warnings; },
+                             "Values outside the physical range of their unit, as `qsphere impact` warns about them.")
       .def("__repr__", [](const PyScene& s) { return "qsphere.Scene('" + s.scene.source + "')"; });
 
-  m.def("impacts", &impacts, "scene"_a, "particle"_a = py::none(), "count"_a = py::none(), "seed"_a = py::none(),
-        "threads"_a = 0, "progress"_a = py::none(),
+  m.def("impacts", &impacts, "scene"_a, "particle"_a = py::none(), "impacts"_a = py::none(), "seed"_a = py::none(),
+        "threads"_a = 0, "progress"_a = py::none(), "count"_a = py::none(),
         "An impact ensemble of the scene (of `particle` instead of the scene's particle.file): returns "
         "(columns, summary): a dict of numpy arrays named as the columns of impacts.csv, one entry per impact "
         "(SI units), and summary.json as a dict. The same seed gives the same values at any thread count, "
-        "and the same as `qsphere impact`.");
+        "and the same as `qsphere impact`. impacts: their number (the scene's impacts.count by default); "
+        "former keyword: count.");
 
-  m.def("support", &support, "particle"_a, "scene"_a, "measure"_a = "", "normals"_a = 0, "random"_a = false,
-        "seed"_a = 0, "bins"_a = 40, "tol"_a = 1e-10, "multi_contact_directions"_a = 200000, "threads"_a = 0,
+  m.def("support", &support, "particle"_a, "scene"_a, "measure"_a = "", "rays"_a = 0, "random"_a = false,
+        "seed"_a = 0, "bins"_a = 40, "tolerance"_a = 1e-10, "multi_contact_directions"_a = 200000, "threads"_a = 0,
+        "normals"_a = py::none(), "tol"_a = py::none(),
         "Where a wall meets the particle: the dict of `qsphere support --json` (owner regions, support depth /R, "
-        "contact radius, the single-contact impacts the scene predicts, N and s). normals > 0 samples that many "
-        "directions instead of the exact integrals.");
+        "contact radius, the single-contact impacts the scene predicts, N and s). rays > 0 samples that many "
+        "directions instead of the exact integrals. Former keywords: normals (now rays), tol (now tolerance).");
 
   m.def("optimize", &optimize_particle, "reference"_a, "n"_a = 160, "seed"_a = 1, "max_seconds"_a = 10.0,
         "max_evals"_a = 0, "progress"_a = py::none(), "threads"_a = 0,
