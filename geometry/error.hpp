@@ -38,6 +38,21 @@ class InputError : public Error {
   std::string source_, entry_, rule_;
 };
 
+/// The message of `e` in a caller's words: a rule broken in one of the library's option structs
+/// (source "RegularParticleOptions", entry "radius") names the option as the caller spells it,
+/// `prefix` + the field with '_' spelt `dash` ("--radius", "--max-evals" on the command line;
+/// "radius", "max_evals" in Python; "tol" is "tolerance" in both); other errors as they are.
+inline std::string option_message(const InputError& e, const std::string& prefix, char dash) {
+  const std::string& s = e.source();
+  const bool option_struct = s.size() > 7 && s.compare(s.size() - 7, 7, "Options") == 0 && !e.entry().empty() &&
+                             e.entry().find_first_of(" .[(") == std::string::npos;
+  if (!option_struct) return e.what();
+  std::string name = e.entry() == "tol" ? "tolerance" : e.entry();
+  for (char& c : name)
+    if (c == '_') c = dash;
+  return prefix + name + ": " + e.rule();
+}
+
 /// A valid particle whose shape an operation cannot handle, e.g. an outer boundary that is not a
 /// closed radial graph from O for exact statistics, mass properties or a mesh (exit code 2).
 /// The entry is "outer surface"; the rule says what was found and what needed it.

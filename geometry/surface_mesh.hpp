@@ -90,9 +90,10 @@ std::vector<std::array<int, 2>> crease_edges(const TriangleMesh& m);
 /// "vtp"); InputError naming the file for any other, before anything is computed.
 std::string mesh_file_extension(const std::string& path);
 
-/// File formats by extension: off, obj, ply (ASCII), stl (ASCII) through CGAL; vtp (VTK XML
-/// PolyData, ASCII) written here. Coordinates with 17 significant digits. Returns the file text.
-/// Throws InputError for an unknown extension.
-std::string mesh_to_string(const TriangleMesh& m, const std::string& extension);
+/// File formats by extension: off, obj, ply (ASCII), stl (ASCII) through CGAL, coordinates with
+/// 17 significant digits; vtp (VTK XML PolyData) written here, its arrays zlib-compressed inline
+/// binary (vtk_binary.hpp), or ASCII with `ascii`. Returns the file text. Throws InputError for
+/// an unknown extension.
+std::string mesh_to_string(const TriangleMesh& m, const std::string& extension, bool ascii = false);
 
 }  // namespace qsphere

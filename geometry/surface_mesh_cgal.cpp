@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 #include <unordered_map>
 #include <stdexcept>
 
@@ -22,6 +23,7 @@
 #include "geometry/exact_statistics.hpp"
 #include "geometry/particle_io.hpp"
 #include "geometry/radial_depth.hpp"
+#include "geometry/vtk_binary.hpp"
 #include "geometry/surface_mesh.hpp"
 
 namespace qsphere {
@@ -97,30 +99,55 @@ double max_chord_error(const TriangleMesh& m, const std::vector<Sphere>& sp) {
   return e;
 }
 
-std::string vtp(const TriangleMesh& m) {
+// VTK PolyData: inline binary arrays compressed with zlib (the size of the ASCII form's ~1/5 for
+// a mesh: 17-digit decimals become 8-byte doubles, then compressed), or ASCII with `ascii`.
+std::string vtp(const TriangleMesh& m, bool ascii) {
+  std::vector<double> points;
+  for (const auto& p : m.vertices) points.insert(points.end(), {p.x(), p.y(), p.z()});
+  std::vector<std::int64_t> connectivity, offsets, sphere, shell, cavity;
+  for (std::size_t i = 0; i < m.triangles.size(); ++i) {
+    for (int k = 0; k < 3; ++k) connectivity.push_back(m.triangles[i][k]);
+    offsets.push_back(std::int64_t(3 * (i + 1)));
+  }
+  for (auto k : m.triangle_sphere) sphere.push_back(k == kNoSphere ? -1 : std::int64_t(k));
+  const bool shells = m.triangle_shell.size() == m.triangles.size() && !m.triangles.empty();
+  if (shells)
+    for (auto c : m.triangle_shell) shell.push_back(c), cavity.push_back(m.shell_cavity[c] ? 1 : 0);
   std::ostringstream o;
-  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-    << "  <PolyData>\n    <Piece NumberOfPoints=\"" << m.vertices.size() << "\" NumberOfPolys=\""
-    << m.triangles.size() << "\">\n      <Points>\n"
-    << "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const auto& p : m.vertices)
-    o << "          " << format_double(p.x()) << " " << format_double(p.y()) << " " << format_double(p.z()) << "\n";
-  o << "        </DataArray>\n      </Points>\n      <Polys>\n"
-    << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (const auto& t : m.triangles) o << "          " << t[0] << " " << t[1] << " " << t[2] << "\n";
-  o << "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < m.triangles.size(); ++i) o << "          " << 3 * (i + 1) << "\n";
-  o << "        </DataArray>\n      </Polys>\n      <CellData Scalars=\"subsphere\">\n"
-    << "        <DataArray type=\"Int64\" Name=\"subsphere\" format=\"ascii\">\n";
-  for (auto k : m.triangle_sphere) o << "          " << (k == kNoSphere ? -1 : long(k)) << "\n";
-  o << "        </DataArray>\n";
-  if (m.triangle_shell.size() == m.triangles.size() && !m.triangles.empty()) {
-    // Meshes of the union: each triangle's shell, and 1 where that shell is a cavity's wall.
-    o << "        <DataArray type=\"Int64\" Name=\"shell\" format=\"ascii\">\n";
-    for (auto c : m.triangle_shell) o << "          " << c << "\n";
-    o << "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"cavity\" format=\"ascii\">\n";
-    for (auto c : m.triangle_shell) o << "          " << (m.shell_cavity[c] ? 1 : 0) << "\n";
+  auto array = [&](const char* type, const char* name, int components, const auto& v) {
+    o << "        <DataArray type=\"" << type << "\"" << (name[0] ? std::string(" Name=\"") + name + "\"" : std::string())
+      << (components > 1 ? " NumberOfComponents=\"" + std::to_string(components) + "\"" : std::string()) << " format=\""
+      << (ascii ? "ascii" : "binary") << "\">\n";
+    if (ascii) {
+      for (std::size_t i = 0; i < v.size(); i += std::size_t(components)) {
+        o << "         ";
+        for (int c = 0; c < components; ++c) {
+          if constexpr (std::is_floating_point_v<typename std::decay_t<decltype(v)>::value_type>)
+            o << " " << format_double(v[i + std::size_t(c)]);
+          else
+            o << " " << v[i + std::size_t(c)];
+        }
+        o << "\n";
+      }
+    } else {
+      o << "          " << vtk_compressed_array(v) << "\n";
+    }
     o << "        </DataArray>\n";
+  };
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\""
+    << (ascii ? "" : " header_type=\"UInt32\" compressor=\"vtkZLibDataCompressor\"") << ">\n"
+    << "  <PolyData>\n    <Piece NumberOfPoints=\"" << m.vertices.size() << "\" NumberOfPolys=\"" << m.triangles.size()
+    << "\">\n      <Points>\n";
+  array("Float64", "", 3, points);
+  o << "      </Points>\n      <Polys>\n";
+  array("Int64", "connectivity", 1, connectivity);
+  array("Int64", "offsets", 1, offsets);
+  o << "      </Polys>\n      <CellData Scalars=\"subsphere\">\n";
+  array("Int64", "subsphere", 1, sphere);
+  if (shells) {
+    // Meshes of the union: each triangle's shell, and 1 where that shell is a cavity's wall.
+    array("Int64", "shell", 1, shell);
+    array("Int64", "cavity", 1, cavity);
   }
   o << "      </CellData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
   return o.str();
@@ -198,8 +225,8 @@ MeshReport check_union_mesh(const TriangleMesh& m, const Particle& p) {
   return r;
 }
 
-std::string mesh_to_string(const TriangleMesh& m, const std::string& ext) {
-  if (ext == "vtp") return vtp(m);
+std::string mesh_to_string(const TriangleMesh& m, const std::string& ext, bool ascii) {
+  if (ext == "vtp") return vtp(m, ascii);
   Mesh sm;
   if (!to_surface_mesh(m, sm)) throw std::logic_error("mesh is not 2-manifold; cannot write " + ext);
   std::ostringstream o;

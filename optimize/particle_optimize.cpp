@@ -114,6 +114,7 @@ ParticleOptimizeResult optimize_particle(const ParticleFile& rf, const std::stri
   out.checkpoint.identity = CheckpointIdentity{params, a.seed, kVersion};
   if (saved) require_same_run(*saved, out.checkpoint.identity, resume_source);
   o.progress = a.progress;
+  o.best = a.best;
   o.stop = a.stop;
   out.run = optimize_shape(h, o, saved ? &saved->checkpoint : nullptr, device);
   const ShapeOptimizeResult& r = out.run;

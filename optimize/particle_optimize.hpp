@@ -31,6 +31,9 @@ struct ParticleOptimizeOptions {
   std::uint64_t contact_directions = 100000;
   const std::atomic<bool>* stop = nullptr;  ///< set to stop cleanly: the result is then interrupted
   std::function<void(double)> progress;     ///< fraction of the budget done, in [0, 1]
+  /// When set, beside progress: evaluations done and the best goal so far (the histogram error,
+  /// training rays), for a progress line's figure.
+  std::function<void(std::uint64_t evals, double goal)> best;
   /// Errors name options as flags ("--max-evals") with "--", as keywords ("max_evals") with "".
   std::string flag_prefix = "--";
 };

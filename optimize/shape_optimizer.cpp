@@ -127,7 +127,8 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
     if (o.progress && i == 0) {
       const auto t0 = std::chrono::steady_clock::now();
       const double budget = ho.max_seconds;
-      ho.progress = [&o, t0, budget](std::uint64_t evals, double) {
+      ho.progress = [&o, t0, budget](std::uint64_t evals, double goal) {
+        if (o.best) o.best(evals, goal);
         if (budget > 0)
           o.progress(std::min(1.0, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / budget));
         else if (o.max_evals)

@@ -60,6 +60,8 @@ struct ShapeOptimizeOptions {
   const std::atomic<bool>* stop = nullptr;  ///< set to stop cleanly (the result is then interrupted)
   /// Called from the first chain with the fraction of the budget done, in [0, 1].
   std::function<void(double)> progress;
+  /// Beside progress, when set: the first chain's evaluations and its best goal so far.
+  std::function<void(std::uint64_t evals, double goal)> best;
 };
 
 /// The contact goal of `scene` against the normalised `reference` (whose depth histogram is `h`)

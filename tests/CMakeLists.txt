@@ -31,7 +31,8 @@ add_executable(qsphere_tests
   ${PROJECT_SOURCE_DIR}/tools/study_realisations.cpp
 )
 target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb)
+find_package(ZLIB REQUIRED)
+target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb ZLIB::ZLIB)
 target_compile_definitions(qsphere_tests PRIVATE
   QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   QSPHERE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

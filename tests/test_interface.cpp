@@ -132,6 +132,11 @@ TEST_F(Interface, MisspeltSubcommandsAndOptionsGetTheNearestNameAndTheirHelp) {
   EXPECT_NE(b.err.find("Run 'qsphere optimize --help'"), std::string::npos) << b.err;
   const Outcome c = run("bench dme");
   EXPECT_NE(c.err.find("(did you mean 'dem'?)"), std::string::npos) << c.err;
+  // A rule of the library's options names the flag, not the struct.
+  const Outcome r = run("generate regular --radius 1.5 -o g.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: --radius: must be in (0, 1]"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Options"), std::string::npos) << r.err;
   const Outcome h = run("help impact");
   EXPECT_EQ(h.code, 0);
   EXPECT_NE(h.out.find("Usage: qsphere impact"), std::string::npos) << h.out;

@@ -1,6 +1,9 @@
 // Crease-conforming meshes: CGAL's checks, vertices and crease vertices on the true surface,
 // chord error within tolerance, volume convergence order, curved quadrature accuracy, file output.
 #include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cstring>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -174,6 +177,73 @@ TEST(UnionMesh, ClumpsThatAreNoRadialGraphAreMeshedWhole) {
   const TriangleMesh h = mesh_union(hollow2, {2e-3});
   EXPECT_EQ(std::count(h.shell_cavity.begin(), h.shell_cavity.end(), true), 2);
   EXPECT_EQ(h.shell_cavity.size(), 4u);
+}
+
+// One compressed VTK array decoded independently of the writer: base64 (RFC 4648) then zlib, as
+// ParaView does, from the header [blocks, block size, last partial size, compressed sizes...].
+template <class T>
+std::vector<T> decode_vtk_array(const std::string& text) {
+  auto decode64 = [](const std::string& s) {
+    std::vector<unsigned char> out;
+    std::uint32_t v = 0;
+    int bits = 0;
+    for (char c : s) {
+      if (c == '=') break;
+      const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+      v = v << 6 | std::uint32_t(std::strchr(a, c) - a);
+      if ((bits += 6) >= 8) out.push_back(static_cast<unsigned char>(v >> (bits -= 8)));
+    }
+    return out;
+  };
+  // The header's base64 ends at its own padding, or after 4·⌈bytes/3⌉ characters.
+  std::uint32_t first[3];
+  const std::vector<unsigned char> h3 = decode64(text.substr(0, 16));
+  std::memcpy(first, h3.data(), 12);
+  const std::size_t header_bytes = 4 * (3 + first[0]), header_chars = 4 * ((header_bytes + 2) / 3);
+  const std::vector<unsigned char> hb = decode64(text.substr(0, header_chars));
+  std::vector<std::uint32_t> header(3 + first[0]);
+  std::memcpy(header.data(), hb.data(), header_bytes);
+  const std::vector<unsigned char> data = decode64(text.substr(header_chars));
+  std::vector<unsigned char> raw;
+  std::size_t at = 0;
+  for (std::uint32_t b = 0; b < header[0]; ++b) {
+    uLongf n = (b + 1 == header[0] && header[2]) ? header[2] : header[1];
+    std::vector<unsigned char> block(n);
+    EXPECT_EQ(uncompress(block.data(), &n, data.data() + at, header[3 + b]), Z_OK);
+    raw.insert(raw.end(), block.begin(), block.begin() + std::ptrdiff_t(n));
+    at += header[3 + b];
+  }
+  std::vector<T> v(raw.size() / sizeof(T));
+  std::memcpy(v.data(), raw.data(), raw.size());
+  return v;
+}
+
+// The text of the DataArray named by `tag` (its opening tag's start), trimmed.
+std::string vtk_array_text(const std::string& file, const std::string& tag) {
+  const auto open = file.find(tag);
+  const auto start = file.find('>', open) + 1, end = file.find("</DataArray>", start);
+  std::string t = file.substr(start, end - start);
+  t.erase(std::remove_if(t.begin(), t.end(), [](char c) { return std::isspace(static_cast<unsigned char>(c)); }), t.end());
+  return t;
+}
+
+TEST(UnionMesh, CompressedVtpDecodesToTheMeshExactly) {
+  const Particle p = generate_regular_particle({}).particle;
+  const TriangleMesh m = mesh_union(p, {1e-2});
+  const std::string bin = mesh_to_string(m, "vtp"), ascii = mesh_to_string(m, "vtp", true);
+  EXPECT_NE(bin.find("compressor=\"vtkZLibDataCompressor\""), std::string::npos);
+  EXPECT_LT(bin.size() * 3, ascii.size()) << "compressed binary is the smaller";
+  const std::vector<double> xyz = decode_vtk_array<double>(vtk_array_text(bin, "NumberOfComponents=\"3\""));
+  ASSERT_EQ(xyz.size(), 3 * m.vertices.size());
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(xyz[3 * i + std::size_t(k)], m.vertices[i][k]);
+  const std::vector<std::int64_t> conn = decode_vtk_array<std::int64_t>(vtk_array_text(bin, "Name=\"connectivity\""));
+  ASSERT_EQ(conn.size(), 3 * m.triangles.size());
+  for (std::size_t i = 0; i < m.triangles.size(); ++i)
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(conn[3 * i + std::size_t(k)], m.triangles[i][k]);
+  const std::vector<std::int64_t> cav = decode_vtk_array<std::int64_t>(vtk_array_text(bin, "Name=\"cavity\""));
+  ASSERT_EQ(cav.size(), m.triangles.size());
+  for (std::size_t i = 0; i < m.triangles.size(); ++i) EXPECT_EQ(cav[i], m.shell_cavity[m.triangle_shell[i]] ? 1 : 0);
 }
 
 TEST(UnionMesh, VtpFlagsTheCavityShells) {

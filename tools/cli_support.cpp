@@ -240,7 +240,7 @@ std::string Progress::line(double secs) const {
                        (unsigned long long)total_, unit_.c_str(), secs > 0 ? double(done_) / secs : 0.0, unit_.c_str());
   n += std::snprintf(buf + n, sizeof buf - std::size_t(n), " %6.1f s", secs);
   if (f > 0.01 && f < 1) std::snprintf(buf + n, sizeof buf - std::size_t(n), ", ~%.0f s left", secs * (1 - f) / f);
-  return label_ + (tty_ ? " " : ": ") + buf;
+  return label_ + (tty_ ? " " : ": ") + buf + (figure_.empty() ? "" : ", " + figure_);
 }
 
 void Progress::update(std::uint64_t done, std::uint64_t total) {

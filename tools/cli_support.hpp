@@ -92,9 +92,11 @@ class Progress {
   Progress(std::string label, const GlobalOptions& g, std::string unit = "");
   ~Progress();
   void update(std::uint64_t done, std::uint64_t total);
+  /// The current figure shown after the counts ("best 1.23 %"), from the next update on.
+  void figure(std::string text) { figure_ = std::move(text); }
 
  private:
-  std::string label_, unit_;
+  std::string label_, unit_, figure_;
   bool tty_ = false, log_ = false;
   double interval_ = 10;
   int last_permille_ = -1;

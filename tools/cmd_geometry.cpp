@@ -166,7 +166,7 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
   auto* cmd = app.add_subcommand("mesh", "crease-conforming triangle mesh of the outer surface or of any union");
   cmd->footer(
       "Writes a closed, 2-manifold, outward-oriented mesh (format from the extension: off, obj,\n"
-      "ply, stl ASCII via CGAL; vtp VTK XML) whose vertices lie on the true surface, whose creases\n"
+      "ply, stl ASCII via CGAL; vtp VTK XML, zlib-compressed binary unless --ascii) whose vertices lie on the true surface, whose creases\n"
       "are chains of edges with vertices on both subspheres and whose corners are vertices.\n"
       "--tolerance bounds the chord error (triangle to surface) relative to R. Prints CGAL's checks\n"
       "and the measured errors. --surface outer meshes the outer surface (a closed radial graph from\n"
@@ -178,12 +178,14 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
     ClumpInput in;
     std::string output, surface = "auto";
     double tolerance = 1e-3;
+    bool ascii = false;
   };
   auto a = std::make_shared<Args>();
   a->in.add(cmd);
   cmd->add_option("--surface", a->surface, "auto | outer | union")->capture_default_str()->check(CLI::IsMember({"auto", "outer", "union"}));
   cmd->add_option("-o,--output", a->output, "output mesh file (.off .obj .ply .stl .vtp)")->required();
   cmd->add_option("--tolerance", a->tolerance, "chord error bound /R")->capture_default_str()->check(in_range(1e-5, 0.1));
+  cmd->add_flag("--ascii", a->ascii, ".vtp: ASCII arrays instead of zlib-compressed binary (the other formats are ASCII)");
   cmd->callback([a, &action] {
     action = [a] {
       const std::string ext = mesh_file_extension(a->output);
@@ -200,7 +202,8 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
       // Built about the clump's O, written in the file's frame (0 for qsphere particle files).
       TriangleMesh in_file = m;
       for (auto& v : in_file.vertices) v += file_origin(c.file);
-      const std::string text = mesh_to_string(in_file, ext);
+      if (a->ascii && ext != "vtp") throw InputError("--ascii", "", "only for .vtp (the other formats are ASCII already)");
+      const std::string text = mesh_to_string(in_file, ext, a->ascii);
       write_file_atomic(a->output, text);
       const double R = geometry.enveloping_radius();
       char buf[512];

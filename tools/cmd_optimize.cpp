@@ -106,6 +106,11 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
         saved = optimize::parse_checkpoint(read_text(a->checkpoint), a->checkpoint);
       Progress bar("optimize N=" + std::to_string(a->o.n), g);
       a->o.progress = [&bar](double f) { bar.update(std::uint64_t(1000 * f), 1000); };
+      a->o.best = [&bar](std::uint64_t evals, double goal) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%llu evaluations, best error %.3f %%", (unsigned long long)evals, 100 * goal);
+        bar.figure(buf);
+      };
       a->o.stop = &stop.flag();
       const optimize::ParticleOptimizeResult r =
           optimize::optimize_particle(rf, a->reference, a->o, device, saved ? &*saved : nullptr, a->checkpoint);
@@ -128,6 +133,7 @@ void add_optimize(CLI::App& app, const GlobalOptions& g, Action& action) {
         }
         return 130;
       }
+      bar.update(1000, 1000);  // the search and its held-out check are done, whichever rule stopped it
       write_file_atomic(a->output, particle_to_json(r.particle));
       if (!a->checkpoint.empty()) std::filesystem::remove(a->checkpoint);
       write_stdout(optimize::optimize_report(r, a->output));

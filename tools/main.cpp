@@ -225,7 +225,7 @@ int run(int argc, char** argv) {
     if (ranks > 1 && plan_command) cli::release_plan_servers();
     return code;
   } catch (const InputError& e) {
-    report("error: %s\n", e.what());
+    report("error: %s\n", option_message(e, "--", '-').c_str());
     return 2;
   } catch (const Interrupted& e) {
     report("%s\n", e.what());

@@ -119,18 +119,25 @@ def test_ctrl_c_interrupts_rho(data):
     assert elapsed < 0.6 * whole, (elapsed, whole)
 
 
-def test_ctrl_c_interrupts_the_optimiser(data):
+def test_ctrl_c_interrupts_the_optimiser_and_keeps_its_best_particle(data):
+    # "started" once the progress shows evaluations done (a progress-based cue, not a time): the
+    # KeyboardInterrupt then carries the best particle so far, marked interrupted.
     code, out, err = interrupt(
         """
         import os, qsphere
         p = qsphere.Particle(os.path.join(os.environ["QSPHERE_DATA"], "particles", "reference.json"))
-        print("started", flush=True)
+        said = []
+        def progress(f):
+            if f > 0 and not said:
+                said.append(1)
+                print("started", flush=True)
         try:
-            qsphere.optimize(p, n=40, max_seconds=600)
+            qsphere.optimize(p, n=40, max_seconds=600, progress=progress)
             print("finished")
-        except KeyboardInterrupt:
-            print("interrupted")
+        except KeyboardInterrupt as e:
+            q = e.particle
+            print("interrupted", len(q.spheres), q.meta["interrupted"], q.meta["evaluations"] > 0)
         """,
         data,
     )
-    assert out.strip().endswith("interrupted"), (out, err)
+    assert out.strip().endswith("interrupted 40 True True"), (out, err)

@@ -126,8 +126,10 @@ int arena_threads(int threads) {
   return threads > 0 ? threads : tbb::task_arena::automatic;
 }
 
-template <class F>
-auto run_interruptible(int threads, Control& control, const py::object& progress, F&& work) {
+// `keep`, when given, sees a result the work returned although Ctrl-C stopped it (a stopped
+// optimisation's best particle), with the KeyboardInterrupt about to be raised, to attach it.
+template <class F, class K = std::nullptr_t>
+auto run_interruptible(int threads, Control& control, const py::object& progress, F&& work, K keep = nullptr) {
   using R = decltype(work());
   const int concurrency = arena_threads(threads);
   std::optional<R> result;
@@ -182,7 +184,11 @@ auto run_interruptible(int threads, Control& control, const py::object& progress
     }
     wait_for_worker();
   }
-  if (python_error) throw std::move(*python_error);
+  if (python_error) {
+    if constexpr (!std::is_same_v<K, std::nullptr_t>)
+      if (result) keep(*result, *python_error);
+    throw std::move(*python_error);
+  }
   if (error) std::rethrow_exception(error);
   if (!progress.is_none()) progress(1.0);
   return std::move(*result);
@@ -399,7 +405,8 @@ py::list read_clumps_py(const py::object& path, const py::object& input_format) 
   return out;
 }
 
-py::tuple mesh(const py::object& particle, double tolerance, const py::object& path, const std::string& surface, int threads) {
+py::tuple mesh(const py::object& particle, double tolerance, const py::object& path, const std::string& surface, int threads,
+               bool ascii) {
   const ParticlePtr p = as_particle(particle);
   if (surface != "auto" && surface != "outer" && surface != "union")
     throw InputError("surface", surface, "must be auto, outer or union");
@@ -418,7 +425,8 @@ py::tuple mesh(const py::object& particle, double tolerance, const py::object& p
   // As `qsphere mesh`: built about O, in the file's frame (another tool's clump, meta file_origin).
   const Eigen::Vector3d o = file_origin(p->file());
   for (auto& x : m.vertices) x += o;
-  if (!out_path.empty()) cli::write_file_atomic(out_path, mesh_to_string(m, ext));
+  if (ascii && !out_path.empty() && ext != "vtp") throw InputError("ascii", "", "only for a .vtp path (the other formats are ASCII already)");
+  if (!out_path.empty()) cli::write_file_atomic(out_path, mesh_to_string(m, ext, ascii));
   py::array_t<double> V({ssize_t(m.vertices.size()), ssize_t(3)});
   auto v = V.mutable_unchecked<2>();
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
@@ -682,8 +690,14 @@ ParticlePtr optimize_particle(const py::object& reference, std::size_t n, std::u
   o.stop = &control.stop;
   o.progress = [&](double f) { control.fraction = f; };
   const EmbreeDevice& device = ref->geometry().device();
+  // Ctrl-C: the KeyboardInterrupt carries the best particle so far (marked interrupted) as
+  // .particle, as `qsphere optimize` writes it, when the search had begun.
+  const auto keep = [](const optimize::ParticleOptimizeResult& r, py::error_already_set& e) {
+    if (r.interrupted && r.checkpoint.checkpoint.state.evals > 0)
+      py::setattr(e.value(), "particle", py::cast(std::make_shared<PyParticle>(r.particle, "<optimize, interrupted>")));
+  };
   const optimize::ParticleOptimizeResult r = run_interruptible(
-      threads, control, progress, [&] { return optimize::optimize_particle(ref->file(), ref->source(), o, device); });
+      threads, control, progress, [&] { return optimize::optimize_particle(ref->file(), ref->source(), o, device); }, keep);
   if (r.interrupted) throw Interrupted("optimize: interrupted");  // stop was set without a Python error
   return std::make_shared<PyParticle>(r.particle, "<optimize>");
 }
@@ -708,7 +722,7 @@ PYBIND11_MODULE(qsphere, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const qsphere::InputError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
+      PyErr_SetString(PyExc_ValueError, qsphere::option_message(e, "", '_').c_str());
     } catch (const qsphere::Interrupted& e) {
       PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
     } catch (const qsphere::Error& e) {
@@ -794,12 +808,14 @@ PYBIND11_MODULE(qsphere, m) {
         "clump is moved so that O is its bounding box's centre (meta['file_origin'] in the file's frame).");
 
   m.def("mesh", &mesh, "particle"_a, "tolerance"_a = 1e-3, "path"_a = py::none(), "surface"_a = "auto", "threads"_a = 0,
+        "ascii"_a = false,
         "Crease-conforming closed mesh of the outer surface (surface='outer'), or of the union's whole boundary "
         "for any clump ('union': one closed shell per piece and per cavity; 'auto': outer for a closed radial "
         "graph): (V, F, C) with V the vertices (nv×3, particle "
         "unit, on the true surface), F the triangles (nf×3, counter-clockwise from outside) and C the crease "
         "edges (nc×2 vertex indices: edges between triangles on different subspheres). tolerance: chord error "
-        "bound /R. With `path` (.off .obj .ply .stl .vtp) also writes the file `qsphere mesh` writes.");
+        "bound /R. With `path` (.off .obj .ply .stl .vtp) also writes the file `qsphere mesh` writes (.vtp: "
+        "zlib-compressed binary arrays unless ascii=True).");
 
   m.def("export", &export_clump_files, "particle"_a, "format"_a, "path"_a, "scale"_a = 1.0, "density"_a = 1.0,
         "threads"_a = 0,
