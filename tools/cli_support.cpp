@@ -248,8 +248,11 @@ void Progress::update(std::uint64_t done, std::uint64_t total) {
   done_ = done, total_ = total;
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   if (log_) {
-    // Every interval, and the end once where a line was written before (a short run stays quiet).
-    if (!done_final_ && (secs - last_log_ >= interval_ || (done == total && logged_))) {
+    // The first line after 2 s (or the interval, if shorter: a run that long says it is alive),
+    // then every interval, and the end once where a line was written before (a short run stays
+    // quiet).
+    const double due = logged_ ? last_log_ + interval_ : std::min(2.0, interval_);
+    if (!done_final_ && (secs >= due || (done == total && logged_))) {
       done_final_ = done == total;
       last_log_ = secs;
       logged_ = true;

@@ -84,8 +84,8 @@ class StopOnSignal {
 };
 
 /// Progress on stderr, silenced by --quiet: on a terminal a one-line bar with the elapsed and the
-/// remaining time; otherwise (a log file, SLURM, `| tee`) a plain line at most every
-/// QSPHERE_PROGRESS_SECONDS seconds (default 10) and one when the work ends. `unit` (e.g.
+/// remaining time; otherwise (a log file, SLURM, `| tee`) a plain line after 2 s, then at most
+/// every QSPHERE_PROGRESS_SECONDS seconds (default 10), and one when the work ends. `unit` (e.g.
 /// "impacts") shows the counts and their rate; without it, only the fraction.
 class Progress {
  public:

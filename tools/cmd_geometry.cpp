@@ -177,7 +177,7 @@ void add_mesh(CLI::App& app, const GlobalOptions&, Action& action) {
   struct Args {
     ClumpInput in;
     std::string output, surface = "auto";
-    double tolerance = 1e-3;
+    double tolerance = MeshOptions{}.tolerance;  // the library's default
     bool ascii = false;
   };
   auto a = std::make_shared<Args>();

@@ -25,7 +25,7 @@ struct ProfileArgs {
   std::string particle, output, measure = "uniform";
   std::vector<double> range;
   bool json = false, exact = false, force = false;
-  double tol = 1e-10;
+  double tol = ExactOptions{}.tol;  // the library's default, written once there
   ProfileOptions o;
 };
 

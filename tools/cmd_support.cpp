@@ -39,12 +39,10 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       "overlap and the turn it gives the body, to first order); that probability is sampled on the\n"
       "measure's lattice. --exact (default) integrates the owner regions exactly; --rays M\n"
       "samples M directions instead. Geometry /R, forces in N, times in s.");
+  // The defaults are the library's (SupportReportOptions), written once there.
   struct Args {
     std::string particle, scene, measure, output;
-    std::uint64_t normals = 0, multi = 200000, seed = 0;
-    bool random = false;
-    int bins = 40;
-    double tol = 1e-10;
+    optimize::SupportReportOptions o;
     bool json = false, exact = false;
   };
   auto a = std::make_shared<Args>();
@@ -54,33 +52,27 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       ->check(CLI::IsMember({"uniform", "paper-angles"}));
   auto* ex = cmd->add_flag("--exact", a->exact, "exact integrals over the owner regions (the default)");
   // The sampled statistics hold 20 bytes per direction (owner, support, depth): 10⁸ is 2 GB.
-  auto* normals = cmd->add_option("--rays", a->normals, "sample this many directions of the measure's lattice instead (at most 1e8)")
+  auto* normals = cmd->add_option("--rays", a->o.normals, "sample this many directions of the measure's lattice instead (at most 1e8)")
                       ->check(in_range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
-  former_name(cmd, "--normals", "--rays", a->normals)->check(in_range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
-  auto* random = cmd->add_flag("--random", a->random, "--rays: Monte Carlo directions from --seed instead of the lattice");
-  cmd->add_option("--seed", a->seed, "seed for --random")->capture_default_str()->needs(random);
-  cmd->add_option("--bins", a->bins, "histogram bins")->capture_default_str()->check(in_range(1, 100000));
-  cmd->add_option("--tolerance", a->tol, "error budget of the exact integrals")->capture_default_str()->check(at_least_zero(false))
+  former_name(cmd, "--normals", "--rays", a->o.normals)->check(in_range(std::uint64_t(1), std::uint64_t(100000000)))->excludes(ex);
+  auto* random = cmd->add_flag("--random", a->o.random, "--rays: Monte Carlo directions from --seed instead of the lattice");
+  cmd->add_option("--seed", a->o.seed, "seed for --random")->capture_default_str()->needs(random);
+  cmd->add_option("--bins", a->o.bins, "histogram bins")->capture_default_str()->check(in_range(1, 100000));
+  cmd->add_option("--tolerance", a->o.tol, "error budget of the exact integrals")->capture_default_str()->check(at_least_zero(false))
       ->excludes(normals);
-  former_name(cmd, "--tol", "--tolerance", a->tol)->check(at_least_zero(false))->excludes(normals);
-  cmd->add_option("--multi-contact-directions", a->multi, "lattice directions for the multi-contact probability (exact mode)")
+  former_name(cmd, "--tol", "--tolerance", a->o.tol)->check(at_least_zero(false))->excludes(normals);
+  cmd->add_option("--multi-contact-directions", a->o.multi_contact_directions, "lattice directions for the multi-contact probability (exact mode)")
       ->capture_default_str()->check(in_range(std::uint64_t(1), std::uint64_t(1000000000)))->excludes(normals);
   cmd->add_flag("--json", a->json, "JSON output (format qsphere-support/1)");
   cmd->add_option("-o,--output", a->output, "write to this file (atomically) instead of stdout");
   cmd->callback([a, &action] {
     action = [a] {
       const auto t0 = std::chrono::steady_clock::now();
-      if (a->random && a->normals == 0) throw InputError("--random", "", "needs --rays: it draws the sampled directions");
+      if (a->o.random && a->o.normals == 0) throw InputError("--random", "", "needs --rays: it draws the sampled directions");
       const dem::Scene scene = dem::load_scene(a->scene);
       const Particle p = normalised(read_any_clump(a->particle).file.particle);
-      optimize::SupportReportOptions o;
+      optimize::SupportReportOptions o = a->o;
       o.measure = a->measure;
-      o.normals = a->normals;
-      o.random = a->random;
-      o.seed = a->seed;
-      o.bins = a->bins;
-      o.tol = a->tol;
-      o.multi_contact_directions = a->multi;
       const optimize::SupportReport report = optimize::support_report(p, a->particle, scene, o);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool sampled = report.sampled, paper = report.paper;
@@ -95,7 +87,7 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
         std::ostringstream out;
         char buf[512];
         std::snprintf(buf, sizeof buf, "particle      %s  (%s, %s measure, %.3f s)\n", a->particle.c_str(),
-                      sampled ? ("sampled, " + std::to_string(a->normals) + " directions").c_str() : "exact",
+                      sampled ? ("sampled, " + std::to_string(a->o.normals) + " directions").c_str() : "exact",
                       paper ? "paper-angles" : "uniform", secs);
         out << buf;
         std::snprintf(buf, sizeof buf, "owners        %zu of %zu subspheres own the support (probabilities sum to %.15f)\n",

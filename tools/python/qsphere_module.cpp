@@ -788,8 +788,10 @@ PYBIND11_MODULE(qsphere, m) {
         "normalised as `qsphere rho` does) or, with angles=True, M×2 of phi, psi in radians. Returns M "
         "float64, NaN where the ray meets no subsphere. Bit-identical to `qsphere rho`.");
 
-  m.def("profile", &profile, "particle"_a, "rays"_a = 1'000'000, "bins"_a = 30, "measure"_a = "uniform",
-        "random"_a = false, "seed"_a = 0, "range"_a = py::none(), "exact"_a = false, "tolerance"_a = 1e-10, "force"_a = false,
+  // Defaults are the library's option structs' (written once there), as the command line's.
+  m.def("profile", &profile, "particle"_a, "rays"_a = ProfileOptions{}.rays, "bins"_a = ProfileOptions{}.bins, "measure"_a = "uniform",
+        "random"_a = false, "seed"_a = ProfileOptions{}.seed, "range"_a = py::none(), "exact"_a = false, "tolerance"_a = ExactOptions{}.tol,
+        "force"_a = false,
         "threads"_a = 0, "progress"_a = py::none(), "tol"_a = py::none(),
         "Depth statistics z = R − ρ (/R): the dict `qsphere profile --json` prints (qsphere-profile/1; with "
         "exact=True, qsphere-exact-profile/1 of `profile --exact --json`), arrays as numpy arrays. "
@@ -807,7 +809,7 @@ PYBIND11_MODULE(qsphere, m) {
         "(textClumps: one per clump id), liggghts or lammps (molecule file), by default from the extension. Each "
         "clump is moved so that O is its bounding box's centre (meta['file_origin'] in the file's frame).");
 
-  m.def("mesh", &mesh, "particle"_a, "tolerance"_a = 1e-3, "path"_a = py::none(), "surface"_a = "auto", "threads"_a = 0,
+  m.def("mesh", &mesh, "particle"_a, "tolerance"_a = MeshOptions{}.tolerance, "path"_a = py::none(), "surface"_a = "auto", "threads"_a = 0,
         "ascii"_a = false,
         "Crease-conforming closed mesh of the outer surface (surface='outer'), or of the union's whole boundary "
         "for any clump ('union': one closed shell per piece and per cavity; 'auto': outer for a closed radial "
@@ -817,7 +819,8 @@ PYBIND11_MODULE(qsphere, m) {
         "bound /R. With `path` (.off .obj .ply .stl .vtp) also writes the file `qsphere mesh` writes (.vtp: "
         "zlib-compressed binary arrays unless ascii=True).");
 
-  m.def("export", &export_clump_files, "particle"_a, "format"_a, "path"_a, "scale"_a = 1.0, "density"_a = 1.0,
+  m.def("export", &export_clump_files, "particle"_a, "format"_a, "path"_a, "scale"_a = ExportOptions{}.scale,
+        "density"_a = ExportOptions{}.density,
         "threads"_a = 0,
         "Writes the subspheres in a DEM code's clump format (xyzr, liggghts, yade, lammps, deme, vtp) as "
         "`qsphere export` does (with the ready command or script beside it); returns the paths written. "
@@ -861,8 +864,10 @@ PYBIND11_MODULE(qsphere, m) {
         "and the same as `qsphere impact`. impacts: their number (the scene's impacts.count by default); "
         "former keyword: count.");
 
-  m.def("support", &support, "particle"_a, "scene"_a, "measure"_a = "", "rays"_a = 0, "random"_a = false,
-        "seed"_a = 0, "bins"_a = 40, "tolerance"_a = 1e-10, "multi_contact_directions"_a = 200000, "threads"_a = 0,
+  m.def("support", &support, "particle"_a, "scene"_a, "measure"_a = "", "rays"_a = optimize::SupportReportOptions{}.normals,
+        "random"_a = false, "seed"_a = optimize::SupportReportOptions{}.seed, "bins"_a = optimize::SupportReportOptions{}.bins,
+        "tolerance"_a = optimize::SupportReportOptions{}.tol,
+        "multi_contact_directions"_a = optimize::SupportReportOptions{}.multi_contact_directions, "threads"_a = 0,
         "normals"_a = py::none(), "tol"_a = py::none(),
         "Where a wall meets the particle: the dict of `qsphere support --json` (owner regions, support depth /R, "
         "contact radius, the single-contact impacts the scene predicts, N and s). rays > 0 samples that many "
