@@ -569,10 +569,9 @@ ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::stri
   return std::move(*e);
 }
 
-std::vector<std::string> scene_warnings(const Scene& s, const ImpactOptions& o, const ImpactEngine& e) {
-  std::vector<std::string> w = s.warnings;
-  if (const TimeStepCheck c = check_time_step(o, e.dt()); c.verdict != StepVerdict::ok) w.push_back(s.where("integrator.dt") + ": " + c.message);
-  return w;
+std::string step_warning(const Scene& s, const ImpactOptions& o, const ImpactEngine& e) {
+  const TimeStepCheck c = check_time_step(o, e.dt());
+  return c.verdict == StepVerdict::warn ? s.where("integrator.dt") + ": " + c.message : std::string();
 }
 
 std::vector<Eigen::Quaterniond> impact_orientations(const Scene& s, std::uint64_t count, std::uint64_t seed) {

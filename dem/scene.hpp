@@ -121,10 +121,10 @@ ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres,
 ImpactEngine make_engine(const Scene& s, const ImpactOptions& o, const std::string& particle_source = "particle",
                          bool guard_step = true);
 
-/// The scene's warnings (Scene::warnings) and, for engine `e` built from `o`, a step below the
-/// warning bound of time_step.hpp; each "key (line N): sentence". Empty for the scenes in
-/// data/scenes/.
-std::vector<std::string> scene_warnings(const Scene& s, const ImpactOptions& o, const ImpactEngine& e);
+/// The warning on the step of engine `e` built from `o` (below the warning bound of time_step.hpp,
+/// or far above what accuracy needs), "integrator.dt (line N): sentence"; empty when there is none.
+/// With Scene::warnings, what a command prints before the impacts.
+std::string step_warning(const Scene& s, const ImpactOptions& o, const ImpactEngine& e);
 
 /// The orientations of the ensemble: the scene's file (its first `count` if count > 0), or
 /// `count` samples under `seed`.

@@ -95,6 +95,46 @@ TEST(Scene, ARestitutionNearZeroBuildsItsEngineWhoseDampingHoldsTheParticleBack)
   }
 }
 
+TEST(Scene, EveryKeyTheParserReadsIsKnownToTheUnknownKeyCheck) {
+  // The parser's table of known keys (checked before any missing key is reported) must hold
+  // every key a getter reads: two scenes that together set all of them parse.
+  const std::string given = R"([particle]
+file = "p.json"
+scale = 2.5e-3
+mass = "given"
+mass_kg = 1e-4
+inertia = [1e-10, 1e-10, 1e-10]
+centre_of_mass = [0, 0, 0]
+[particle.material]
+E = 71e9
+nu = 0.17
+rigid = false
+[wall]
+rigid = true
+[impacts]
+v0 = 1
+orientation_file = "q.csv"
+[effects]
+normal = "hertz"
+damping = "viscoelastic"
+restitution = 0.8
+tangential = "coulomb"
+friction = 0.3
+gravity = [0, 0, -9.81]
+rotation = "full"
+[integrator]
+scheme = "velocity-verlet"
+dt = "auto"
+auto_fraction = 0.005
+max_time = 0.01
+endpoint_correction = true
+[output]
+histogram_bins = 20
+)";
+  EXPECT_EQ(error_of(given), "");
+  EXPECT_EQ(error_of(kMinimal + "seed = 2\norientation = \"paper-angles\"\n"), "");
+}
+
 TEST(Scene, EveryRuleNamesKeyAndLine) {
   struct Case {
     std::string text, expect;

@@ -227,10 +227,11 @@ Progress::~Progress() {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   if (tty_ && last_permille_ >= 0) std::fprintf(stderr, "\n");
   // In a log, where the work stopped short of its end (an interrupt, an error).
-  if (log_ && logged_ && done_ < total_) std::fprintf(stderr, "%s, stopped\n", line(secs).c_str());
+  if (log_ && logged_ && done_ < total_) std::fprintf(stderr, "%s: %s, stopped\n", label_.c_str(), line(secs).c_str());
 }
 
-// "45.2 % (452000/1000000 impacts, 37k impacts/s), 12.3 s, ~15 s left"
+// "45.2 % (452000/1000000 impacts, 37k impacts/s), 12.3 s, ~15 s left[, figure]": the state,
+// without the label.
 std::string Progress::line(double secs) const {
   const double f = total_ ? double(done_) / double(total_) : 0.0;
   char buf[256];
@@ -240,7 +241,7 @@ std::string Progress::line(double secs) const {
                        (unsigned long long)total_, unit_.c_str(), secs > 0 ? double(done_) / secs : 0.0, unit_.c_str());
   n += std::snprintf(buf + n, sizeof buf - std::size_t(n), " %6.1f s", secs);
   if (f > 0.01 && f < 1) std::snprintf(buf + n, sizeof buf - std::size_t(n), ", ~%.0f s left", secs * (1 - f) / f);
-  return label_ + (tty_ ? " " : ": ") + buf + (figure_.empty() ? "" : ", " + figure_);
+  return buf + (figure_.empty() ? "" : ", " + figure_);
 }
 
 void Progress::update(std::uint64_t done, std::uint64_t total) {
@@ -256,7 +257,7 @@ void Progress::update(std::uint64_t done, std::uint64_t total) {
       done_final_ = done == total;
       last_log_ = secs;
       logged_ = true;
-      std::fprintf(stderr, "%s\n", line(secs).c_str());
+      std::fprintf(stderr, "%s: %s\n", label_.c_str(), line(secs).c_str());
       std::fflush(stderr);
     }
     return;
@@ -267,7 +268,7 @@ void Progress::update(std::uint64_t done, std::uint64_t total) {
   constexpr int width = 30;
   const int fill = permille * width / 1000;
   std::fprintf(stderr, "\r\033[K%s [%.*s%*s] %s", label_.c_str(), fill, "##############################", width - fill, "",
-               line(secs).substr(label_.size() + 1).c_str());
+               line(secs).c_str());
   std::fflush(stderr);
 }
 

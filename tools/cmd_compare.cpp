@@ -26,17 +26,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The quantities compared: impacts.csv's column, the label and the unit.
+// The quantities compared: impacts.csv's column, the label, the column's SI unit, and the text
+// table's unit with its multiplier (T_c in µs).
 struct Metric {
   const char* column;
   const char* label;
   const char* unit;
-  double display;  // multiplier for the text table (s → µs)
+  const char* shown_unit;
+  double shown;
 };
-constexpr Metric kMetrics[] = {{"f_max", "F_max", "N", 1},
-                               {"t_contact", "T_c", "us", 1e6},
-                               {"contacts_max", "contacts", "", 1},
-                               {"restitution", "restitution", "", 1}};
+constexpr Metric kMetrics[] = {{"f_max", "F_max", "N", "N", 1},
+                               {"t_contact", "T_c", "s", "us", 1e6},
+                               {"contacts_max", "contacts", "", "", 1},
+                               {"restitution", "restitution", "", "", 1}};
+
+// Text for an SVG element: the XML specials escaped (paths may hold '&' or '<').
+std::string xml(const std::string& s) {
+  std::string o;
+  for (char c : s) o += c == '&' ? "&amp;" : c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '"' ? "&quot;" : std::string(1, c);
+  return o;
+}
 
 // One run: its impacts.csv read by column name; values of incomplete impacts are NaN.
 struct Run {
@@ -78,15 +87,14 @@ std::vector<double> finite(const std::vector<double>& x) {
 // Steps of two histograms on one range, as an SVG panel at (x0, y0) of size w × h.
 void svg_panel(std::ostringstream& s, double x0, double y0, double w, double h, const std::string& title,
                const dem::Histogram& a, const dem::Histogram& b) {
-  std::uint64_t top = 1, na = 0, nb = 0;
+  std::uint64_t na = 0, nb = 0;
   for (auto c : a.counts) na += c;
   for (auto c : b.counts) nb += c;
   auto frac = [](std::uint64_t c, std::uint64_t n) { return n ? double(c) / double(n) : 0.0; };
   double fmax = 1e-300;
   for (std::size_t i = 0; i < a.counts.size(); ++i) fmax = std::max({fmax, frac(a.counts[i], na), frac(b.counts[i], nb)});
-  (void)top;
   s << "<g><rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << w << "\" height=\"" << h
-    << "\" fill=\"none\" stroke=\"#888\"/>\n<text x=\"" << x0 + 6 << "\" y=\"" << y0 + 16 << "\" font-size=\"13\">" << title
+    << "\" fill=\"none\" stroke=\"#888\"/>\n<text x=\"" << x0 + 6 << "\" y=\"" << y0 + 16 << "\" font-size=\"13\">" << xml(title)
     << "</text>\n";
   auto path = [&](const dem::Histogram& hst, std::uint64_t n, const char* colour) {
     s << "<path fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\" d=\"M" << x0 << "," << y0 + h;
@@ -99,7 +107,7 @@ void svg_panel(std::ostringstream& s, double x0, double y0, double w, double h, 
   };
   path(a, na, "#1f77b4");
   path(b, nb, "#d62728");
-  char buf[160];
+  char buf[320];
   std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" font-size=\"11\">%.4g</text><text x=\"%g\" y=\"%g\" font-size=\"11\" text-anchor=\"end\">%.4g</text>\n",
                 x0, y0 + h + 14, a.edges.front(), x0 + w, y0 + h + 14, a.edges.back());
   s << buf << "</g>\n";
@@ -152,7 +160,7 @@ void add_compare(CLI::App& app, const GlobalOptions&, Action& action) {
       o << buf;
       const double W = 420, H = 200;
       svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << 2 * W + 60 << "\" height=\"" << 2 * H + 90 << "\">\n"
-          << "<text x=\"20\" y=\"18\" font-size=\"13\">A (blue): " << A.path << "   B (red): " << B.path << "</text>\n";
+          << "<text x=\"20\" y=\"18\" font-size=\"13\">A (blue): " << xml(A.path) << "   B (red): " << xml(B.path) << "</text>\n";
       bool identical = paired;
       for (std::size_t k = 0; k < std::size(kMetrics); ++k) {
         const Metric& m = kMetrics[k];
@@ -179,16 +187,16 @@ void add_compare(CLI::App& app, const GlobalOptions&, Action& action) {
         if (!(lo <= hi)) lo = hi = 0;
         if (hi == lo) hi = lo + 1;  // one value in both: a unit-wide range around it
         const dem::Histogram ha = dem::histogram(fa, lo, hi, a->bins), hb = dem::histogram(fb, lo, hi, a->bins);
-        j["metrics"][m.column] = {{"unit", m.unit[0] == 'u' ? "s" : m.unit},
+        j["metrics"][m.column] = {{"unit", m.unit},
                                   {"a", {{"mean", sa.mean}, {"sd", sa.sd}, {"n", sa.n}}},
                                   {"b", {{"mean", sb.mean}, {"sd", sb.sd}, {"n", sb.n}}},
                                   {"difference", diff}, {"half_width", half}, {"p", std::isfinite(p) ? nlohmann::json(p) : nlohmann::json()},
                                   {"test", paired ? "paired t" : "Welch t"},
                                   {"ks_distance", D}, {"ks_p", std::isfinite(Dp) ? nlohmann::json(Dp) : nlohmann::json()},
                                   {"histogram", {{"edges", ha.edges}, {"counts_a", ha.counts}, {"counts_b", hb.counts}}}};
-        const std::string label = std::string(m.label) + (m.unit[0] ? std::string(" (") + m.unit + ")" : "");
-        std::snprintf(buf, sizeof buf, "%-16s %13.6g %13.6g %13.4g %13.3g %10.3g %8.4f %10.3g\n", label.c_str(), sa.mean * m.display,
-                      sb.mean * m.display, diff * m.display, half * m.display, p, D, Dp);
+        const std::string label = std::string(m.label) + (m.shown_unit[0] ? std::string(" (") + m.shown_unit + ")" : "");
+        std::snprintf(buf, sizeof buf, "%-16s %13.6g %13.6g %13.4g %13.3g %10.3g %8.4f %10.3g\n", label.c_str(), sa.mean * m.shown,
+                      sb.mean * m.shown, diff * m.shown, half * m.shown, p, D, Dp);
         o << buf;
         svg_panel(svg, 20 + double(k % 2) * (W + 20), 30 + double(k / 2) * (H + 30), W, H, label, ha, hb);
       }

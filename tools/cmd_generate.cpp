@@ -38,16 +38,24 @@ void add_generate(CLI::App& app, const GlobalOptions&, Action& action) {
       write_file_atomic(*out, particle_to_json(pf));
       // A radius too small for N leaves holes between the subspheres: the exact commands refuse
       // such a particle later. Say so now, with the smallest radius (same N, depth, seed) that
-      // closes the outer surface, found by bisection on the radial-graph check.
+      // closes the outer surface, found by bisection on the radial-graph check. Bounded: one check
+      // costs ~3 s at N = 1e5 on 2 cores (not made above), the bisection ~6 s at N = 1e4 (not
+      // made above: the warning then says so).
+      constexpr std::size_t kCheckUpTo = 100000, kBisectUpTo = 10000;
       const EmbreeDevice device;
       auto closed = [&](double radius) {
         RegularParticleOptions t = *o;
         t.radius = radius;
         return ParticleGeometry(generate_regular_particle(t).particle, device, "generate").radial_graph().radial_graph;
       };
-      if (!ParticleGeometry(pf.particle, device, *out).radial_graph().radial_graph) {
+      if (o->n <= kCheckUpTo && !ParticleGeometry(pf.particle, device, *out).radial_graph().radial_graph) {
         double lo = o->radius, hi = 1 - o->depth;
-        if (!closed(hi)) {
+        if (o->n > kBisectUpTo) {
+          std::fprintf(stderr, "generate: warning: %s: --radius %g leaves holes between the %zu subspheres (the outer surface is "
+                       "not a closed radial graph from O), which profile --exact, props' radial solid and mesh --surface outer "
+                       "refuse; a larger --radius closes it (not searched above %zu subspheres)\n",
+                       out->c_str(), o->radius, o->n, kBisectUpTo);
+        } else if (!closed(hi)) {
           std::fprintf(stderr, "generate: warning: %s: the outer surface has holes or overhangs (not a closed radial graph from O), "
                        "which profile --exact, props' radial solid and mesh --surface outer refuse; no radius up to %g closes it "
                        "with --depth %g\n", out->c_str(), hi, o->depth);

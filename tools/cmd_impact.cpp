@@ -109,8 +109,8 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const dem::ImpactOptions o = optimize::scene_impact_options(s, a->particle);
       const std::string particle = a->particle.empty() ? s.particle_file : a->particle;
       dem::ImpactEngine engine = dem::make_engine(s, o, particle);
-      if (const dem::TimeStepCheck c = dem::check_time_step(o, engine.dt()); this_rank() == 0 && c.verdict == dem::StepVerdict::warn)
-        std::fprintf(stderr, "qsphere: warning: %s: %s: %s\n", s.source.c_str(), s.where("integrator.dt").c_str(), c.message.c_str());
+      if (const std::string w = dem::step_warning(s, o, engine); this_rank() == 0 && !w.empty())
+        std::fprintf(stderr, "qsphere: warning: %s: %s\n", s.source.c_str(), w.c_str());
       if (a->seed_given && !s.orientation_file.empty())
         throw InputError("--seed", "", "not used: the scene reads its orientations from " + s.orientation_file);
       const std::uint64_t seed = a->seed_given ? a->seed : s.seed;

@@ -82,20 +82,23 @@ CommandWords command_words(CLI::App& app, int argc, char** argv) {
   return w;
 }
 
+// "unknown subcommand 'optimise' (did you mean 'optimize'?)" for a word under `parent`.
+std::string unknown_subcommand(CLI::App& parent, bool top, const std::string& word) {
+  std::vector<std::string> names;
+  if (top) names.push_back("help");
+  for (const CLI::App* c : parent.get_subcommands({})) names.push_back(c->get_name());
+  const std::string near = qsphere::nearest_name(word, names);
+  return "unknown subcommand '" + word + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)");
+}
+
 // A parse error in the user's words: the nearest subcommand or option to a misspelt one, and the
 // help of the subcommand that was meant.
 std::string explain(CLI::App& app, int argc, char** argv, const CLI::ParseError& e) {
   const CommandWords w = command_words(app, argc, argv);
   const std::string run_help = "Run 'qsphere " + (w.path.empty() ? "" : w.path + " ") + "--help' for ";
   const std::string help = run_help + (w.path.empty() ? "the subcommands" : "its options") + ".";
-  if (!w.stray.empty()) {
-    std::vector<std::string> names;
-    if (w.app == &app) names.push_back("help");
-    for (const CLI::App* c : w.app->get_subcommands({})) names.push_back(c->get_name());
-    const std::string near = qsphere::nearest_name(w.stray, names);
-    return "unknown subcommand '" + w.stray + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") + "\n" + run_help +
-           (w.path.empty() ? "" : "its ") + "subcommands.";
-  }
+  if (!w.stray.empty())
+    return unknown_subcommand(*w.app, w.app == &app, w.stray) + "\n" + run_help + (w.path.empty() ? "" : "its ") + "subcommands.";
   // Options that neither the subcommand nor the program knows, with the nearest known one.
   std::string unknown;
   for (int i = 1; i < argc; ++i) {
@@ -180,11 +183,7 @@ int run(int argc, char** argv) {
     for (int i = 2; i < argc; ++i) {
       const auto subs = target->get_subcommands([&](const CLI::App* c) { return c->get_name() == argv[i]; });
       if (subs.empty()) {
-        std::vector<std::string> names;
-        for (const CLI::App* c : target->get_subcommands({})) names.push_back(c->get_name());
-        const std::string near = nearest_name(argv[i], names);
-        report("unknown subcommand '%s'%s\nRun 'qsphere --help' for the subcommands.\n", argv[i],
-               near.empty() ? "" : (" (did you mean '" + near + "'?)").c_str());
+        report("%s\nRun 'qsphere --help' for the subcommands.\n", unknown_subcommand(*target, false, argv[i]).c_str());
         return 2;
       }
       prefix += (prefix.empty() ? "qsphere" : " " + target->get_name());

@@ -602,7 +602,9 @@ py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<s
   const auto& r = run.r;
   // The scene's physics warnings (units out of range, a coarse step) as Python warnings, after
   // the run (its set-up ran off the GIL); the same sentences as `qsphere impact` prints.
-  for (const std::string& w : dem::scene_warnings(s, run.options, *run.engine))
+  std::vector<std::string> warnings = s.warnings;
+  if (std::string w = dem::step_warning(s, run.options, *run.engine); !w.empty()) warnings.push_back(std::move(w));
+  for (const std::string& w : warnings)
     if (PyErr_WarnEx(PyExc_UserWarning, (s.source + ": " + w).c_str(), 1) != 0) throw py::error_already_set();
   nlohmann::json summary = dem::impact_summary(s, run.options, *run.engine, source, the_seed, r, kVersion);
   summary["run"] = {{"wall_time_s", run.wall}, {"threads", run.threads}, {"impacts_per_s", double(r.size()) / run.wall}};
