@@ -1,7 +1,7 @@
 // Parallel impact ensembles and their statistics. SI units. Thread-safety: see the header.
 #include "dem/ensemble.hpp"
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 #include <gsl/gsl_cdf.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -13,7 +13,7 @@
 #include <stdexcept>
 
 #include "dem/orientation.hpp"
-#include "geometry/counter_rng.hpp"
+#include "geometry/base/counter_rng.hpp"
 
 namespace qsphere::dem {
 

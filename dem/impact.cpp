@@ -16,7 +16,7 @@
 #include "dem/hertz_endpoint.hpp"
 #include "dem/single_contact.hpp"
 #include "dem/viscoelastic.hpp"
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::dem {
 

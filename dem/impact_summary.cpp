@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "dem/ensemble.hpp"
-#include "geometry/counter_rng.hpp"
+#include "geometry/base/counter_rng.hpp"
 
 namespace qsphere::dem {
 

@@ -9,7 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::dem {
 

@@ -19,8 +19,8 @@
 #include <sstream>
 
 #include "dem/time_step.hpp"
-#include "geometry/error.hpp"
-#include "geometry/nearest_name.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/base/nearest_name.hpp"
 
 namespace qsphere::dem {
 

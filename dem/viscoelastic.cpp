@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::dem {
 

@@ -1,54 +1,48 @@
-# qsphere::geometry — particle model, grids, exact radial depth (Embree), depth statistics.
-# Embree and CGAL are private: no public header includes them.
-configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/geometry/version.hpp @ONLY)
-
+# qsphere::geometry — the particle model and everything measured on it, in rooms (README.md), one
+# static library each, layered base → model → arrangement → rays → union → statistics → mesh,
+# export. Embree and CGAL are private to the rooms that use them: no public header includes them.
 find_package(PkgConfig REQUIRED)
-find_package(ZLIB REQUIRED)  # compressed VTK XML (vtk_binary.cpp)
+find_package(ZLIB REQUIRED)  # compressed VTK XML (mesh/vtk_binary.cpp)
 pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)
 
-add_library(qsphere_geometry
-  particle.cpp
-  particle_io.cpp
-  clump_io.cpp
-  sphere_grid.cpp
-  sphere_grid_hull.cpp
-  regular_particle.cpp
-  radial_depth.cpp
-  deepest_point.cpp
-  direction_lines.cpp
-  depth_profile.cpp
-  sphere_neighbours.cpp
-  power_adjacency.cpp
-  sphere_intersection.cpp
-  circle_constraints.cpp
-  outer_surface.cpp
-  union_faces.cpp
-  patch_integral.cpp
-  particle_geometry.cpp
-  exact_statistics.cpp
-  support.cpp
-  surface_mesh_build.cpp
-  surface_mesh_cgal.cpp
-  mesh_integrals.cpp
-  clump_export.cpp
-  render.cpp
-  statistics_json.cpp
-  vtk_binary.cpp
-)
-add_library(qsphere::geometry ALIAS qsphere_geometry)
-target_include_directories(qsphere_geometry PUBLIC
-  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
-target_link_libraries(qsphere_geometry
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb GSL::gsl
-  PRIVATE embree CGAL::CGAL PkgConfig::stb ZLIB::ZLIB)
-# Two unity groups, each about 40 s cold at -O3 on the 2-core machine (the meshing files share
-# their CGAL headers; the rest share Eigen, TBB, JSON and Embree): 75 s → ~50 s for this target.
-set_target_properties(qsphere_geometry PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
-set_source_files_properties(surface_mesh_cgal.cpp surface_mesh_build.cpp mesh_integrals.cpp clump_export.cpp vtk_binary.cpp
-  PROPERTIES UNITY_GROUP meshing)
-set_source_files_properties(particle.cpp particle_io.cpp sphere_grid.cpp sphere_grid_hull.cpp regular_particle.cpp
-  deepest_point.cpp direction_lines.cpp depth_profile.cpp sphere_neighbours.cpp sphere_intersection.cpp circle_constraints.cpp outer_surface.cpp union_faces.cpp
-  patch_integral.cpp particle_geometry.cpp exact_statistics.cpp support.cpp render.cpp statistics_json.cpp PROPERTIES UNITY_GROUP surface)
+# base: errors, names, the counter RNG, whole files, the version; what dem/ links instead of
+# borrowing headers.
+configure_file(base/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/geometry/base/version.hpp @ONLY)
+add_library(qsphere_base STATIC base/files.cpp)
+add_library(qsphere::base ALIAS qsphere_base)
+target_include_directories(qsphere_base PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
+
+# One room: a static library of the sources in geometry/ROOM, a unity build.
+function(qsphere_room room)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  list(TRANSFORM ARG_SOURCES PREPEND ${room}/)
+  add_library(qsphere_${room} STATIC ${ARG_SOURCES})
+  add_library(qsphere::${room} ALIAS qsphere_${room})
+  target_link_libraries(qsphere_${room} PUBLIC qsphere_base ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  set_target_properties(qsphere_${room} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)
+endfunction()
+
+qsphere_room(model SOURCES particle.cpp particle_io.cpp clump_io.cpp direction_lines.cpp sphere_grid.cpp
+  sphere_hull.cpp regular_particle.cpp
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
+qsphere_room(arrangement SOURCES sphere_intersection.cpp circle_constraints.cpp sphere_neighbours.cpp
+  sphere_adjacency.cpp patch_integral.cpp
+  PUBLIC qsphere_model TBB::tbb PRIVATE CGAL::CGAL GSL::gsl)
+qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
+  PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
+qsphere_room(union SOURCES outer_surface.cpp union_faces.cpp particle_geometry.cpp
+  PUBLIC qsphere_rays PRIVATE embree)
+qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp support.cpp statistics_json.cpp
+  PUBLIC qsphere_union GSL::gsl)
+qsphere_room(mesh SOURCES surface_mesh.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
+  PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
+qsphere_room(export SOURCES clump_export.cpp render.cpp
+  PUBLIC qsphere_statistics PRIVATE embree PkgConfig::stb)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
-# file (-Wsubobject-linkage); it compiles alone (3.5 s).
-set_source_files_properties(radial_depth.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# file (-Wsubobject-linkage); it compiles alone.
+set_source_files_properties(rays/radial_depth.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
+# The whole of geometry, for the programs and the Python module.
+add_library(qsphere_geometry INTERFACE)
+add_library(qsphere::geometry ALIAS qsphere_geometry)
+target_link_libraries(qsphere_geometry INTERFACE qsphere_mesh qsphere_export)

@@ -1,8 +1,7 @@
 # qsphere::optimize — heuristic random optimisation, the statistically-similar-particle problem and
-# the contact statistics it can aim at (support regions with dem's single-contact predictions);
-# the drivers the CLI and the Python module share (the optimisation run, scene → impact options,
-# the support record).
-add_library(qsphere_optimize direction_cells.cpp heuristic_random.cpp shape_problem.cpp shape_optimizer.cpp shape_checkpoint.cpp contact_statistics.cpp contact_term.cpp scene_impact.cpp particle_optimize.cpp support_report.cpp)
+# the contact statistics it can aim at (support regions with dem's single-contact predictions).
+# The drivers the CLI and the Python module share are in the study library (tools/study/).
+add_library(qsphere_optimize direction_cells.cpp heuristic_random.cpp shape_problem.cpp shape_optimizer.cpp shape_checkpoint.cpp contact_statistics.cpp contact_term.cpp)
 add_library(qsphere::optimize ALIAS qsphere_optimize)
 target_include_directories(qsphere_optimize PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere_optimize PUBLIC qsphere::geometry qsphere::dem GSL::gsl)

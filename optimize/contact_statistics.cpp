@@ -10,7 +10,7 @@
 #include <limits>
 
 #include "dem/single_contact.hpp"
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::optimize {
 

@@ -10,8 +10,8 @@
 #include <numbers>
 
 #include "dem/hertz.hpp"
-#include "geometry/counter_rng.hpp"
-#include "geometry/error.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/base/error.hpp"
 #include "optimize/contact_statistics.hpp"
 
 namespace qsphere::optimize {

@@ -13,9 +13,9 @@
 
 #include "dem/impact.hpp"
 #include "dem/single_contact.hpp"
-#include "geometry/direction_sampler.hpp"
-#include "geometry/sphere_exit.hpp"
-#include "geometry/support.hpp"
+#include "geometry/model/direction_sampler.hpp"
+#include "geometry/rays/sphere_exit.hpp"
+#include "geometry/statistics/support.hpp"
 #include "optimize/direction_cells.hpp"
 
 namespace qsphere::optimize {

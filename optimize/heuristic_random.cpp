@@ -14,7 +14,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::optimize {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::optimize {
 

@@ -12,7 +12,7 @@
 #include <limits>
 #include <memory>
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::optimize {
 

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "dem/scene.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/particle_geometry.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/union/particle_geometry.hpp"
 #include "optimize/heuristic_random.hpp"
 #include "optimize/shape_checkpoint.hpp"
 #include "optimize/shape_problem.hpp"

@@ -12,12 +12,12 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "geometry/counter_rng.hpp"
-#include "geometry/error.hpp"
-#include "geometry/outer_surface.hpp"
-#include "geometry/radial_depth.hpp"
-#include "geometry/sphere_grid.hpp"
-#include "geometry/sphere_intersection.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/union/outer_surface.hpp"
+#include "geometry/rays/radial_depth.hpp"
+#include "geometry/model/sphere_grid.hpp"
+#include "geometry/arrangement/sphere_intersection.hpp"
 
 namespace qsphere::optimize {
 

@@ -12,8 +12,8 @@
 #include <optional>
 #include <vector>
 
-#include "geometry/particle.hpp"
-#include "geometry/sphere_exit.hpp"
+#include "geometry/model/particle.hpp"
+#include "geometry/rays/sphere_exit.hpp"
 #include "optimize/contact_term.hpp"
 #include "optimize/direction_cells.hpp"
 #include "optimize/heuristic_random.hpp"

@@ -26,13 +26,10 @@ add_executable(qsphere_tests
   test_clump_io.cpp
   test_time_step.cpp
   test_interface.cpp
-  # Tested on synthetic summaries; a source of the qsphere command, compiled here again so that
-  # the command's cold build (tools/quickstart) does not wait for a library of its own.
-  ${PROJECT_SOURCE_DIR}/tools/study_realisations.cpp
 )
 target_include_directories(qsphere_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(ZLIB REQUIRED)
-target_link_libraries(qsphere_tests PRIVATE qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb ZLIB::ZLIB)
+target_link_libraries(qsphere_tests PRIVATE qsphere_study qsphere::geometry qsphere::optimize qsphere::dem qsphere_cli_support GTest::gtest_main GSL::gsl TBB::tbb ZLIB::ZLIB)
 target_compile_definitions(qsphere_tests PRIVATE
   QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   QSPHERE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -18,9 +18,9 @@
 #include <sstream>
 #include <string>
 
-#include "geometry/particle_io.hpp"
-#include "geometry/version.hpp"
-#include "geometry/radial_depth.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/base/version.hpp"
+#include "geometry/rays/radial_depth.hpp"
 #include "study_compare.hpp"
 #include "scratch_dir.hpp"
 #include "test_support.hpp"

@@ -5,9 +5,9 @@
 #include <sstream>
 #include <string>
 
-#include "geometry/error.hpp"
-#include "geometry/clump_export.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/export/clump_export.hpp"
+#include "geometry/model/regular_particle.hpp"
 
 using namespace qsphere;
 

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <string>
 
-#include "geometry/clump_io.hpp"
-#include "geometry/error.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/base/error.hpp"
 
 using namespace qsphere;
 

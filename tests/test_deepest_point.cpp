@@ -5,11 +5,11 @@
 #include <numbers>
 #include <random>
 
-#include "geometry/deepest_point.hpp"
-#include "geometry/error.hpp"
-#include "geometry/sphere_intersection.hpp"
-#include "geometry/sphere_neighbours.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/rays/deepest_point.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/arrangement/sphere_intersection.hpp"
+#include "geometry/arrangement/sphere_neighbours.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

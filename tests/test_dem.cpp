@@ -17,8 +17,8 @@
 #include "dem/impact.hpp"
 #include "dem/orientation.hpp"
 #include "dem/viscoelastic.hpp"
-#include "geometry/error.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "test_support.hpp"
 
 namespace qsphere::dem {

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "geometry/error.hpp"
-#include "geometry/deepest_point.hpp"
-#include "geometry/depth_profile.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/rays/deepest_point.hpp"
+#include "geometry/statistics/depth_profile.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

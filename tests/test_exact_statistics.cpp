@@ -8,11 +8,11 @@
 #include <numbers>
 #include <random>
 
-#include "geometry/depth_profile.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/outer_surface.hpp"
-#include "geometry/particle_geometry.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/statistics/depth_profile.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/union/outer_surface.hpp"
+#include "geometry/union/particle_geometry.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

@@ -100,7 +100,7 @@ TEST_F(Interface, ValuesInTheWrongUnitAreWarnedByKeyAndUnit) {
     } else {
       EXPECT_NE(r.err.find("warning: u.toml: " + c.expect), std::string::npos) << "wanted " << c.expect << "\ngot " << r.err;
     }
-    if (c.code == 2) EXPECT_NE(r.err.find("error: u.toml: integrator.dt"), std::string::npos) << r.err;
+    if (c.code == 2) { EXPECT_NE(r.err.find("error: u.toml: integrator.dt"), std::string::npos) << r.err; }
   }
 }
 

@@ -6,10 +6,10 @@
 #include <atomic>
 #include <cmath>
 
-#include "geometry/counter_rng.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/outer_surface.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/union/outer_surface.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "optimize/heuristic_random.hpp"
 #include "optimize/shape_problem.hpp"
 

@@ -4,8 +4,8 @@
 #include <cstring>
 #include <string>
 
-#include "geometry/error.hpp"
-#include "geometry/particle_io.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/particle_io.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

@@ -8,8 +8,8 @@
 #include <numbers>
 #include <vector>
 
-#include "geometry/radial_depth.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/rays/radial_depth.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "dem/realisation_statistics.hpp"
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 using namespace qsphere;
 using namespace qsphere::dem;

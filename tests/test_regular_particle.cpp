@@ -3,10 +3,10 @@
 
 #include <Eigen/Geometry>
 
-#include "geometry/error.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/regular_particle.hpp"
-#include "geometry/sphere_grid.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/model/regular_particle.hpp"
+#include "geometry/model/sphere_grid.hpp"
 
 using namespace qsphere;
 

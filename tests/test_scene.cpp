@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "dem/scene.hpp"
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::dem {
 namespace {

@@ -9,8 +9,8 @@
 #include "dem/ensemble.hpp"
 #include "dem/hertz.hpp"
 #include "dem/single_contact.hpp"
-#include "geometry/regular_particle.hpp"
-#include "geometry/support.hpp"
+#include "geometry/model/regular_particle.hpp"
+#include "geometry/statistics/support.hpp"
 #include "optimize/contact_statistics.hpp"
 #include "test_support.hpp"
 

@@ -4,7 +4,8 @@
 #include <Eigen/Geometry>
 #include <map>
 
-#include "geometry/sphere_grid.hpp"
+#include "geometry/model/sphere_grid.hpp"
+#include "geometry/model/sphere_hull.hpp"
 
 using namespace qsphere;
 

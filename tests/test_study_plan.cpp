@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 #include "test_support.hpp"
-#include "tools/study_plan.hpp"
+#include "tools/study/study_plan.hpp"
 
 namespace fs = std::filesystem;
 using qsphere::cli::PlanStep;

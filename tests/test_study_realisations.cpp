@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "geometry/error.hpp"
-#include "tools/study_realisations.hpp"
+#include "geometry/base/error.hpp"
+#include "tools/study/study_realisations.hpp"
 
 namespace fs = std::filesystem;
 using qsphere::cli::realisation_tables;

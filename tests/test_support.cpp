@@ -5,9 +5,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "geometry/error.hpp"
-#include "geometry/regular_particle.hpp"
-#include "geometry/support.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/regular_particle.hpp"
+#include "geometry/statistics/support.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

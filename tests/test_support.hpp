@@ -13,9 +13,9 @@
 #include <sstream>
 #include <string>
 
-#include "geometry/counter_rng.hpp"
-#include "geometry/particle.hpp"
-#include "geometry/sphere_grid.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/model/particle.hpp"
+#include "geometry/model/sphere_grid.hpp"
 
 namespace qsphere::test {
 

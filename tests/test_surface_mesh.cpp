@@ -12,11 +12,13 @@
 #include <random>
 #include <sstream>
 
-#include "geometry/error.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/mesh_integrals.hpp"
-#include "geometry/regular_particle.hpp"
-#include "geometry/surface_mesh.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/mesh/mesh_integrals.hpp"
+#include "geometry/model/regular_particle.hpp"
+#include "geometry/mesh/surface_mesh.hpp"
+#include "geometry/mesh/mesh_check.hpp"
+#include "geometry/mesh/mesh_file.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

@@ -11,10 +11,10 @@
 #include <numbers>
 #include <random>
 
-#include "geometry/exact_statistics.hpp"
-#include "geometry/outer_surface.hpp"
-#include "geometry/regular_particle.hpp"
-#include "geometry/union_faces.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/union/outer_surface.hpp"
+#include "geometry/model/regular_particle.hpp"
+#include "geometry/union/union_faces.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

@@ -1,20 +1,17 @@
-# The qsphere command: wires the modules into subcommands. The study plan's runner and the file
-# plumbing (atomic output, CSV tables, progress, signals) form a small library the tests link.
-add_library(qsphere_cli_support STATIC cli_support.cpp study_plan.cpp mpi_ranks.cpp)
+# The qsphere command: main and the subcommands. The plumbing the commands share (CSV tables,
+# progress, signals, stdout) is a small library; the drivers and the study are another
+# (tools/study/).
+add_library(qsphere_cli_support STATIC cli_support.cpp)
 target_include_directories(qsphere_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(qsphere_cli_support PUBLIC nlohmann_json::nlohmann_json TBB::tbb)
-if(MPI_CXX_FOUND)
-  # mpi.h stays inside mpi_ranks.cpp; everything else sees the plain header.
-  set_source_files_properties(mpi_ranks.cpp PROPERTIES COMPILE_DEFINITIONS QSPHERE_WITH_MPI)
-  target_link_libraries(qsphere_cli_support PRIVATE MPI::MPI_CXX)
-endif()
+target_link_libraries(qsphere_cli_support PUBLIC qsphere::base nlohmann_json::nlohmann_json TBB::tbb)
+add_subdirectory(study)
 
 add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp
   cmd_impact.cpp cmd_bench_dem.cpp cmd_support.cpp
-  cmd_render.cpp cmd_reproduce.cpp cmd_pareto.cpp cmd_compare.cpp impact_comparison.cpp study_report.cpp study_realisations.cpp)
+  cmd_render.cpp cmd_reproduce.cpp cmd_pareto.cpp cmd_compare.cpp)
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_include_directories(qsphere PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(qsphere PRIVATE qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)
+target_link_libraries(qsphere PRIVATE qsphere_study qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)
 # Most of these 15 files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
 # mode): two unity batches of 8 parse it twice instead of twelve times and keep both cores busy (a
 # cold build of this target: 105 s → 38 s on the 2-core machine).

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/base/files.hpp"
+
 namespace qsphere::cli {
 
 struct GlobalOptions {
@@ -19,16 +21,9 @@ struct GlobalOptions {
   bool quiet = false;
 };
 
-/// Writes `content` to a temporary file beside `path`, syncs it and renames it into place, so
-/// `path` is either untouched or complete. A target that exists and is not a regular file (a
-/// device, a pipe, /dev/stdout) is written in place instead. Mode 0666 less the umask. Throws
-/// InputError naming `path` when it cannot be written.
-void write_file_atomic(const std::string& path, const std::string& content);
-
-/// Writes the files (name, content) into `dir` all or none: each goes to a temporary file first,
-/// and only when every one is complete are they renamed into place; on failure the temporaries
-/// are removed, and `dir` too if this call created it. Throws InputError naming the file.
-void write_files_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files);
+using qsphere::write_file_atomic;
+using qsphere::write_files_atomic;
+using qsphere::read_text;
 
 /// Writes to stdout and flushes; throws InputError ("<stdout>") when the stream fails (disk
 /// full, closed pipe), so a truncated output never exits 0.
@@ -37,9 +32,6 @@ void write_stdout(const std::string& content);
 /// The printed result of a command: to `output` (atomically, write_file_atomic) when it is given,
 /// else to stdout (write_stdout).
 void write_result(const std::string& content, const std::string& output);
-
-/// Reads a whole file ("-" for stdin). Throws InputError naming `path` when it cannot be read.
-std::string read_text(const std::string& path);
 
 /// The rows of a simple CSV text (commas, no quoting), the header row first; empty lines are
 /// skipped and an empty last cell is kept ("a,b," has three cells).

@@ -8,12 +8,12 @@
 #include <memory>
 #include <sstream>
 
-#include "geometry/depth_profile.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/mesh_integrals.hpp"
-#include "geometry/clump_io.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/surface_mesh.hpp"
+#include "geometry/statistics/depth_profile.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/mesh/mesh_integrals.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/mesh/surface_mesh.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {

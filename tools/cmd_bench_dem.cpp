@@ -13,9 +13,9 @@
 #include "dem/ensemble.hpp"
 #include "dem/scene.hpp"
 #include "dem/time_step.hpp"
-#include "tools/data_dir.hpp"
+#include "tools/study/data_dir.hpp"
 #include "tools/commands.hpp"
-#include "optimize/scene_impact.hpp"
+#include "tools/study/scene_impact.hpp"
 
 namespace qsphere::cli {
 

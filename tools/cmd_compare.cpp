@@ -15,10 +15,10 @@
 
 #include "dem/ensemble.hpp"
 #include "dem/two_sample.hpp"
-#include "geometry/error.hpp"
-#include "geometry/version.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/base/version.hpp"
 #include "tools/commands.hpp"
-#include "tools/impact_comparison.hpp"
+#include "tools/study/impact_comparison.hpp"
 
 namespace qsphere::cli {
 

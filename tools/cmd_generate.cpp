@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "geometry/embree_device.hpp"
-#include "geometry/particle_geometry.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/rays/embree_device.hpp"
+#include "geometry/union/particle_geometry.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {

@@ -10,16 +10,18 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "geometry/clump_export.hpp"
-#include "geometry/clump_io.hpp"
-#include "geometry/error.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/particle_geometry.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/sphere_neighbours.hpp"
-#include "geometry/statistics_json.hpp"
-#include "geometry/surface_mesh.hpp"
-#include "geometry/version.hpp"
+#include "geometry/export/clump_export.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/union/particle_geometry.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/arrangement/sphere_neighbours.hpp"
+#include "geometry/statistics/statistics_json.hpp"
+#include "geometry/mesh/surface_mesh.hpp"
+#include "geometry/mesh/mesh_check.hpp"
+#include "geometry/mesh/mesh_file.hpp"
+#include "geometry/base/version.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {

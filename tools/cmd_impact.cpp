@@ -16,12 +16,12 @@
 #include "dem/impact_table.hpp"
 #include "dem/scene.hpp"
 #include "dem/time_step.hpp"
-#include "geometry/counter_rng.hpp"
-#include "geometry/error.hpp"
-#include "geometry/version.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/base/version.hpp"
 #include "tools/commands.hpp"
-#include "tools/mpi_ranks.hpp"
-#include "optimize/scene_impact.hpp"
+#include "tools/study/mpi_ranks.hpp"
+#include "tools/study/scene_impact.hpp"
 
 namespace qsphere::cli {
 

@@ -13,16 +13,16 @@
 #include <sstream>
 
 #include "dem/scene.hpp"
-#include "geometry/error.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/clump_io.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/version.hpp"
-#include "geometry/particle_geometry.hpp"
-#include "optimize/particle_optimize.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/base/version.hpp"
+#include "geometry/union/particle_geometry.hpp"
+#include "tools/study/particle_optimize.hpp"
 #include "optimize/shape_checkpoint.hpp"
 #include "optimize/shape_optimizer.hpp"
-#include "tools/data_dir.hpp"
+#include "tools/study/data_dir.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {

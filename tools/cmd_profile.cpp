@@ -6,15 +6,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "geometry/depth_profile.hpp"
-#include "geometry/error.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/particle_geometry.hpp"
-#include "geometry/clump_io.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/sphere_neighbours.hpp"
-#include "geometry/statistics_json.hpp"
-#include "geometry/version.hpp"
+#include "geometry/statistics/depth_profile.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/union/particle_geometry.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/arrangement/sphere_neighbours.hpp"
+#include "geometry/statistics/statistics_json.hpp"
+#include "geometry/base/version.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {

@@ -2,11 +2,11 @@
 // Thread-safety: single-threaded driver (rows on TBB).
 #include <memory>
 
-#include "geometry/error.hpp"
-#include "geometry/particle_geometry.hpp"
-#include "geometry/clump_io.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/render.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/union/particle_geometry.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/export/render.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {

@@ -13,13 +13,14 @@
 #include <tbb/info.h>
 
 #include "dem/scene.hpp"
-#include "geometry/counter_rng.hpp"
-#include "geometry/error.hpp"
-#include "geometry/particle_io.hpp"
-#include "tools/data_dir.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "tools/study/data_dir.hpp"
 #include "tools/commands.hpp"
-#include "tools/study_plan.hpp"
-#include "tools/study_realisations.hpp"
+#include "tools/study/study_report.hpp"
+#include "tools/study/study_plan.hpp"
+#include "tools/study/study_realisations.hpp"
 
 namespace qsphere::cli {
 

@@ -6,11 +6,11 @@
 #include <string_view>
 #include <vector>
 
-#include "geometry/direction_lines.hpp"
-#include "geometry/error.hpp"
-#include "geometry/clump_io.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/radial_depth.hpp"
+#include "geometry/model/direction_lines.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/rays/radial_depth.hpp"
 #include "tools/commands.hpp"
 
 namespace qsphere::cli {

@@ -10,15 +10,15 @@
 
 #include "dem/scene.hpp"
 #include "dem/single_contact.hpp"
-#include "geometry/counter_rng.hpp"
-#include "geometry/error.hpp"
-#include "geometry/clump_io.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/support.hpp"
-#include "geometry/version.hpp"
-#include "optimize/support_report.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/statistics/support.hpp"
+#include "geometry/base/version.hpp"
+#include "tools/study/support_report.hpp"
 #include "tools/commands.hpp"
-#include "optimize/scene_impact.hpp"
+#include "tools/study/scene_impact.hpp"
 
 namespace qsphere::cli {
 

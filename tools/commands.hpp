@@ -80,21 +80,4 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action);
 void add_compare(CLI::App& app, const GlobalOptions& g, Action& action);
 
-/// A rerun of the reference's impacts with one of the scene's modelling choices changed.
-struct StudyVariant {
-  enum Kind { orientation, mass, rotation } kind;
-  std::string dir;                ///< OUT/impacts/<dir>
-  std::string label;              ///< the report's name for it, e.g. "orientations uniform (Haar)"
-  std::vector<std::string> args;  ///< the `impact` options that make it, e.g. {"--mass", "solid"}
-  bool paired;                    ///< same orientations as the scene's run: compared impact by impact
-};
-
-/// report.md of a reproduction in `out` (see tools/study_report.cpp); `variants` as run; with
-/// `realisations` > 1 the section on them (tools/study_realisations.hpp); with
-/// `equivalent_weight` > 0 the section on the impact-equivalent particles a*–d* closes it.
-std::string study_report(const std::filesystem::path& out, const std::string& scene, std::uint64_t seed,
-                         std::uint64_t impacts, const std::string& optimize_budget, bool plots,
-                         const std::vector<StudyVariant>& variants, std::size_t realisations = 1,
-                         double equivalent_weight = 0);
-
 }  // namespace qsphere::cli

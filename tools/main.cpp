@@ -15,13 +15,13 @@
 #include <memory>
 #include <string>
 
-#include "geometry/error.hpp"
-#include "geometry/nearest_name.hpp"
-#include "geometry/version.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/base/nearest_name.hpp"
+#include "geometry/base/version.hpp"
 #include "tools/commands.hpp"
-#include "tools/data_dir.hpp"
-#include "tools/mpi_ranks.hpp"
-#include "tools/study_plan.hpp"
+#include "tools/study/data_dir.hpp"
+#include "tools/study/mpi_ranks.hpp"
+#include "tools/study/study_plan.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include "dem/hertz.hpp"
 #include "dem/impact.hpp"
 #include "dem/viscoelastic.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/model/regular_particle.hpp"
 
 namespace {
 

@@ -11,14 +11,14 @@
 #include <cmath>
 #include <vector>
 
-#include "geometry/exact_statistics.hpp"
-#include "geometry/radial_depth.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/rays/radial_depth.hpp"
+#include "geometry/model/regular_particle.hpp"
 #include "optimize/heuristic_random.hpp"
 #include "optimize/shape_optimizer.hpp"
 #include "optimize/shape_problem.hpp"
 #include "dem/scene.hpp"
-#include "geometry/particle_io.hpp"
+#include "geometry/model/particle_io.hpp"
 
 using namespace qsphere;
 using namespace qsphere::optimize;

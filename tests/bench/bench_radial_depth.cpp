@@ -10,8 +10,8 @@
 #include <cmath>
 #include <vector>
 
-#include "geometry/radial_depth.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/rays/radial_depth.hpp"
+#include "geometry/model/regular_particle.hpp"
 
 namespace {
 

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <random>
 
-#include "geometry/exact_statistics.hpp"
-#include "geometry/outer_surface.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/union/outer_surface.hpp"
+#include "geometry/model/regular_particle.hpp"
 
 namespace {
 

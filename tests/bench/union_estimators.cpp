@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "geometry/ball_grid.hpp"
-#include "geometry/counter_rng.hpp"
-#include "geometry/exact_statistics.hpp"
-#include "geometry/particle_io.hpp"
-#include "geometry/regular_particle.hpp"
+#include "geometry/model/ball_grid.hpp"
+#include "geometry/base/counter_rng.hpp"
+#include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/model/particle_io.hpp"
+#include "geometry/model/regular_particle.hpp"
 
 namespace {
 

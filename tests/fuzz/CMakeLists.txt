@@ -25,8 +25,8 @@ add_compile_options(-g -O1 -ffp-contract=off -fsanitize=fuzzer-no-link ${san})
 add_link_options(-fsanitize=fuzzer ${san})
 include_directories(${QSPHERE_ROOT})
 
-add_library(fuzz_geometry STATIC ${QSPHERE_ROOT}/geometry/particle.cpp ${QSPHERE_ROOT}/geometry/particle_io.cpp
-  ${QSPHERE_ROOT}/geometry/direction_lines.cpp ${QSPHERE_ROOT}/geometry/clump_io.cpp)
+add_library(fuzz_geometry STATIC ${QSPHERE_ROOT}/geometry/model/particle.cpp ${QSPHERE_ROOT}/geometry/model/particle_io.cpp
+  ${QSPHERE_ROOT}/geometry/model/direction_lines.cpp ${QSPHERE_ROOT}/geometry/model/clump_io.cpp)
 target_link_libraries(fuzz_geometry PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 add_library(fuzz_dem STATIC ${QSPHERE_ROOT}/dem/viscoelastic.cpp ${QSPHERE_ROOT}/dem/impact.cpp
   ${QSPHERE_ROOT}/dem/ensemble.cpp ${QSPHERE_ROOT}/dem/scene.cpp ${QSPHERE_ROOT}/dem/impact_table.cpp

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 #include "optimize/shape_checkpoint.hpp"
 
 using namespace qsphere::optimize;

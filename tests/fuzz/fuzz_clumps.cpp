@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
-#include "geometry/clump_io.hpp"
-#include "geometry/error.hpp"
+#include "geometry/model/clump_io.hpp"
+#include "geometry/base/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

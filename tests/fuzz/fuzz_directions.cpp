@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "geometry/direction_lines.hpp"
-#include "geometry/error.hpp"
+#include "geometry/model/direction_lines.hpp"
+#include "geometry/base/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

@@ -5,7 +5,7 @@
 #include <string_view>
 
 #include "dem/scene.hpp"
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <string>
 
-#include "geometry/error.hpp"
-#include "geometry/particle_io.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/model/particle_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "dem/scene.hpp"
-#include "geometry/error.hpp"
+#include "geometry/base/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -1,0 +1,125 @@
+// Which balls the arrangements must clip against: the regular (weighted Delaunay) triangulation of
+// the balls, CGAL's exact predicates deciding the power diagram. Particle frame and unit.
+// Thread-safety: pure function.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Hidden_point_memory_policy.h>
+#include <CGAL/Regular_triangulation_3.h>
+#include <CGAL/Regular_triangulation_cell_base_3.h>
+#include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/base/error.hpp"
+#include "geometry/arrangement/sphere_adjacency.hpp"
+
+namespace qsphere {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using PowerVb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, Kernel, CGAL::Regular_triangulation_vertex_base_3<Kernel>>;
+using PowerCb = CGAL::Regular_triangulation_cell_base_3<Kernel, CGAL::Triangulation_cell_base_3<Kernel>, CGAL::Discard_hidden_points>;
+using PowerTds = CGAL::Triangulation_data_structure_3<PowerVb, PowerCb>;
+using PowerTriangulation = CGAL::Regular_triangulation_3<Kernel, PowerTds>;
+
+}  // namespace
+
+SphereAdjacency sphere_adjacency(const std::vector<Sphere>& s, const std::string& source) {
+  const std::size_t n = s.size();
+  SphereAdjacency out;
+  out.buried.assign(n, false);
+  out.merged.assign(n, false);
+  out.neighbours.resize(n);
+  // Weights r²: the power of x is |x − X|² − r², and the cell of ball k holds exactly the points
+  // of its sphere outside every other ball. A hidden ball (empty cell) is covered by the union
+  // and its removal leaves every other cell as it is.
+  std::vector<std::pair<Kernel::Weighted_point_3, std::uint32_t>> pts;
+  pts.reserve(n);
+  for (std::uint32_t k = 0; k < n; ++k)
+    pts.emplace_back(Kernel::Weighted_point_3(Kernel::Point_3(s[k].centre.x(), s[k].centre.y(), s[k].centre.z()),
+                                              s[k].radius * s[k].radius),
+                     k);
+  const PowerTriangulation rt(pts.begin(), pts.end());
+  std::vector<bool> present(n, false);
+  for (auto v : rt.finite_vertex_handles()) present[v->info()] = true;
+  for (std::uint32_t k = 0; k < n; ++k) out.buried[k] = !present[k];
+  // Overlapping power neighbours: on sphere k, the part outside every other ball is the part
+  // outside these (the cell's facets are its only constraints there).
+  std::vector<std::vector<std::uint32_t>> cand(n);
+  std::vector<std::uint32_t> container(n, kNoContainer);
+  for (auto e : rt.finite_edges()) {
+    const std::uint32_t i = e.first->vertex(e.second)->info(), j = e.first->vertex(e.third)->info();
+    const double d = (s[i].centre - s[j].centre).norm();
+    if (!(d < s[i].radius + s[j].radius)) continue;  // apart or externally tangent: no common surface
+    if (++out.power_edges > kMaxOverlappingPairs)
+      throw GeometryError(source, "more than " + std::to_string(kMaxOverlappingPairs) +
+                                      " pairs of overlapping power neighbours among its " + std::to_string(n) +
+                                      " subspheres: beyond the bound of the exact arrangement and deepest point "
+                                      "(8 bytes a pair); rho along given directions still works");
+    cand[i].push_back(j);
+    cand[j].push_back(i);
+    // Near-duplicates (centres and radii within 1e-8 of the radius) merge into the lower index:
+    // their crease circle is ill-conditioned and moves the surface by less than 1e-8 R.
+    const double tol = kNearDuplicate * std::max(s[i].radius, s[j].radius);
+    if (d <= tol && std::abs(s[i].radius - s[j].radius) <= tol) {
+      const std::uint32_t later = std::max(i, j);
+      out.buried[later] = out.merged[later] = true;
+      container[later] = std::min(i, j);
+      continue;
+    }
+    // Inside (or internally tangent to) the other, either form of the test (see buried_spheres).
+    if (d + s[i].radius <= s[j].radius || d <= s[j].radius - s[i].radius) out.buried[i] = true, container[i] = j;
+    if (d + s[j].radius <= s[i].radius || d <= s[i].radius - s[j].radius) out.buried[j] = true, container[j] = i;
+  }
+  // A buried ball still bounds its neighbours' cells: it is replaced, in their lists, by the
+  // ball that contains it (its container's, for a chain), which covers at least as much. That
+  // container may contain the neighbour in turn, which is then buried too: repeated until stable.
+  auto root = [&](std::uint32_t k) {
+    for (std::size_t steps = 0; out.buried[k] && container[k] != kNoContainer && steps < n; ++steps) k = container[k];
+    return k;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      if (out.buried[k]) continue;
+      for (std::uint32_t& l : cand[k]) {
+        l = root(l);
+        if (l == k) continue;
+        const double d = (s[k].centre - s[l].centre).norm();
+        if (!out.buried[l] && (d + s[k].radius <= s[l].radius || d <= s[l].radius - s[k].radius)) {
+          out.buried[k] = changed = true;
+          container[k] = l;
+          break;
+        }
+      }
+    }
+  }
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (out.buried[k]) continue;
+    auto& a = out.neighbours[k];
+    for (std::uint32_t l0 : cand[k]) {
+      const std::uint32_t l = root(l0);
+      if (l == k || out.buried[l]) continue;
+      const double d = (s[k].centre - s[l].centre).norm();
+      if (d < s[k].radius + s[l].radius && d > std::abs(s[k].radius - s[l].radius)) a.push_back(l);
+    }
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+  }
+  // Crossing is symmetric but the substitutions need not be: make the lists so.
+  // (An extra ball in a list clips only points inside the union: the lists stay exact.)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> missing;
+  for (std::uint32_t k = 0; k < n; ++k)
+    for (std::uint32_t l : out.neighbours[k])
+      if (!std::binary_search(out.neighbours[l].begin(), out.neighbours[l].end(), k)) missing.emplace_back(l, k);
+  for (const auto& [l, k] : missing) out.neighbours[l].push_back(k);
+  for (auto& a : out.neighbours) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+  }
+  return out;
+}
+
+}  // namespace qsphere

@@ -1,0 +1,46 @@
+// Which balls the arrangements must clip against: the regular (weighted Delaunay) triangulation of
+// the balls (CGAL inside the .cpp), its buried balls and overlapping power neighbours. Particle
+// frame and unit. Thread-safety: pure function.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/model/particle.hpp"
+
+namespace qsphere {
+
+/// Relative distance below which two subspheres count as the same one.
+inline constexpr double kNearDuplicate = 1e-8;
+
+/// The most pairs of overlapping subspheres the exact arrangement and the deepest point take on:
+/// their neighbour lists hold 8 bytes a pair (2.5e7 pairs: 200 MB), and heavily overlapping
+/// particles beyond it (10⁴ subspheres all meeting all) would exhaust memory and time.
+inline constexpr std::size_t kMaxOverlappingPairs = 25'000'000;
+
+/// What the exact arrangements and the deepest point clip against, from the regular (weighted
+/// Delaunay) triangulation of the balls (CGAL, exact predicates on the centres and weights r²):
+/// on sphere k, the part outside every other ball is the part outside the balls whose power
+/// cells neighbour k's, so only those pairs (and the triples they close) are enumerated:
+/// O(N log N) for well-spread balls, however many pairs overlap.
+struct SphereAdjacency {
+  /// Contributes nothing to the boundary: an empty power cell (covered by the union), inside (or
+  /// internally tangent to) a ball it neighbours or that contains a ball it neighbours, or an
+  /// exact or near-duplicate (within kNearDuplicate) of a lower-indexed one. A ball inside
+  /// another that it does not neighbour may stay unburied: the arrangement finds it covered.
+  std::vector<bool> buried;
+  std::vector<bool> merged;  ///< buried as a near-duplicate (a subset of buried)
+  /// Per unburied subsphere, ascending: unburied subspheres whose surfaces cross its own
+  /// (|R_i − R_j| < d < R_i + R_j) among its power neighbours, a buried neighbour replaced by
+  /// the ball containing it; symmetric. Empty for buried ones.
+  std::vector<std::vector<std::uint32_t>> neighbours;
+  std::size_t power_edges = 0;  ///< edges of the triangulation between overlapping balls
+};
+
+/// Builds the adjacency. Throws GeometryError(source, …) naming the bound when more than
+/// kMaxOverlappingPairs pairs of power neighbours overlap (balls on two skew lines: O(N²) edges).
+SphereAdjacency sphere_adjacency(const std::vector<Sphere>& s, const std::string& source = "particle");
+
+}  // namespace qsphere
