@@ -14,6 +14,7 @@
 
 #include "dem/orientation.hpp"
 #include "geometry/base/counter_rng.hpp"
+#include "geometry/base/histogram.hpp"
 
 namespace qsphere::dem {
 
@@ -83,14 +84,11 @@ Histogram histogram(std::span<const double> x, double lo, double hi, std::size_t
   require(bins > 0, "histogram", "bins", "must be > 0");
   require(hi >= lo, "histogram", "range", "needs hi >= lo");
   Histogram h;
-  if (hi == lo) hi = lo + 1;  // a single value: one unit-wide range
-  for (std::size_t j = 0; j <= bins; ++j) h.edges.push_back(lo + (hi - lo) * double(j) / double(bins));
+  const EqualBins b(lo, hi, bins);
+  h.edges = b.edges;
   h.counts.assign(bins, 0);
-  for (double v : x) {
-    if (!(v >= lo && v <= hi)) continue;
-    const auto j = std::min(bins - 1, std::size_t((v - lo) / (hi - lo) * double(bins)));
-    h.counts[j]++;
-  }
+  for (double v : x)
+    if (const int j = b.bin(v); j >= 0) h.counts[std::size_t(j)]++;
   return h;
 }
 

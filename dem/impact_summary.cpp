@@ -8,6 +8,8 @@
 
 #include "dem/ensemble.hpp"
 #include "geometry/base/counter_rng.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/base/files.hpp"
 
 namespace qsphere::dem {
 
@@ -135,5 +137,56 @@ nlohmann::json impact_summary(const Scene& s, const ImpactOptions& o, const Impa
           {"histograms", hist},
           {"prediction", prediction}};
 }
+
+namespace {
+// A number of the record, null (a statistic over no impacts) read as NaN.
+double number_at(const nlohmann::json& j, const char* key, const std::string& source, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(source, where + "." + key, "missing");
+  const auto& v = j[key];
+  if (v.is_null()) return NAN;
+  if (!v.is_number()) throw InputError(source, where + "." + key, "must be a number");
+  return v.get<double>();
+}
+}  // namespace
+
+SummaryStatistic ImpactSummaryFile::statistic(std::string_view name) const {
+  const std::string where = "statistics." + std::string(name);
+  if (!json.contains("statistics") || !json["statistics"].contains(std::string(name)))
+    throw InputError(source, where, "missing");
+  const auto& j = json["statistics"][std::string(name)];
+  SummaryStatistic s;
+  s.mean = number_at(j, "mean", source, where);
+  s.sd = number_at(j, "sd", source, where);
+  s.ci95 = number_at(j, "ci95", source, where);
+  s.min = number_at(j, "min", source, where);
+  s.max = number_at(j, "max", source, where);
+  s.n = std::uint64_t(number_at(j, "n", source, where));
+  return s;
+}
+
+const nlohmann::json& ImpactSummaryFile::prediction() const {
+  if (!json.contains("prediction") || !json["prediction"].is_object()) throw InputError(source, "prediction", "missing");
+  return json["prediction"];
+}
+
+ImpactSummaryFile parse_impact_summary(const std::string& text, const std::string& source) {
+  ImpactSummaryFile f;
+  f.source = source;
+  try {
+    f.json = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(source, "", std::string("not JSON: ") + e.what());
+  }
+  f.count = std::uint64_t(number_at(f.json, "count", source, "summary"));
+  f.incomplete = std::uint64_t(number_at(f.json, "incomplete", source, "summary"));
+  if (!f.json.contains("scene") || !f.json["scene"].is_object()) throw InputError(source, "scene", "missing");
+  f.mass_kg = number_at(f.json["scene"], "mass_kg", source, "scene");
+  if (!f.json["scene"].contains("orientation") || !f.json["scene"]["orientation"].is_string())
+    throw InputError(source, "scene.orientation", "must be a string");
+  f.orientation = f.json["scene"]["orientation"].get<std::string>();
+  return f;
+}
+
+ImpactSummaryFile read_impact_summary(const std::string& path) { return parse_impact_summary(read_text(path), path); }
 
 }  // namespace qsphere::dem

@@ -2,7 +2,12 @@
 #include "dem/impact_table.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <stdexcept>
+
+#include "geometry/base/csv_table.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/base/files.hpp"
 
 namespace qsphere::dem {
 
@@ -70,5 +75,42 @@ std::string impacts_csv(std::span<const Eigen::Quaterniond> q, std::span<const I
     }
   return out;
 }
+
+bool ImpactTable::complete(std::size_t i) const { return rows.at(i)[impact_column("complete")] == 1.0; }
+
+std::size_t ImpactTable::complete_count() const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) n += complete(i);
+  return n;
+}
+
+std::vector<double> ImpactTable::column(std::string_view name, bool complete_only) const {
+  const std::size_t c = impact_column(name);
+  if (c == kImpactColumns.size() || !present[c]) throw InputError(source, "header", "no column \"" + std::string(name) + "\"");
+  std::vector<double> v(rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) v[i] = complete_only && !complete(i) ? NAN : rows[i][c];
+  return v;
+}
+
+ImpactTable parse_impacts_csv(const std::string& text, const std::string& source) {
+  const CsvTable t(text, source);
+  ImpactTable out;
+  out.source = source;
+  std::array<std::size_t, kImpactColumns.size()> at{};
+  for (std::size_t c = 0; c < kImpactColumns.size(); ++c) {
+    try {
+      at[c] = t.column(kImpactColumns[c]);
+      out.present[c] = true;
+    } catch (const InputError&) {
+      if (kImpactColumns[c] == "index" || kImpactColumns[c] == "complete") throw;
+    }
+  }
+  out.rows.resize(t.rows());
+  for (std::size_t i = 0; i < t.rows(); ++i)
+    for (std::size_t c = 0; c < kImpactColumns.size(); ++c) out.rows[i][c] = out.present[c] ? t.number(i, at[c]) : NAN;
+  return out;
+}
+
+ImpactTable read_impacts_csv(const std::string& path) { return parse_impacts_csv(read_text(path), path); }
 
 }  // namespace qsphere::dem

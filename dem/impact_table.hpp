@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <vector>
 #include <cstddef>
 #include <span>
 #include <string>
@@ -38,5 +39,27 @@ double impact_value(std::size_t column, std::size_t index, const Eigen::Quaterni
 
 /// impacts.csv: the header, then one row per impact; numbers as shortest round-trip decimals.
 std::string impacts_csv(std::span<const Eigen::Quaterniond> q, std::span<const ImpactResult> r);
+
+/// impacts.csv read back by column name, the reader beside the writer: each impact's values as
+/// doubles in kImpactColumns order (the written decimals round-trip exactly).
+struct ImpactTable {
+  std::string source;  ///< the file, for errors
+  std::vector<std::array<double, kImpactColumns.size()>> rows;
+  std::array<bool, kImpactColumns.size()> present{};  ///< columns the file has (older files lack some)
+  std::size_t size() const { return rows.size(); }
+  /// The one definition of a complete impact: its `complete` column is 1 (the particle left the
+  /// wall for good before max_time); only complete impacts enter statistics.
+  bool complete(std::size_t i) const;
+  std::size_t complete_count() const;
+  /// Column `name` per impact; with complete_only, NaN for the incomplete ones. InputError naming
+  /// the file when it has no such column.
+  std::vector<double> column(std::string_view name, bool complete_only = true) const;
+};
+
+/// Parses impacts.csv text; `source` names it in errors. InputError naming the file, row and
+/// column for a cell that is not a number, or when the columns `index` and `complete` are absent.
+ImpactTable parse_impacts_csv(const std::string& text, const std::string& source);
+/// Reads and parses the file `path`.
+ImpactTable read_impacts_csv(const std::string& path);
 
 }  // namespace qsphere::dem

@@ -8,23 +8,28 @@ pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)
 # base: errors, names, the counter RNG, whole files, the version; what dem/ links instead of
 # borrowing headers.
 configure_file(base/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/geometry/base/version.hpp @ONLY)
-add_library(qsphere_base STATIC base/files.cpp)
+add_library(qsphere_base STATIC base/files.cpp base/csv_table.cpp)
 add_library(qsphere::base ALIAS qsphere_base)
 target_include_directories(qsphere_base PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
 
 # One room: a static library of the sources in geometry/ROOM, a unity build.
+# OPT: the optimisation level where the room's code is not the hot loop of any measured command
+# (docs/development.md: build time).
 function(qsphere_room room)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  cmake_parse_arguments(ARG "" "OPT" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   list(TRANSFORM ARG_SOURCES PREPEND ${room}/)
   add_library(qsphere_${room} STATIC ${ARG_SOURCES})
   add_library(qsphere::${room} ALIAS qsphere_${room})
   target_link_libraries(qsphere_${room} PUBLIC qsphere_base ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
   set_target_properties(qsphere_${room} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)
+  if(ARG_OPT)
+    target_compile_options(qsphere_${room} PRIVATE ${ARG_OPT})
+  endif()
 endfunction()
 
-qsphere_room(model SOURCES particle.cpp particle_io.cpp clump_io.cpp direction_lines.cpp sphere_grid.cpp
-  sphere_hull.cpp regular_particle.cpp
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
+qsphere_room(model OPT -O1 SOURCES particle.cpp particle_io.cpp clump_io.cpp direction_lines.cpp sphere_grid.cpp
+  regular_particle.cpp
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 qsphere_room(arrangement SOURCES sphere_intersection.cpp circle_constraints.cpp sphere_neighbours.cpp
   sphere_adjacency.cpp patch_integral.cpp
   PUBLIC qsphere_model TBB::tbb PRIVATE CGAL::CGAL GSL::gsl)
@@ -34,13 +39,16 @@ qsphere_room(union SOURCES outer_surface.cpp union_faces.cpp particle_geometry.c
   PUBLIC qsphere_rays PRIVATE embree)
 qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp support.cpp statistics_json.cpp
   PUBLIC qsphere_union GSL::gsl)
-qsphere_room(mesh SOURCES surface_mesh.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
+qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
   PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
-qsphere_room(export SOURCES clump_export.cpp render.cpp
+qsphere_room(export OPT -O1 SOURCES clump_export.cpp render.cpp
   PUBLIC qsphere_statistics PRIVATE embree PkgConfig::stb)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
 # file (-Wsubobject-linkage); it compiles alone.
 set_source_files_properties(rays/radial_depth.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# CGAL's regular triangulation (13 s at -O3) alone, so the rest of the room does not parse CGAL;
+# it runs once per particle (milliseconds at N = 300).
+set_source_files_properties(arrangement/sphere_adjacency.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON COMPILE_OPTIONS -O1)
 
 # The whole of geometry, for the programs and the Python module.
 add_library(qsphere_geometry INTERFACE)

@@ -5,3 +5,4 @@ add_library(qsphere_optimize direction_cells.cpp heuristic_random.cpp shape_prob
 add_library(qsphere::optimize ALIAS qsphere_optimize)
 target_include_directories(qsphere_optimize PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere_optimize PUBLIC qsphere::geometry qsphere::dem GSL::gsl)
+set_target_properties(qsphere_optimize PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)

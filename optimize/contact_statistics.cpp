@@ -1,6 +1,7 @@
 // Support statistics with single-contact predictions. Geometry /R, impacts SI. Thread-safety:
 // pure functions (TBB inside, deterministic reductions).
 #include "optimize/contact_statistics.hpp"
+#include "geometry/base/histogram.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
@@ -47,11 +48,6 @@ struct Model {
   double f_of_c(std::uint32_t k, double c) const { return value_of_c(k, c); }
 };
 
-int bin_in(const std::vector<double>& edges, double v) {
-  const int B = int(edges.size()) - 1;
-  if (!(v >= edges.front() && v <= edges.back())) return -1;
-  return std::clamp(int(std::upper_bound(edges.begin(), edges.end(), v) - edges.begin()) - 1, 0, B - 1);
-}
 
 // The bins of quantity q on region k as intervals of c = r̂_k·d: q grows with c², so each edge is
 // crossed at c = ±√(c²(q)), found by bisection on the monotone q(|c|).
@@ -62,7 +58,7 @@ ZonalBins zonal_bins(const Model& m, std::uint32_t k, const std::vector<double>&
   ZonalBins z;
   const Eigen::Vector3d r = m.o.spheres[k].centre;
   if (!(r.norm() > 0) || m.o.effects.rotation == dem::Rotation::none) {
-    z.constant_bin = bin_in(edges, m.value_of_c(k, 1.0, q));
+    z.constant_bin = bin_index(edges, m.value_of_c(k, 1.0, q));
     return z;
   }
   z.axis = r.normalized();
@@ -89,16 +85,10 @@ ZonalBins zonal_bins(const Model& m, std::uint32_t k, const std::vector<double>&
   // Each interval's bin at a |c| the region reaches: no edge is crossed between it and the
   // interval's part of the region (levels are symmetric, ±|c| give the same value).
   for (std::size_t i = 0; i + 1 < levels.size(); ++i)
-    z.bin.push_back(bin_in(edges, m.value_of_c(k, std::clamp(std::abs(0.5 * (levels[i] + levels[i + 1])), c_lo, c_hi), q)));
+    z.bin.push_back(bin_index(edges, m.value_of_c(k, std::clamp(std::abs(0.5 * (levels[i] + levels[i + 1])), c_lo, c_hi), q)));
   return z;
 }
 
-std::vector<double> equal_edges(double lo, double hi, int bins) {
-  if (!(hi > lo)) hi = lo + std::max(1e-12, 1e-12 * std::abs(lo));
-  std::vector<double> e;
-  for (int b = 0; b <= bins; ++b) e.push_back(lo + (hi - lo) * b / bins);
-  return e;
-}
 
 // F_max and t_contact with their squares, integrated over each owner's region.
 OwnerQuantities moment_quantities(const Model& m) {
@@ -125,10 +115,10 @@ void set_moments(const std::vector<double>& sm, double tot, ContactStatistics& o
 void radius_histogram(const SupportStatistics& s, int bins, ContactStatistics& out) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto& w : s.owners) lo = std::min(lo, w.radius), hi = std::max(hi, w.radius);
-  out.radius_edges = equal_edges(lo, hi, bins);
+  out.radius_edges = equal_edges(lo, hi, std::size_t(bins));
   out.radius_p.assign(bins, 0.0);
   for (const auto& w : s.owners) {
-    const int b = bin_in(out.radius_edges, w.radius);
+    const int b = bin_index(out.radius_edges, w.radius);
     if (b >= 0) out.radius_p[b] += w.probability / s.probability_total;
   }
 }
@@ -150,7 +140,7 @@ void sample(const Particle& p, const Model& m, Measure measure, std::uint64_t co
           const Eigen::Vector3d d = sampler(i);
           a.multi += multi_contact_at(p, m.o, m.body, d, m.scale);
           if (f_edges) {
-            const int b = bin_in(*f_edges, m.at(support_point(p, d).owner, d).f_max);
+            const int b = bin_index(*f_edges, m.at(support_point(p, d).owner, d).f_max);
             if (b >= 0) a.f[b] += 1.0 / double(count);
           }
         }
@@ -207,7 +197,7 @@ ContactStatistics contact_statistics(const SupportRegions& regions, const dem::I
       f_hi = std::max(f_hi, f);
     }
   }
-  out.f_max_edges = equal_edges(f_lo, f_hi, o.bins);
+  out.f_max_edges = equal_edges(f_lo, f_hi, std::size_t(o.bins));
   OwnerQuantities q = moment_quantities(m);
   if (m.zonal()) {
     q.bins = std::size_t(o.bins);
@@ -247,7 +237,7 @@ std::vector<double> contact_distribution(const SupportRegions& regions, const de
   for (std::uint64_t i = 0; i < o.multi_contact_directions; ++i) {
     const Eigen::Vector3d d = sampler(i);
     const dem::SingleContact c = m.at(support_point(regions.particle, d).owner, d);
-    const int b = bin_in(edges, q == ContactQuantity::f_max ? c.f_max : c.t_contact);
+    const int b = bin_index(edges, q == ContactQuantity::f_max ? c.f_max : c.t_contact);
     if (b >= 0) p[b] += 1.0 / double(o.multi_contact_directions);
   }
   return p;
@@ -273,7 +263,7 @@ ContactStatistics sampled_contact_statistics(const Particle& p, const dem::Impac
     f_lo = std::min(f_lo, f);
     f_hi = std::max(f_hi, f);
   }
-  out.f_max_edges = equal_edges(f_lo, f_hi, o.bins);
+  out.f_max_edges = equal_edges(f_lo, f_hi, std::size_t(o.bins));
   out.f_max_histogram_exact = false;
   radius_histogram(out.support, o.bins, out);
   sample(p, m, o.measure, count, out, &out.f_max_edges, seed);

@@ -12,6 +12,7 @@
 #include <limits>
 #include <memory>
 
+#include "geometry/base/histogram.hpp"
 #include "geometry/base/error.hpp"
 
 namespace qsphere::optimize {
@@ -169,8 +170,7 @@ ShapeOptimizeResult optimize_shape(const ReferenceHistogram& h, ShapeOptimizeOpt
     const Particle particle = chains[i].problem->particle();
     const ParticleGeometry result(particle, device, "the optimised particle");
     ExactProfile e = exact_profile(result, eo);
-    double error = 0;
-    for (std::size_t j = 0; j < h.p.size() && j < e.solid_angle.p.size(); ++j) error += std::abs(h.p[j] - e.solid_angle.p[j]);
+    const double error = histogram_l1(h.p, e.solid_angle.p);
     double goal = error;
     std::optional<ContactHeldOut> ch;
     if (contact) {

@@ -14,6 +14,7 @@
 
 #include "geometry/base/counter_rng.hpp"
 #include "geometry/base/error.hpp"
+#include "geometry/base/histogram.hpp"
 #include "geometry/union/outer_surface.hpp"
 #include "geometry/rays/radial_depth.hpp"
 #include "geometry/model/sphere_grid.hpp"
@@ -262,9 +263,10 @@ bool ShapeProblem::set_point(std::span<const double> x) {
 
 double ShapeProblem::goal_of(const std::vector<std::int64_t>& c) const {
   const double M = double(dir_.size());
-  double g = 0;
-  for (std::size_t j = 0; j < ref_.p.size(); ++j) g += std::abs(ref_.p[j] - double(c[j]) / M);
-  return g;
+  thread_local std::vector<double> p;  // the trial's histogram; reused (one per proposal)
+  p.resize(c.size());
+  for (std::size_t j = 0; j < c.size(); ++j) p[j] = double(c[j]) / M;
+  return histogram_l1(ref_.p, p);
 }
 
 std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const double> v) {

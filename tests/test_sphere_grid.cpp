@@ -5,7 +5,7 @@
 #include <map>
 
 #include "geometry/model/sphere_grid.hpp"
-#include "geometry/model/sphere_hull.hpp"
+#include "geometry/mesh/sphere_hull.hpp"
 
 using namespace qsphere;
 

@@ -15,7 +15,10 @@ target_link_libraries(qsphere PRIVATE qsphere_study qsphere_cli_support qsphere:
 # Most of these 15 files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
 # mode): two unity batches of 8 parse it twice instead of twelve times and keep both cores busy (a
 # cold build of this target: 105 s → 38 s on the 2-core machine).
-set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+# Option parsing and file writing, not a hot loop: -O1 (a third less compile time than -O3).
+target_compile_options(qsphere PRIVATE -O1)
+target_compile_options(qsphere_cli_support PRIVATE -O1)
 
 # cmake --install: the program in bin/, its data and plotting scripts in share/qsphere/ (found
 # beside the binary: tools/data_dir.hpp), so the installed program outlives the source tree.

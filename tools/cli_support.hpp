@@ -12,7 +12,9 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/base/csv_table.hpp"
 #include "geometry/base/files.hpp"
+#include "geometry/base/histogram.hpp"
 
 namespace qsphere::cli {
 
@@ -33,35 +35,10 @@ void write_stdout(const std::string& content);
 /// else to stdout (write_stdout).
 void write_result(const std::string& content, const std::string& output);
 
-/// The rows of a simple CSV text (commas, no quoting), the header row first; empty lines are
-/// skipped and an empty last cell is kept ("a,b," has three cells).
-std::vector<std::vector<std::string>> parse_csv(const std::string& text);
+using qsphere::parse_csv;  // geometry/base/csv_table.hpp
+using qsphere::CsvTable;
 
-/// A CSV text read by column name (the header row names them), so readers do not depend on
-/// column positions. Empty last cells are kept.
-class CsvTable {
- public:
-  /// `source` names the text in errors (its file).
-  CsvTable(const std::string& text, std::string source);
-  /// The position of column `name`; InputError naming the source when the header has none.
-  std::size_t column(std::string_view name) const;
-  std::size_t rows() const { return rows_.size(); }
-  /// Data row `row` (0: the first after the header), column `column`; "" past a short row's end.
-  const std::string& cell(std::size_t row, std::size_t column) const;
-  const std::string& cell(std::size_t row, std::string_view name) const { return cell(row, column(name)); }
-  /// The cell as a number; InputError naming the source, row and column when it is not one.
-  double number(std::size_t row, std::size_t column) const;
-  double number(std::size_t row, std::string_view name) const { return number(row, column(name)); }
-
- private:
-  std::string source_;
-  std::vector<std::string> header_;
-  std::vector<std::vector<std::string>> rows_;
-};
-
-/// The histogram error g = Σⱼ |aⱼ − bⱼ| (the paper's goal function) of two probability vectors,
-/// over the bins both have.
-double histogram_l1(const std::vector<double>& a, const std::vector<double>& b);
+using qsphere::histogram_l1;  // geometry/base/histogram.hpp
 
 /// While alive, SIGINT and SIGTERM set flag() instead of killing the process, so long work can
 /// stop cleanly (the library polls the flag); the previous handlers come back on destruction.

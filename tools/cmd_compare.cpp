@@ -6,6 +6,7 @@
 #include <gsl/gsl_cdf.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "dem/two_sample.hpp"
 #include "geometry/base/error.hpp"
 #include "geometry/base/version.hpp"
+#include "dem/impact_table.hpp"
 #include "tools/commands.hpp"
 #include "tools/study/impact_comparison.hpp"
 
@@ -50,7 +52,7 @@ std::string xml(const std::string& s) {
 // One run: its impacts.csv read by column name; values of incomplete impacts are NaN.
 struct Run {
   std::string path;
-  std::vector<std::string> orientation;  // "qw,qx,qy,qz" per row, as written
+  std::vector<std::array<double, 4>> orientation;  // qw, qx, qy, qz per row
   std::vector<std::vector<double>> values;  // per metric, per impact
   std::size_t complete = 0;
 };
@@ -60,20 +62,15 @@ Run read_run(const std::string& given) {
   if (fs::is_directory(p)) p /= "impacts.csv";
   else if (p.filename() == "summary.json") p = p.parent_path() / "impacts.csv";
   if (!fs::exists(p)) throw InputError(given, "", "no impacts.csv here: give an impact run's folder (qsphere impact -o DIR) or its impacts.csv");
-  const CsvTable t(read_text(p.string()), p.string());
+  const dem::ImpactTable t = dem::read_impacts_csv(p.string());
   Run r;
   r.path = given;
-  const std::size_t qw = t.column("qw"), qx = t.column("qx"), qy = t.column("qy"), qz = t.column("qz"), done = t.column("complete");
-  std::vector<std::size_t> cols;
-  for (const Metric& m : kMetrics) cols.push_back(t.column(m.column));
-  r.values.resize(cols.size());
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    r.orientation.push_back(t.cell(i, qw) + "," + t.cell(i, qx) + "," + t.cell(i, qy) + "," + t.cell(i, qz));
-    const bool ok = t.cell(i, done) == "1";
-    r.complete += ok;
-    for (std::size_t k = 0; k < cols.size(); ++k) r.values[k].push_back(ok ? t.number(i, cols[k]) : NAN);
-  }
-  if (t.rows() == 0) throw InputError(p.string(), "", "no impacts");
+  for (const Metric& m : kMetrics) r.values.push_back(t.column(m.column));
+  const std::vector<double> qw = t.column("qw", false), qx = t.column("qx", false), qy = t.column("qy", false),
+                            qz = t.column("qz", false);
+  for (std::size_t i = 0; i < t.size(); ++i) r.orientation.push_back({qw[i], qx[i], qy[i], qz[i]});
+  r.complete = t.complete_count();
+  if (t.size() == 0) throw InputError(p.string(), "", "no impacts");
   return r;
 }
 

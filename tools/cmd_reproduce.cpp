@@ -17,6 +17,7 @@
 #include "geometry/base/error.hpp"
 #include "geometry/model/particle_io.hpp"
 #include "tools/study/data_dir.hpp"
+#include "dem/impact_summary.hpp"
 #include "tools/commands.hpp"
 #include "tools/study/study_report.hpp"
 #include "tools/study/study_plan.hpp"
@@ -58,7 +59,6 @@ std::vector<StudyVariant> study_variants(const dem::Scene& s) {
   return v;
 }
 
-nlohmann::json summary_of(const fs::path& dir) { return nlohmann::json::parse(read_text(dir / "summary.json")); }
 
 // Table 2: mean F_max and T_c with 95 % confidence intervals and mean contacts, paper beside ours.
 std::pair<std::string, std::string> table2(const fs::path& out, const std::vector<Sample>& samples, const fs::path& paper_csv) {
@@ -71,10 +71,10 @@ std::pair<std::string, std::string> table2(const fs::path& out, const std::vecto
      << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
   csv << "sample,n,f_max_mean,f_max_ci95,f_max_paper,t_contact_us_mean,t_contact_us_ci95,t_contact_us_paper,contacts_max_mean,impacts\n";
   for (const auto& s : samples) {
-    const auto j = summary_of(out / "impacts" / s.name)["statistics"];
-    const double f = j["f_max"]["mean"], fc = j["f_max"]["ci95"], t = 1e6 * double(j["t_contact"]["mean"]),
-                 tc = 1e6 * double(j["t_contact"]["ci95"]), c = j["contacts_max"]["mean"];
-    const std::uint64_t n = j["f_max"]["n"];
+    const dem::ImpactSummaryFile sum = dem::read_impact_summary((out / "impacts" / s.name / "summary.json").string());
+    const dem::SummaryStatistic F = sum.statistic("f_max"), T = sum.statistic("t_contact");
+    const double f = F.mean, fc = F.ci95, t = 1e6 * T.mean, tc = 1e6 * T.ci95, c = sum.statistic("contacts_max").mean;
+    const std::uint64_t n = F.n;
     const auto p = paper.count(s.name) ? paper[s.name] : std::pair<std::string, std::string>{"–", "–"};
     md << "| " << s.label << " | " << s.n << " | " << fmt("%.3f", f) << " ± " << fmt("%.3f", fc) << " | " << p.first << " | "
        << fmt("%.3f", t) << " ± " << fmt("%.3f", tc) << " | " << p.second << " | " << fmt("%.3f", c) << " | " << n << " |\n";

@@ -17,6 +17,15 @@ double wrap(double t) {
   return t < 0 ? t + kTwoPi : t;
 }
 
+void trig_crossings(double A, double B, double C, double t0, double t1, std::vector<double>& out) {
+  const TrigRoots r = trig_roots(A, B, C);
+  if (!r.cuts) return;
+  for (double t : {r.phi + r.delta, r.phi - r.delta}) {
+    const double u = t - kTwoPi * std::floor((t - t0) / kTwoPi);  // into [t0, t0 + 2π)
+    if (u > t0 && u < t1) out.push_back(u);
+  }
+}
+
 namespace {
 struct Break {
   double t;
@@ -27,11 +36,10 @@ struct Break {
 std::vector<KeptArc> kept_arcs(const std::vector<TrigConstraint>& cons) {
   std::vector<Break> br;
   for (const auto& g : cons) {
-    const double R = std::hypot(g.A, g.B);
-    if (!(R > 0.0) || std::abs(g.C) >= R) continue;  // no sign change (tangency has measure 0)
-    const double phi = std::atan2(g.B, g.A), delta = std::acos(g.C / R);
-    br.push_back({wrap(phi + delta), g.id});
-    br.push_back({wrap(phi - delta), g.id});
+    const TrigRoots r = trig_roots(g.A, g.B, g.C);
+    if (!r.cuts) continue;
+    br.push_back({wrap(r.phi + r.delta), g.id});
+    br.push_back({wrap(r.phi - r.delta), g.id});
   }
   // cos t and sin t once per test point, not once per constraint (the same values as eval).
   auto holds = [&](double t) {
@@ -88,12 +96,10 @@ bool any_kept_of(const TrigConstraint* cons, std::size_t n) {
   thread_local std::vector<double> br;  // reused: this runs for every trial of the optimiser
   br.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    const TrigConstraint& g = cons[i];
-    const double R = std::hypot(g.A, g.B);
-    if (!(R > 0.0) || std::abs(g.C) >= R) continue;
-    const double phi = std::atan2(g.B, g.A), delta = std::acos(g.C / R);
-    br.push_back(wrap(phi + delta));
-    br.push_back(wrap(phi - delta));
+    const TrigRoots r = trig_roots(cons[i].A, cons[i].B, cons[i].C);
+    if (!r.cuts) continue;
+    br.push_back(wrap(r.phi + r.delta));
+    br.push_back(wrap(r.phi - r.delta));
   }
   auto holds = [&](double t) {
     const double c = std::cos(t), s = std::sin(t);
@@ -144,9 +150,10 @@ void ArcClipper::add(const TrigConstraint& g) {
     pieces_.clear();
     return;
   }
-  const double phi = std::atan2(g.B, g.A);
-  const double delta = g.C >= R ? 0.0 : std::acos(g.C / R);
-  const double half = delta + kMargin;
+  // Here −R < C ≤ R (1 + 1e-12): two roots, or (C ≥ R) a touch at φ.
+  const TrigRoots r = trig_roots(g.A, g.B, g.C);
+  const double phi = r.cuts ? r.phi : std::atan2(g.B, g.A);
+  const double half = (r.cuts ? r.delta : 0.0) + kMargin;
   if (half >= std::numbers::pi) return;
   const double lo = wrap(phi - half), hi = lo + 2 * half;
   if (hi <= kTwoPi) {

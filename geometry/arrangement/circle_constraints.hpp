@@ -4,6 +4,7 @@
 // a Circle3, radians. Used inside geometry/ only. Thread-safety: pure functions.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <utility>
@@ -30,6 +31,30 @@ inline constexpr int kNoBreak = -1000;
 
 /// t brought into [0, 2π).
 double wrap(double t);
+
+/// The roots of A cos t + B sin t = C, the one trigonometric solve of every arrangement builder:
+/// t = φ ± δ with R = √(A² + B²), φ = atan2(B, A), δ = acos(C / R). `cuts` is false where the left
+/// side never crosses C (|C| ≥ R, R = 0 or NaN: no sign change; tangency has measure 0), and then
+/// φ and δ are not computed (the optimiser's trials reject most constraints here). Inline: it is
+/// on the optimiser's hot path.
+struct TrigRoots {
+  bool cuts = false;
+  double R = 0, phi = 0, delta = 0;
+};
+inline TrigRoots trig_roots(double A, double B, double C) {
+  TrigRoots r;
+  r.R = std::hypot(A, B);
+  if (!(r.R > 0.0) || std::abs(C) >= r.R) return r;
+  r.cuts = true;
+  r.phi = std::atan2(B, A);
+  r.delta = std::acos(C / r.R);
+  return r;
+}
+
+/// The t in the open interval (t0, t1), t1 − t0 ≤ 2π, where A cos t + B sin t = C, appended to
+/// `out` (a circle arc's crossings of a plane: latitudes of a patch frame, levels of a support
+/// depth).
+void trig_crossings(double A, double B, double C, double t0, double t1, std::vector<double>& out);
 
 /// The maximal sub-arcs of the circle where every constraint holds (none when nothing holds).
 /// A breakpoint between two kept pieces is no vertex (a constraint that touches without cutting).

@@ -2,6 +2,7 @@
 // in a patch frame, latitude crossings, and the antipole decision by winding. Units of the
 // arrangement. Thread-safety: pure functions (the Legendre table is built once, thread-safely).
 #include "geometry/arrangement/patch_integral.hpp"
+#include "geometry/arrangement/circle_constraints.hpp"
 
 #include <gsl/gsl_integration.h>
 
@@ -70,14 +71,7 @@ void latitude_crossings(const Frame& F, const PatchArc& arc, double b, std::vect
   const double A = arc.circle.radius * arc.circle.e1.dot(F.pole) / F.r;
   const double B = arc.circle.radius * arc.circle.e2.dot(F.pole) / F.r;
   const double C = std::cos(b) - (arc.circle.centre - F.X).dot(F.pole) / F.r;
-  const double R = std::hypot(A, B);
-  if (!(R > 0) || std::abs(C) >= R) return;
-  const double phi = std::atan2(B, A), d = std::acos(C / R);
-  for (double t : {phi + d, phi - d}) {
-    // bring into [t0, t0 + 2π)
-    double u = t - 2 * kPi * std::floor((t - arc.t0) / (2 * kPi));
-    if (u > arc.t0 && u < arc.t1) out.push_back(u);
-  }
+  arcs::trig_crossings(A, B, C, arc.t0, arc.t1, out);
 }
 
 }  // namespace patch

@@ -19,9 +19,6 @@ namespace qsphere {
 /// the sweep along x still visits every pair whose x-intervals overlap.
 void require_overlap_bound(const std::vector<Sphere>& s, const std::string& source);
 
-/// Index value for "no containing ball".
-inline constexpr std::uint32_t kNoContainer = 0xffffffffu;
-
 /// buried[k]: ball k lies inside another ball (|X_j − X_k| + R_k ≤ R_j), or equals an earlier one
 /// to within kNearDuplicate of its radius (centre and radius).
 std::vector<bool> buried_spheres(const std::vector<Sphere>& s);

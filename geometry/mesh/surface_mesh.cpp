@@ -22,7 +22,7 @@
 #include "geometry/base/error.hpp"
 #include "geometry/union/outer_surface.hpp"
 #include "geometry/model/sphere_grid.hpp"
-#include "geometry/model/sphere_hull.hpp"
+#include "geometry/mesh/sphere_hull.hpp"
 #include "geometry/arrangement/sphere_neighbours.hpp"
 #include "geometry/mesh/surface_mesh.hpp"
 

@@ -1,6 +1,7 @@
 // Depth statistics by sampling. Depths /R. Thread-safety: pure function; reductions run serially
 // in index order with compensated sums, so results are independent of the thread count.
 #include "geometry/statistics/depth_profile.hpp"
+#include "geometry/base/histogram.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -104,16 +105,15 @@ DepthProfile depth_profile(const RayCaster& caster, const ProfileOptions& o) {
 
   // z may dip below 0 by the 1e-12 R envelope tolerance: such depths belong to the first bin.
   const double lo = o.range ? o.range->first : std::min(0.0, r.z_min);
-  double hi = o.range ? o.range->second : r.z_max;
-  if (!(hi > lo)) hi = lo + 1e-300;  // a perfect sphere: every depth is 0, one degenerate bin
+  const double hi = o.range ? o.range->second : r.z_max;  // a perfect sphere: one degenerate bin
   const int B = o.bins;
-  r.edges.resize(B + 1);
-  for (int j = 0; j <= B; ++j) r.edges[j] = lo + (hi - lo) * double(j) / double(B);
+  const EqualBins bins(lo, hi, std::size_t(B));
+  r.edges = bins.edges;
   std::vector<std::uint64_t> count(B, 0);
   for (double v : z) {
-    if (v < lo || v > hi) { ++r.outside_range; continue; }
-    int j = static_cast<int>((v - lo) / (hi - lo) * B);
-    count[std::clamp(j, 0, B - 1)]++;
+    const int j = bins.bin(v);
+    if (j < 0) ++r.outside_range;
+    else count[j]++;
   }
   r.p.resize(B);
   for (int j = 0; j < B; ++j) r.p[j] = double(count[j]) / nv;

@@ -4,6 +4,7 @@
 // the meridian integral at their edges. Normalised units inside (R = 1). Thread-safety: pure
 // functions.
 #include "geometry/statistics/exact_statistics.hpp"
+#include "geometry/base/bracketed_median.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -258,51 +259,26 @@ std::vector<double> band_sums(const OuterSurface& s, const BandSpec& S, double t
   return patch::integrate_patches(s, BandIntegrand{S}, tol).sum;
 }
 
-// The medians of both measures from the band machinery: bracket, then refine the bracketing band.
-// The first round's bands are the same for both measures, so it is integrated once.
+// The medians of both measures from the band machinery (bracketed_median). The first round's
+// bands are the same for both measures, so it is integrated once.
 std::array<double, 2> exact_medians(const OuterSurface& s, const double total[2], double lo0, double hi0, double tol) {
-  // Four rounds narrow the bracket by 32⁴ ≈ 1e6 (to ~1e-7 R for the reference); inside it the
-  // CDF is smooth, so the final linear interpolation errs by O(width²) ~ 1e-14.
-  constexpr int sub = 32, rounds = 4;
-  auto spec = [&](double lo, double hi) {
-    // Band 0 collects everything below lo (z ≥ −1 always); bands 1…sub split [lo, hi].
-    BandSpec S;
-    S.moments = false;
-    S.edges.push_back(-1.0);
-    for (int i = 0; i <= sub; ++i) S.edges.push_back(lo + (hi - lo) * i / sub);
-    return S;
-  };
-  const BandSpec first = spec(lo0, hi0);
-  const std::vector<double> first_sums = hi0 - lo0 > 1e-13 ? band_sums(s, first, tol) : std::vector<double>{};
+  std::vector<double> first_sums;
   std::array<double, 2> median{};
-  for (int m = 0; m < 2; ++m) {
-    double lo = lo0, hi = hi0;
-    median[m] = 0.5 * (lo + hi);
-    for (int round = 0; round < rounds && hi - lo > 1e-13; ++round) {
-      const BandSpec S = round == 0 ? first : spec(lo, hi);
-      const std::vector<double> v = round == 0 ? first_sums : band_sums(s, S, tol);
+  for (int m = 0; m < 2; ++m)
+    median[m] = bracketed_median(total[m], lo0, hi0, [&](const std::vector<double>& edges, int round) {
+      BandSpec S;
+      S.moments = false;
+      S.edges = edges;
+      std::vector<double> v;
+      if (round == 0) {
+        if (first_sums.empty()) first_sums = band_sums(s, S, tol);
+        v = first_sums;
+      } else {
+        v = band_sums(s, S, tol);
+      }
       const int off = S.band_offset(m);
-      double cum = v[off];
-      int j = 0;
-      for (; j < sub; ++j) {
-        const double w = v[off + 1 + j];
-        if (cum + w >= 0.5 * total[m]) break;
-        cum += w;
-      }
-      j = std::min(j, sub - 1);
-      const double nlo = S.edges[j + 1], nhi = S.edges[j + 2];
-      if (round == rounds - 1 || nhi - nlo <= 1e-13) {
-        // The CDF is smooth inside so narrow a band: linear interpolation is exact to O(width²).
-        const double w = v[off + 1 + j];
-        const double f = w > 0 ? std::clamp((0.5 * total[m] - cum) / w, 0.0, 1.0) : 0.5;
-        median[m] = nlo + (nhi - nlo) * f;
-        break;
-      }
-      lo = nlo;
-      hi = nhi;
-      median[m] = 0.5 * (lo + hi);
-    }
-  }
+      return std::vector<double>(v.begin() + off, v.begin() + off + 1 + kMedianBands);
+    });
   return median;
 }
 

@@ -7,6 +7,8 @@
 // the wedge it leaves there.
 // Normalised units (R = 1). Thread-safety: pure functions.
 #include "geometry/statistics/support.hpp"
+#include "geometry/base/bracketed_median.hpp"
+#include "geometry/base/histogram.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -343,14 +345,7 @@ int bin_of(const ZonalBins& zb, double c) {
 
 // t in (t0, t1) where a·q(t) = L on circle q.
 void level_crossings(const Circle3& q, double t0, double t1, const Eigen::Vector3d& a, double L, std::vector<double>& out) {
-  const double A = q.radius * a.dot(q.e1), B = q.radius * a.dot(q.e2), C = L - a.dot(q.centre);
-  const double M = std::hypot(A, B);
-  if (!(M > 0) || std::abs(C) >= M) return;
-  const double phi = std::atan2(B, A), d = std::acos(C / M);
-  for (double t : {phi + d, phi - d}) {
-    const double u = t - 2 * kPi * std::floor((t - t0) / (2 * kPi));
-    if (u > t0 && u < t1) out.push_back(u);
-  }
+  arcs::trig_crossings(q.radius * a.dot(q.e1), q.radius * a.dot(q.e2), L - a.dot(q.centre), t0, t1, out);
 }
 
 // The probability of each zonal bin over all regions: each region ∩ band is bounded by pieces of
@@ -458,7 +453,7 @@ ZonalBins depth_bins(const Sphere& S, const std::vector<double>& edges) {
   } else {
     const double depth = 1 - S.radius;
     if (depth >= edges.front() && depth <= edges.back())
-      z.constant_bin = std::clamp(int(std::upper_bound(edges.begin(), edges.end(), depth) - edges.begin()) - 1, 0, int(B) - 1);
+      z.constant_bin = bin_index(edges, depth);
   }
   return z;
 }
@@ -603,31 +598,13 @@ patch::PatchSums integrate(const SupportRegions& r, OwnerIntegrand in, double to
   return patch::integrate_patches(r, in, tol, per);
 }
 
-// Median of the support depth: bracket, then refine the bracketing band (as for the radial depth).
+// Median of the support depth (bracketed_median, as for the radial depth).
 double support_median(const SupportRegions& r, const MeasureW& mw, const std::vector<double>& prob, double total,
                       double lo, double hi, double tol) {
-  constexpr int sub = 32, rounds = 4;
-  for (int round = 0; round < rounds && hi - lo > 1e-13; ++round) {
-    std::vector<double> edges{-1.0};
-    for (int i = 0; i <= sub; ++i) edges.push_back(lo + (hi - lo) * i / sub);
-    const std::vector<double> v = zonal_probabilities(
+  return bracketed_median(total, lo, hi, [&](const std::vector<double>& edges, int) {
+    return zonal_probabilities(
         r, mw, edges.size() - 1, [&](std::uint32_t k) { return depth_bins(r.particle.spheres[k], edges); }, prob, tol);
-    double cum = v[0];
-    int j = 0;
-    for (; j < sub; ++j) {
-      if (cum + v[1 + j] >= 0.5 * total) break;
-      cum += v[1 + j];
-    }
-    j = std::min(j, sub - 1);
-    const double nlo = edges[j + 1], nhi = edges[j + 2];
-    if (round == rounds - 1 || nhi - nlo <= 1e-13) {
-      const double w = v[1 + j];
-      return nlo + (nhi - nlo) * (w > 0 ? std::clamp((0.5 * total - cum) / w, 0.0, 1.0) : 0.5);
-    }
-    lo = nlo;
-    hi = nhi;
-  }
-  return 0.5 * (lo + hi);
+  });
 }
 
 void check(const SupportOptions& o) {
@@ -649,8 +626,9 @@ SupportStatistics support_statistics(const SupportRegions& r, const SupportOptio
   for (const auto& sp : s) reach = std::max(reach, sp.centre.norm() + sp.radius);
   st.depth_min = 1 - reach;
   st.depth_max = deepest_support(r);
-  const double lo = std::min(0.0, st.depth_min), hi = st.depth_max > lo ? st.depth_max : lo + 1e-300;
-  for (int b = 0; b <= o.bins; ++b) st.depth_edges.push_back(lo + (hi - lo) * b / o.bins);
+  const EqualBins bins(std::min(0.0, st.depth_min), st.depth_max, std::size_t(o.bins));
+  st.depth_edges = bins.edges;
+  const double lo = bins.lo, hi = bins.hi;
   const OwnerIntegrand in{s, mw, extra.width ? &extra : nullptr};
   std::vector<patch::PatchSums> per;
   const patch::PatchSums all = integrate(r, in, o.tol, &per);
@@ -707,8 +685,9 @@ SupportStatistics sampled_support_statistics(const Particle& p_in, const Support
     hits[owner[i]]++;
   }
   st.depth_mean = sum / double(count);
-  const double lo = std::min(0.0, st.depth_min), hi = st.depth_max > lo ? st.depth_max : lo + 1e-300;
-  for (int b = 0; b <= o.bins; ++b) st.depth_edges.push_back(lo + (hi - lo) * b / o.bins);
+  const EqualBins bins(std::min(0.0, st.depth_min), st.depth_max, std::size_t(o.bins));
+  st.depth_edges = bins.edges;
+  const double lo = bins.lo, hi = bins.hi;
   st.depth_p.assign(o.bins, 0.0);
   for (double d : depth) st.depth_p[std::clamp(int((d - lo) / (hi - lo) * o.bins), 0, o.bins - 1)] += 1.0 / double(count);
   // depth is not needed in order after this: select the median in place (no copy).

@@ -18,23 +18,19 @@ static_assert(dem::impact_column("f_max") < dem::kImpactColumns.size() &&
               dem::impact_column("complete") < dem::kImpactColumns.size());
 
 ImpactColumns read_impact_columns(const std::filesystem::path& csv) {
-  const CsvTable table(read_text(csv.string()), csv.string());
-  const std::size_t fc = table.column("f_max"), tc = table.column("t_contact"), cc = table.column("complete"),
-                    mc = table.column("contacts_max");
+  const dem::ImpactTable table = dem::read_impacts_csv(csv.string());
   ImpactColumns c;
-  for (std::size_t i = 0; i < table.rows(); ++i) {
-    const bool done = table.cell(i, cc) == "1";
-    c.f.push_back(done ? table.number(i, fc) : NAN);
-    c.t.push_back(done ? table.number(i, tc) : NAN);
-    c.contacts.push_back(int(table.number(i, mc)));
-  }
+  c.f = table.column("f_max");
+  c.t = table.column("t_contact");
+  for (double n : table.column("contacts_max", false)) c.contacts.push_back(int(n));
+  for (std::size_t i = 0; i < table.size(); ++i) c.complete.push_back(table.complete(i));
   return c;
 }
 
 double multi_contact_fraction(const ImpactColumns& c) {
   std::size_t complete = 0, multi = 0;
-  for (std::size_t i = 0; i < c.f.size() && i < c.contacts.size(); ++i)
-    if (std::isfinite(c.f[i])) ++complete, multi += c.contacts[i] > 1;
+  for (std::size_t i = 0; i < c.complete.size() && i < c.contacts.size(); ++i)
+    if (c.complete[i]) ++complete, multi += c.contacts[i] > 1;
   return complete ? double(multi) / double(complete) : 0.0;
 }
 

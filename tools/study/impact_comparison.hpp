@@ -12,12 +12,13 @@ namespace qsphere::cli {
 /// f_max (N), t_contact (s) and contacts_max of impacts.csv by impact index, read by column name;
 /// f and t are NaN for an impact that did not end within the time limit.
 struct ImpactColumns {
-  std::vector<double> f, t;
+  std::vector<double> f, t;  ///< NaN for incomplete impacts
   std::vector<int> contacts;
+  std::vector<bool> complete;  ///< dem::ImpactTable::complete, per impact
 };
 ImpactColumns read_impact_columns(const std::filesystem::path& csv);
 
-/// The fraction of the complete impacts (finite f) in which more than one subsphere touched at
+/// The fraction of the complete impacts in which more than one subsphere touched at
 /// one instant (0 when none completed).
 double multi_contact_fraction(const ImpactColumns& c);
 

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dem/impact_summary.hpp"
 #include "dem/realisation_statistics.hpp"
 #include "geometry/base/error.hpp"
 #include "geometry/model/particle_io.hpp"
@@ -84,8 +85,8 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
     j["samples"].push_back(js);
   }
   if (fs::exists(out / "impacts/sphere/summary.json")) {
-    const auto st = nlohmann::json::parse(read_text(out / "impacts/sphere/summary.json"))["statistics"];
-    j["sphere"] = {{"f_max", st["f_max"]["mean"]}, {"t_contact", st["t_contact"]["mean"]}};
+    const dem::ImpactSummaryFile st = dem::read_impact_summary((out / "impacts/sphere/summary.json").string());
+    j["sphere"] = {{"f_max", st.statistic("f_max").mean}, {"t_contact", st.statistic("t_contact").mean}};
   }
   // Across the optimised samples (every sample but the first, the reference), and with it.
   for (const char* q : kQuantities) {

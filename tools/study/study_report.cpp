@@ -12,6 +12,7 @@
 
 #include "dem/ensemble.hpp"
 #include "dem/hertz.hpp"
+#include "dem/impact_summary.hpp"
 #include "dem/impact_table.hpp"
 #include "dem/scene.hpp"
 #include "dem/material.hpp"
@@ -47,9 +48,9 @@ struct Ens {
 };
 
 Ens ensemble(const fs::path& dir) {
-  const auto s = nlohmann::json::parse(read_text(dir / "summary.json"))["statistics"];
-  return {s["f_max"]["mean"], s["f_max"]["ci95"], 1e6 * double(s["t_contact"]["mean"]), 1e6 * double(s["t_contact"]["ci95"]),
-          s["contacts_max"]["mean"], s["rotational_energy_fraction"]["mean"], s["contacts_max"]["max"]};
+  const dem::ImpactSummaryFile s = dem::read_impact_summary((dir / "summary.json").string());
+  const dem::SummaryStatistic f = s.statistic("f_max"), t = s.statistic("t_contact"), c = s.statistic("contacts_max");
+  return {f.mean, f.ci95, 1e6 * t.mean, 1e6 * t.ci95, c.mean, s.statistic("rotational_energy_fraction").mean, c.max};
 }
 
 // How many combined 95 % half-widths apart two independent means are (|Δ| / √(c1² + c2²)).
@@ -104,18 +105,18 @@ std::string contact_section(const fs::path& out, bool plots) {
   std::vector<Row> rows;
   for (const char* n : names) {
     const auto sup = nlohmann::json::parse(read_text(out / "supports" / (std::string(n) + ".json")));
-    const auto sum = nlohmann::json::parse(read_text(out / "impacts" / n / "summary.json"));
+    const dem::ImpactSummaryFile sum = dem::read_impact_summary((out / "impacts" / n / "summary.json").string());
     const auto part = nlohmann::json::parse(read_text(out / "particles" / (std::string(n) + ".json")));
     const auto [f1, f2] = single_and_multi(out / "impacts" / n);
-    const auto& pr = sum["prediction"];
+    const auto& pr = sum.prediction();
     rows.push_back({n, part["spheres"].size(), sup["hull_subspheres"], sup["contact_radius"]["mean"], sup["predicted"]["f_max_mean"],
                     1e6 * double(sup["predicted"]["t_contact_mean"]), sup["predicted"]["multi_contact_probability"],
-                    sum["statistics"]["f_max"]["mean"], f1, f2, pr["observed_multi_contact_fraction"], pr["f_max_rel_error_max"],
+                    sum.statistic("f_max").mean, f1, f2, pr["observed_multi_contact_fraction"], pr["f_max_rel_error_max"],
                     pr["t_contact_rel_error_max"], pr["single_contact_fraction"], pr["predicted_multi_contact_fraction"],
                     std::uint64_t(pr["multi_contact_predicted_only"]) + std::uint64_t(pr["multi_contact_observed_only"]),
-                    std::uint64_t(sum["count"]) - std::uint64_t(sum["incomplete"])});
+                    sum.count - sum.incomplete});
   }
-  const double f_sphere = nlohmann::json::parse(read_text(out / "impacts/sphere/summary.json"))["statistics"]["f_max"]["mean"];
+  const double f_sphere = dem::read_impact_summary((out / "impacts/sphere/summary.json").string()).statistic("f_max").mean;
   r << "## 5. Why depth-similar particles impact differently\n\n"
     << "A wall does not meet a particle along ρ, the radial profile the depth statistics describe, but at its\n"
     << "support point: for the body direction d facing the wall, h(d) = max_k (X_k·d + R_k), on the owner subsphere k.\n"
@@ -293,7 +294,7 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
   // The analytic values for this scene's materials, scale and speed, with the mass the sphere's run used.
   const dem::Scene sc = dem::load_scene(scene);
   const double R = sc.scale, E = dem::effective_modulus(sc.particle, sc.wall);
-  const double m = nlohmann::json::parse(read_text(out / "impacts/sphere/summary.json"))["scene"]["mass_kg"];
+  const double m = dem::read_impact_summary((out / "impacts/sphere/summary.json").string()).mass_kg;
   const auto a_sphere = dem::hertz_impact(dem::hertz_stiffness(E, R), m, sc.v0);
   const auto a_sub = dem::hertz_impact(dem::hertz_stiffness(E, 0.2 * R), m, sc.v0);
   r << "**The sphere** gives F_max = " << decimals(sph.f, 4) << " N and T_c = " << decimals(sph.t, 4) << " µs; the analytic Hertz\n"
@@ -316,7 +317,7 @@ std::string study_report(const fs::path& out, const std::string& scene, std::uin
   r << " (the paper: at most 5).\n\n";
 
   // Modelling choices: each variant reverses one of the scene's.
-  const std::string scene_orientation = nlohmann::json::parse(read_text(out / "impacts/reference/summary.json"))["scene"]["orientation"];
+  const std::string scene_orientation = dem::read_impact_summary((out / "impacts/reference/summary.json").string()).orientation;
   const Columns c_ref = columns(out / "impacts/reference");
   r << "## 3. What the paper's modelling choices do (reference particle)\n\n"
     << "| variant | F_max (N) ± 95 % CI | T_c (µs) ± 95 % CI | per-impact max contacts, mean | rotational energy after | ΔF_max (N) ± 95 % CI | ΔT_c (µs) ± 95 % CI |\n"

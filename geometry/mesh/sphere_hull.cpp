@@ -7,7 +7,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "geometry/model/sphere_hull.hpp"
+#include "geometry/mesh/sphere_hull.hpp"
 
 namespace qsphere {
 
