@@ -37,7 +37,7 @@ qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
   PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
 qsphere_room(union SOURCES outer_surface.cpp union_faces.cpp particle_geometry.cpp
   PUBLIC qsphere_rays PRIVATE embree)
-qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp support.cpp statistics_json.cpp
+qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_properties.cpp support.cpp support_statistics.cpp statistics_json.cpp
   PUBLIC qsphere_union GSL::gsl)
 qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
   PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)

@@ -11,7 +11,7 @@
 
 #include "dem/impact.hpp"
 #include "dem/single_contact.hpp"
-#include "geometry/statistics/support.hpp"
+#include "geometry/statistics/support_statistics.hpp"
 
 namespace qsphere::optimize {
 

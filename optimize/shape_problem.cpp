@@ -262,11 +262,7 @@ bool ShapeProblem::set_point(std::span<const double> x) {
 }
 
 double ShapeProblem::goal_of(const std::vector<std::int64_t>& c) const {
-  const double M = double(dir_.size());
-  thread_local std::vector<double> p;  // the trial's histogram; reused (one per proposal)
-  p.resize(c.size());
-  for (std::size_t j = 0; j < c.size(); ++j) p[j] = double(c[j]) / M;
-  return histogram_l1(ref_.p, p);
+  return histogram_l1(std::span<const double>(ref_.p), std::span<const std::int64_t>(c), double(dir_.size()));
 }
 
 std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const double> v) {

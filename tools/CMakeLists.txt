@@ -6,7 +6,7 @@ target_include_directories(qsphere_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere_cli_support PUBLIC qsphere::base nlohmann_json::nlohmann_json TBB::tbb)
 add_subdirectory(study)
 
-add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp
+add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp cmd_table1.cpp
   cmd_impact.cpp cmd_bench_dem.cpp cmd_support.cpp
   cmd_render.cpp cmd_reproduce.cpp cmd_pareto.cpp cmd_compare.cpp)
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

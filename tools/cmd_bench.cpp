@@ -14,7 +14,8 @@
 #include "geometry/model/clump_io.hpp"
 #include "geometry/model/particle_io.hpp"
 #include "geometry/mesh/surface_mesh.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_bench.hpp"
+#include "tools/cmd_bench_dem.hpp"
 
 namespace qsphere::cli {
 
@@ -39,8 +40,6 @@ double slope(const std::vector<Row>& rows, const std::string& method, bool vs_ti
 }
 
 }  // namespace
-
-void add_bench_dem(CLI::App& bench, const GlobalOptions& g, Action& action);
 
 void add_bench(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto* bench = app.add_subcommand("bench", "measurements of accuracy against time");

@@ -14,7 +14,7 @@
 #include "dem/scene.hpp"
 #include "dem/time_step.hpp"
 #include "tools/study/data_dir.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_bench_dem.hpp"
 #include "tools/study/scene_impact.hpp"
 
 namespace qsphere::cli {

@@ -19,7 +19,7 @@
 #include "geometry/base/error.hpp"
 #include "geometry/base/version.hpp"
 #include "dem/impact_table.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_compare.hpp"
 #include "tools/study/impact_comparison.hpp"
 
 namespace qsphere::cli {

@@ -8,7 +8,7 @@
 #include "geometry/union/particle_geometry.hpp"
 #include "geometry/model/particle_io.hpp"
 #include "geometry/model/regular_particle.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_generate.hpp"
 
 namespace qsphere::cli {
 

@@ -22,7 +22,7 @@
 #include "geometry/mesh/mesh_check.hpp"
 #include "geometry/mesh/mesh_file.hpp"
 #include "geometry/base/version.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_geometry.hpp"
 
 namespace qsphere::cli {
 

@@ -19,7 +19,7 @@
 #include "geometry/base/counter_rng.hpp"
 #include "geometry/base/error.hpp"
 #include "geometry/base/version.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_impact.hpp"
 #include "tools/study/mpi_ranks.hpp"
 #include "tools/study/scene_impact.hpp"
 

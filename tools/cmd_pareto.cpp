@@ -1,7 +1,7 @@
 // `qsphere pareto`: what it costs in depth similarity to impact like the reference. For each
 // weight W an N-subsphere particle optimised for g_depth + W g_contact, its held-out depth error
 // and its DEM impacts against the reference's on the same orientations (paired differences of
-// the mean F_max and T_c, KS distance of the F_max distributions); a plan (tools/study_plan.hpp)
+// the mean F_max and T_c, KS distance of the F_max distributions); a plan (tools/study/study_plan.hpp)
 // of `optimize` and `impact` children and one in-process table-and-figure step. SI units, depth
 // errors in % of the histogram. Thread-safety: single-threaded driver.
 #include <algorithm>
@@ -20,7 +20,7 @@
 #include "geometry/base/error.hpp"
 #include "geometry/model/clump_io.hpp"
 #include "geometry/model/particle_io.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_pareto.hpp"
 #include "tools/study/impact_comparison.hpp"
 #include "tools/study/pareto.hpp"
 #include "tools/study/study_plan.hpp"

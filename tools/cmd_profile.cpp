@@ -15,7 +15,7 @@
 #include "geometry/arrangement/sphere_neighbours.hpp"
 #include "geometry/statistics/statistics_json.hpp"
 #include "geometry/base/version.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_profile.hpp"
 
 namespace qsphere::cli {
 

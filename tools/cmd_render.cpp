@@ -7,7 +7,7 @@
 #include "geometry/model/clump_io.hpp"
 #include "geometry/model/particle_io.hpp"
 #include "geometry/export/render.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_render.hpp"
 
 namespace qsphere::cli {
 

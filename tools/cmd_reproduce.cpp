@@ -1,6 +1,6 @@
 // `qsphere reproduce`: the paper's study end to end — reference, optimised particles a–d, exact
 // statistics, meshes, clump files, renders, impact ensembles, Tables 1–2, figures and a report —
-// declared as a plan (tools/study_plan.hpp) whose steps run this executable's subcommands, the
+// declared as a plan (tools/study/study_plan.hpp) whose steps run this executable's subcommands, the
 // plot script, or in-process code (the sphere, Table 2, the report). Units as the subcommands'.
 // Thread-safety: single-threaded driver.
 #include <chrono>
@@ -18,7 +18,7 @@
 #include "geometry/model/particle_io.hpp"
 #include "tools/study/data_dir.hpp"
 #include "dem/impact_summary.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_reproduce.hpp"
 #include "tools/study/study_report.hpp"
 #include "tools/study/study_plan.hpp"
 #include "tools/study/study_realisations.hpp"

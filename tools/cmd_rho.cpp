@@ -11,7 +11,7 @@
 #include "geometry/model/clump_io.hpp"
 #include "geometry/model/particle_io.hpp"
 #include "geometry/rays/radial_depth.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_rho.hpp"
 
 namespace qsphere::cli {
 

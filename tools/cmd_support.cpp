@@ -14,10 +14,10 @@
 #include "geometry/base/error.hpp"
 #include "geometry/model/clump_io.hpp"
 #include "geometry/model/particle_io.hpp"
-#include "geometry/statistics/support.hpp"
+#include "geometry/statistics/support_statistics.hpp"
 #include "geometry/base/version.hpp"
 #include "tools/study/support_report.hpp"
-#include "tools/commands.hpp"
+#include "tools/cmd_support.hpp"
 #include "tools/study/scene_impact.hpp"
 
 namespace qsphere::cli {

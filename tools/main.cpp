@@ -1,5 +1,5 @@
 // The qsphere command: parses the command line, runs one subcommand, and maps the library's one
-// error model (geometry/error.hpp) to exit codes, here and nowhere else: 0 ok, 2 bad input or
+// error model (geometry/base/error.hpp) to exit codes, here and nowhere else: 0 ok, 2 bad input or
 // usage, 130 interrupted, a failed step's own code, 1 any other failure. Under mpirun/srun it
 // also decides what each rank does (impact: its block of impacts; reproduce and pareto: rank 0
 // runs the plan, the others serve its steps; anything else: rank 0 alone) and stops every rank

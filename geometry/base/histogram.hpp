@@ -62,4 +62,13 @@ inline double histogram_l1(std::span<const double> a, std::span<const double> b)
   return g;
 }
 
+/// The same g against a histogram of counts c over `total` samples (b_j = c_j / total), without
+/// forming b: the optimiser's goal, once per proposal.
+template <class Count>
+double histogram_l1(std::span<const double> a, std::span<const Count> c, double total) {
+  double g = 0;
+  for (std::size_t j = 0; j < a.size() && j < c.size(); ++j) g += std::abs(a[j] - double(c[j]) / total);
+  return g;
+}
+
 }  // namespace qsphere

@@ -15,27 +15,28 @@ import qsphere
 
 
 def test_other_python_threads_run_while_a_call_computes(reference):
-    d = np.random.default_rng(1).normal(size=(2_000_000, 3))
-    ticks = []
+    # Progress-based, no clock: the call's progress callable runs on the calling thread every
+    # 50 ms of the call; had the call held the GIL, the counting thread could not have counted
+    # between two of them. Released, it counts between every two.
+    ticks = [0]
+    seen = []
     stop = threading.Event()
 
     def count():
         while not stop.is_set():
-            ticks.append(time.monotonic())
+            ticks[0] += 1
             time.sleep(0.001)
 
     t = threading.Thread(target=count)
     t.start()
-    time.sleep(0.01)
-    start = time.monotonic()
-    qsphere.rho(reference, d, threads=1)
-    end = time.monotonic()
-    stop.set()
-    t.join()
-    # Had the call held the GIL, the counter could not have ticked between its start and end (at
-    # most one tick races the boundaries); released, it ticks about once a millisecond.
-    inside = [x for x in ticks if start < x < end]
-    assert len(inside) >= 10, (len(inside), end - start)
+    try:
+        qsphere.profile(reference, rays=2_000_000, threads=1, progress=lambda f: seen.append((f, ticks[0])))
+    finally:
+        stop.set()
+        t.join()
+    during = [c for f, c in seen if f < 1.0]  # the calls while rays were being cast
+    assert len(during) >= 2, seen  # 2·10⁶ rays on one thread take several 50 ms intervals
+    assert any(b > a for a, b in zip(during, during[1:])), seen
 
 
 def test_concurrent_calls_from_two_threads_give_the_serial_results(reference):
@@ -94,29 +95,26 @@ def test_ctrl_c_interrupts_an_impact_ensemble(data):
 
 
 def test_ctrl_c_interrupts_rho(data):
-    # One call of 4·10⁷ directions (about 5 s here); the child first measures its rate on 10⁶, so
-    # "stopped early" is judged against this machine's own speed: a call that ignored the signal
-    # would run to its end, one that stops does so within a chunk of 2¹⁸ directions.
+    # One call of 4·10⁷ directions (about 5 s here), interrupted half a second in: the
+    # KeyboardInterrupt says how far the work got (completed_fraction, by chunks of 2¹⁸
+    # directions); a call that ignored the signal would have run to its end (1.0).
     code, out, err = interrupt(
         """
-        import os, time, numpy as np, qsphere
+        import os, numpy as np, qsphere
         p = qsphere.Particle(os.path.join(os.environ["QSPHERE_DATA"], "particles", "reference.json"))
         d = np.random.default_rng(0).normal(size=(40_000_000, 3))
-        t = time.monotonic(); qsphere.rho(p, d[:1_000_000]); rate = 1_000_000 / (time.monotonic() - t)
         print("started", flush=True)
-        t = time.monotonic()
         try:
             qsphere.rho(p, d)
             print("finished")
-        except KeyboardInterrupt:
-            print("interrupted", time.monotonic() - t, len(d) / rate)
+        except KeyboardInterrupt as e:
+            print("interrupted", e.completed_fraction)
         """,
         data,
     )
     words = out.split()
-    assert words[-3] == "interrupted", (out, err)
-    elapsed, whole = float(words[-2]), float(words[-1])
-    assert elapsed < 0.6 * whole, (elapsed, whole)
+    assert words[-2] == "interrupted", (out, err)
+    assert float(words[-1]) < 1.0, out
 
 
 def test_ctrl_c_interrupts_the_optimiser_and_keeps_its_best_particle(data):

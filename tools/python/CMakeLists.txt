@@ -4,7 +4,7 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 # NO_EXTRAS: no link-time optimisation (the libraries are already -O3; LTO of the module alone
 # costs a minute of linking on 2 cores for no measured gain).
-pybind11_add_module(qsphere_python NO_EXTRAS qsphere_module.cpp)
+pybind11_add_module(qsphere_python NO_EXTRAS qsphere_module.cpp json_to_python.cpp)
 set_target_properties(qsphere_python PROPERTIES OUTPUT_NAME qsphere LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_include_directories(qsphere_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere_python PRIVATE qsphere_study qsphere::geometry qsphere::optimize qsphere::dem TBB::tbb)

@@ -44,7 +44,9 @@
 #include "tools/study/particle_optimize.hpp"
 #include "tools/study/scene_impact.hpp"
 #include "tools/study/support_report.hpp"
-#include "tools/cli_support.hpp"
+#include "geometry/base/files.hpp"
+#include "tools/python/interruptible.hpp"
+#include "tools/python/json_to_python.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -52,148 +54,6 @@ using namespace pybind11::literals;
 namespace qsphere::python {
 
 namespace {
-
-// ---------------------------------------------------------------------------------------------
-// JSON records → Python: objects as dicts, numbers as int/float, and arrays of numbers (or of
-// equal-length arrays of numbers) as numpy arrays, float64 unless every entry is an integer.
-
-bool numeric(const nlohmann::json& j) { return j.is_number(); }
-
-py::object to_python(const nlohmann::json& j) {
-  switch (j.type()) {
-    case nlohmann::json::value_t::null: return py::none();
-    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
-    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
-    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
-    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
-    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
-    case nlohmann::json::value_t::object: {
-      py::dict d;
-      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_python(it.value());
-      return d;
-    }
-    case nlohmann::json::value_t::array: {
-      const bool flat = !j.empty() && std::all_of(j.begin(), j.end(), numeric);
-      const bool table = !j.empty() && j[0].is_array() && !j[0].empty() &&
-                         std::all_of(j.begin(), j.end(), [&](const nlohmann::json& row) {
-                           return row.is_array() && row.size() == j[0].size() && std::all_of(row.begin(), row.end(), numeric);
-                         });
-      if (flat || table) {
-        bool integers = true;
-        const auto check = [&](const nlohmann::json& v) { integers = integers && !v.is_number_float(); };
-        std::vector<ssize_t> shape{ssize_t(j.size())};
-        if (table) shape.push_back(ssize_t(j[0].size()));
-        if (flat) for (const auto& v : j) check(v);
-        else for (const auto& row : j) for (const auto& v : row) check(v);
-        if (integers) {
-          py::array_t<std::int64_t> a(shape);
-          auto* out = a.mutable_data();
-          if (flat) for (const auto& v : j) *out++ = v.get<std::int64_t>();
-          else for (const auto& row : j) for (const auto& v : row) *out++ = v.get<std::int64_t>();
-          return a;
-        }
-        py::array_t<double> a(shape);
-        auto* out = a.mutable_data();
-        if (flat) for (const auto& v : j) *out++ = v.get<double>();
-        else for (const auto& row : j) for (const auto& v : row) *out++ = v.get<double>();
-        return a;
-      }
-      py::list l;
-      for (const auto& v : j) l.append(to_python(v));
-      return l;
-    }
-    default: return py::none();
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Heavy work off the Python thread: `work` runs on a thread of its own inside a TBB arena of
-// `threads`, while this thread waits with the GIL released, waking every 50 ms to run Python's
-// signal handlers (Ctrl-C) and the progress callable. A KeyboardInterrupt, or an exception the
-// progress callable raises, sets `stop`; work that checks it ends early (the others run to their
-// bounded end), then the Python exception is raised here. Library exceptions are re-raised.
-
-struct Control {
-  std::atomic<bool> stop{false};
-  std::atomic<double> fraction{0};
-  /// Throws qsphere::Interrupted once stop is set (for work that can stop between chunks).
-  void check() const {
-    if (stop.load(std::memory_order_relaxed)) throw Interrupted("interrupted");
-  }
-};
-
-int arena_threads(int threads) {
-  if (threads < 0) throw InputError("threads", std::to_string(threads), "must be >= 0 (0: all cores)");
-  return threads > 0 ? threads : tbb::task_arena::automatic;
-}
-
-// `keep`, when given, sees a result the work returned although Ctrl-C stopped it (a stopped
-// optimisation's best particle), with the KeyboardInterrupt about to be raised, to attach it.
-template <class F, class K = std::nullptr_t>
-auto run_interruptible(int threads, Control& control, const py::object& progress, F&& work, K keep = nullptr) {
-  using R = decltype(work());
-  const int concurrency = arena_threads(threads);
-  std::optional<R> result;
-  std::exception_ptr error;
-  std::mutex m;
-  std::condition_variable cv;
-  bool done = false;
-  std::optional<py::error_already_set> python_error;
-  {
-    std::thread worker([&] {
-      try {
-        tbb::task_arena arena(concurrency);
-        arena.execute([&] { result.emplace(work()); });
-      } catch (...) {
-        error = std::current_exception();
-      }
-      {
-        std::lock_guard<std::mutex> l(m);
-        done = true;
-      }
-      cv.notify_all();
-    });
-    // The worker is joined on every path out (it holds references to this frame).
-    const auto wait_for_worker = [&] {
-      py::gil_scoped_release nogil;
-      worker.join();
-    };
-    try {
-      for (;;) {
-        {
-          py::gil_scoped_release nogil;
-          std::unique_lock<std::mutex> l(m);
-          if (cv.wait_for(l, std::chrono::milliseconds(50), [&] { return done; })) break;
-        }
-        if (python_error) continue;  // stopping: wait for the worker (a second Ctrl-C is ignored)
-        if (PyErr_CheckSignals() != 0) {
-          python_error.emplace();
-          control.stop = true;
-        } else if (!progress.is_none()) {
-          try {
-            progress(control.fraction.load());
-          } catch (py::error_already_set& e) {
-            python_error.emplace(std::move(e));
-            control.stop = true;
-          }
-        }
-      }
-    } catch (...) {
-      control.stop = true;
-      wait_for_worker();
-      throw;
-    }
-    wait_for_worker();
-  }
-  if (python_error) {
-    if constexpr (!std::is_same_v<K, std::nullptr_t>)
-      if (result) keep(*result, *python_error);
-    throw std::move(*python_error);
-  }
-  if (error) std::rethrow_exception(error);
-  if (!progress.is_none()) progress(1.0);
-  return std::move(*result);
-}
 
 // ---------------------------------------------------------------------------------------------
 // Particles.
@@ -294,6 +154,7 @@ py::array_t<double> rho(const py::object& particle, py::array_t<double, py::arra
     constexpr std::size_t kChunk = 1 << 18;
     std::vector<Eigen::Vector3d> unit(std::min(m, kChunk));
     for (std::size_t first = 0; first < m; first += kChunk) {
+      control.fraction = double(first) / double(m);
       control.check();
       const std::size_t n = std::min(kChunk, m - first);
       // Normalised in parallel, a chunk at a time (6 MB of unit vectors, not 24 bytes per
@@ -427,7 +288,7 @@ py::tuple mesh(const py::object& particle, double tolerance, const py::object& p
   const Eigen::Vector3d o = file_origin(p->file());
   for (auto& x : m.vertices) x += o;
   if (ascii && !out_path.empty() && ext != "vtp") throw InputError("ascii", "", "only for a .vtp path (the other formats are ASCII already)");
-  if (!out_path.empty()) cli::write_file_atomic(out_path, mesh_to_string(m, ext, ascii));
+  if (!out_path.empty()) write_file_atomic(out_path, mesh_to_string(m, ext, ascii));
   py::array_t<double> V({ssize_t(m.vertices.size()), ssize_t(3)});
   auto v = V.mutable_unchecked<2>();
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
@@ -464,7 +325,7 @@ py::list export_clump_files(const py::object& particle, const std::string& forma
   });
   py::list written;
   for (const auto& f : export_clump(g.particle(), m, o)) {
-    cli::write_file_atomic(out + f.suffix, f.content);
+    write_file_atomic(out + f.suffix, f.content);
     written.append(out + f.suffix);
   }
   return written;
@@ -489,7 +350,7 @@ PyScene make_scene(const std::string& text, const std::string& source, const dem
 
 PyScene load_scene(const py::object& path, const std::string& orientation, const std::string& mass, const std::string& rotation) {
   const std::string file = as_path(path);
-  return make_scene(cli::read_text(file), file, {orientation, mass, rotation});
+  return make_scene(read_text(file), file, {orientation, mass, rotation});
 }
 
 PyScene parse_scene(const std::string& text, const std::string& source, const std::string& orientation,
@@ -765,7 +626,7 @@ PYBIND11_MODULE(qsphere, m) {
            })
       .def("to_json", [](const PyParticle& p) { return particle_to_json(p.file()); },
            "The file text (17 significant digits: a round trip is bit-exact).")
-      .def("save", [](const PyParticle& p, const py::object& path) { cli::write_file_atomic(as_path(path), particle_to_json(p.file())); },
+      .def("save", [](const PyParticle& p, const py::object& path) { write_file_atomic(as_path(path), particle_to_json(p.file())); },
            "path"_a, "Writes the particle file atomically (a temporary file renamed when complete).");
 
   m.def(

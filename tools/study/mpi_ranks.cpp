@@ -1,4 +1,4 @@
-// The MPI layer behind tools/mpi_ranks.hpp: the only file that includes mpi.h. Without
+// The MPI layer behind tools/study/mpi_ranks.hpp: the only file that includes mpi.h. Without
 // QSPHERE_WITH_MPI every function is the one-rank answer. Units: none. Thread-safety: the main
 // thread only.
 #include "tools/study/mpi_ranks.hpp"

@@ -83,8 +83,12 @@ TEST(ParticleGeometry, BuildsEachPieceOnceAndSharesIt) {
   std::vector<const OuterSurface*> seen(64);
   tbb::parallel_for(0, 64, [&](int i) { seen[i] = &g.surface(); });
   EXPECT_EQ(std::set<const OuterSurface*>(seen.begin(), seen.end()).size(), 1u);
-  EXPECT_EQ(&g.radial_graph(), &g.radial_graph());
+  std::vector<const RadialGraphReport*> reports(64);
+  tbb::parallel_for(0, 64, [&](int i) { reports[i] = &g.radial_graph(); });
+  EXPECT_EQ(std::set<const RadialGraphReport*>(reports.begin(), reports.end()).size(), 1u);
   EXPECT_TRUE(g.radial_graph().radial_graph);
+  EXPECT_EQ(g.radial_graph().exposed_silhouette_arcs, 0u);
+  EXPECT_EQ(g.radial_graph().surface_through_o, -1);
   // The shared pieces give the same bits as the one-off forms.
   const ExactProfile a = exact_profile(g), b = exact_profile(g.particle());
   EXPECT_EQ(a.solid_angle.z_mean, b.solid_angle.z_mean);

@@ -7,7 +7,7 @@
 
 #include "geometry/base/error.hpp"
 #include "geometry/model/regular_particle.hpp"
-#include "geometry/statistics/support.hpp"
+#include "geometry/statistics/support_statistics.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;

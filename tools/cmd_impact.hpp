@@ -1,0 +1,11 @@
+// `qsphere impact`: an ensemble of wall impacts from a scene.
+// Registers the subcommand on the app; its action runs when chosen. Thread-safety: single-threaded CLI.
+#pragma once
+
+#include "tools/cli_options.hpp"
+
+namespace qsphere::cli {
+
+void add_impact(CLI::App& app, const GlobalOptions& g, Action& action);
+
+}  // namespace qsphere::cli
