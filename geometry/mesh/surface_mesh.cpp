@@ -21,6 +21,7 @@
 
 #include "geometry/base/error.hpp"
 #include "geometry/union/outer_surface.hpp"
+#include "geometry/model/grid_hash.hpp"
 #include "geometry/model/sphere_grid.hpp"
 #include "geometry/mesh/sphere_hull.hpp"
 #include "geometry/arrangement/sphere_neighbours.hpp"
@@ -77,35 +78,17 @@ void mark_domains(Cdt& cdt) {
 // so h = 1.2√(rε) keeps the deviation below ~0.46ε (measured by check_mesh).
 double edge_length(double r, double eps) { return std::min(1.2 * std::sqrt(r * eps), 0.5 * r); }
 
-// Points closer than `radius` to any inserted point (uniform grid hash).
+// Points closer than `radius` to any inserted point (the uniform grid hash).
 class PointHash {
  public:
-  explicit PointHash(double cell) : cell_(cell) {}
-  void insert(const Eigen::Vector3d& p) { grid_[key(cell_of(p))].push_back(p); }
+  explicit PointHash(double cell) : grid_(cell) {}
+  void insert(const Eigen::Vector3d& p) { grid_.insert(p, p); }
   bool near(const Eigen::Vector3d& p, double radius) const {
-    const Eigen::Vector3i c = cell_of(p);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == grid_.end()) continue;
-          for (const auto& q : it->second)
-            if ((q - p).squaredNorm() < radius * radius) return true;
-        }
-    return false;
+    return grid_.any_near(p, [&](const Eigen::Vector3d& q) { return (q - p).squaredNorm() < radius * radius; });
   }
 
  private:
-  Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
-    return Eigen::Vector3i(int(std::floor(p.x() / cell_)), int(std::floor(p.y() / cell_)),
-                           int(std::floor(p.z() / cell_)));
-  }
-  static long long key(const Eigen::Vector3i& c) {
-    return (static_cast<long long>(c.x() + (1 << 20)) << 42) ^
-           (static_cast<long long>(c.y() + (1 << 20)) << 21) ^ static_cast<long long>(c.z() + (1 << 20));
-  }
-  double cell_;
-  std::unordered_map<long long, std::vector<Eigen::Vector3d>> grid_;
+  GridHash<Eigen::Vector3d> grid_;
 };
 
 // Rotation taking +z to `pole`.

@@ -29,13 +29,7 @@ namespace qsphere {
 
 namespace {
 
-using arcs::KeptArc;
-using arcs::kept_arcs;
-using arcs::kNoBreak;
-using arcs::TrigConstraint;
-using patch::ArcPoint;
-using patch::Frame;
-using patch::kPi;
+using namespace support_ties;  // the names both halves of the support use
 
 // A region's certification margin: a subsphere is left out only when it loses to k by at least
 // this much (/R) on the whole bounding cap, so rounding can never hide a boundary.
@@ -43,11 +37,6 @@ constexpr double kCertifyMargin = 1e-12;
 // First candidates of a region: the subspheres with the nearest centres.
 constexpr std::size_t kSeedNeighbours = 16;
 
-using support_ties::beats;
-using support_ties::min_dot_on_arc;
-using support_ties::region_constraints;
-using support_ties::Wedge;
-using support_ties::wedge_at;
 
 SupportPoint support_of(const Particle& p, const Eigen::Vector3d& d) {
   SupportPoint s;

@@ -31,22 +31,11 @@ namespace qsphere {
 
 namespace {
 
-using arcs::KeptArc;
-using arcs::kept_arcs;
-using arcs::kNoBreak;
-using arcs::TrigConstraint;
-using patch::ArcPoint;
-using patch::Frame;
-using patch::kPi;
+using namespace support_ties;  // the names both halves of the support use
 
 // Regions below this solid angle (sr) count as ties of measure zero, not owners.
 constexpr double kOwnerFloor = 1e-14;
 
-using support_ties::beats;
-using support_ties::min_dot_on_arc;
-using support_ties::region_constraints;
-using support_ties::Wedge;
-using support_ties::wedge_at;
 
 // The probability measure's weight along a meridian of the +z frame, dμ = w(θ) dθ dφ, and its
 // integral from the pole: sin θ/4π (solid angle) or 1/2π² (the paper's angles).

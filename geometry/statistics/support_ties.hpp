@@ -16,8 +16,16 @@
 
 namespace qsphere::support_ties {
 
+using arcs::KeptArc;
+using arcs::kept_arcs;
+using arcs::kNoBreak;
+using arcs::TrigConstraint;
+using patch::ArcPoint;
+using patch::Frame;
+using patch::kPi;
+
 // k's support minus l's along circle c: ≥ 0 where k is not beaten by l.
-inline arcs::TrigConstraint beats(const Circle3& c, const Sphere& k, const Sphere& l, int id) {
+inline TrigConstraint beats(const Circle3& c, const Sphere& k, const Sphere& l, int id) {
   const Eigen::Vector3d w = k.centre - l.centre;
   return {c.radius * w.dot(c.e1), c.radius * w.dot(c.e2), (l.radius - k.radius) - w.dot(c.centre), id};
 }

@@ -36,6 +36,7 @@ using qsphere::test::slurp;
 namespace {
 
 using qsphere::test::Outcome;
+using qsphere::test::expect_refused;
 
 // Rows of a comma-separated text (no quoting), header first, empty last cells kept.
 inline std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
@@ -75,6 +76,19 @@ class Cli : public qsphere::test::ScratchDirTest {
   }
 
   static std::string invalid(const std::string& name) { return std::string(QSPHERE_DATA_DIR) + "/invalid/" + name; }
+  /// run(args), expected to succeed (exit 0; else the failure names the command and its stderr).
+  Outcome ok(const std::string& args) {
+    Outcome r = run(args);
+    EXPECT_EQ(r.code, 0) << args << "\n" << r.err;
+    return r;
+  }
+  /// A file of data/: data("scenes/paper.toml").
+  static std::string data(const std::string& name) { return std::string(QSPHERE_DATA_DIR) + "/" + name; }
+
+
+  // Starts qsphere with `args` in the scratch directory, sends SIGTERM once it has used
+  // `cpu_seconds` of CPU (a sign of progress, not a time), and expects a clean exit 130.
+  void terminate_after_cpu(const std::string& args, double cpu_seconds);
 };
 
 // Waits (up to 30 s) until process p has used `seconds` of CPU in user mode, or has ended: a
@@ -139,6 +153,17 @@ inline bool alive(pid_t p) {
   const std::string stat = slurp("/proc/" + std::to_string(p) + "/stat");
   const std::size_t close = stat.rfind(')');
   return close != std::string::npos && stat.size() > close + 2 && stat[close + 2] != 'Z';
+}
+
+inline void Cli::terminate_after_cpu(const std::string& args, double cpu_seconds) {
+  const pid_t child = spawn_shell("cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' " + args + " > /dev/null 2>&1");
+  ASSERT_GT(child, 0);
+  wait_for_cpu(child, cpu_seconds);
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by the signal, not cleanly";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
 }
 
 }  // namespace

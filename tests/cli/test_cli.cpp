@@ -267,7 +267,7 @@ TEST_F(Cli, ParticleWithAHoleHasNoOuterSurfaceMeshButAUnionMeshAndMassProperties
   EXPECT_EQ(run("export hole.json --format xyzr -o x.xyzr").code, 0);
   // Impacts with the solid's mass: the ball's own, 2200 kg/m³ × (4/3)π(0.3 · 2.5 mm)³ (the
   // paper scene), its inertia 2/5 m r² about its centre; and a clump read from an xyzr file.
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string scene = data("scenes/paper.toml");
   const Outcome i = run("impact " + scene + " --particle hole.json --mass solid --impacts 2 -o imp");
   ASSERT_EQ(i.code, 0) << i.err;
   const auto sj = nlohmann::json::parse(slurp(dir_ / "imp" / "summary.json"));
@@ -335,7 +335,7 @@ TEST_F(Cli, OptimizeWritesAReproducibleParticleAndTable1ReadsIt) {
 TEST_F(Cli, OptimizeMatchDepthGivesTodaysBytesForAFixedBudget) {
   // data/golden/: written by the optimiser before the contact goal existed (commit c7ec8ac),
   // N = 40, seed 1, 3000 evaluations, one thread. Every number must be the same, bit for bit.
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string ref = data("particles/reference.json");
   const nlohmann::json golden =
       nlohmann::json::parse(slurp(fs::path(QSPHERE_DATA_DIR) / "golden/optimize_depth_n40_seed1_evals3000.json"));
   for (const std::string match : {"", " --match depth"}) {
@@ -347,8 +347,8 @@ TEST_F(Cli, OptimizeMatchDepthGivesTodaysBytesForAFixedBudget) {
 }
 
 TEST_F(Cli, OptimizeContactGoalRecordsBothTermsAndRefusesMeaninglessFlags) {
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string ref = data("particles/reference.json");
+  const std::string scene = data("scenes/paper.toml");
   const Outcome no_scene = run("optimize --reference " + ref + " --n 40 --max-evals 10 --match contact -o x.json");
   EXPECT_EQ(no_scene.code, 2);
   EXPECT_NE(no_scene.err.find("needs an impact scene"), std::string::npos) << no_scene.err;
@@ -385,12 +385,10 @@ TEST_F(Cli, OptimizeContactGoalRecordsBothTermsAndRefusesMeaninglessFlags) {
 }
 
 TEST_F(Cli, GlobalOptionsAreAcceptedAfterTheSubcommand) {
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
-  const Outcome after = run("impact " + scene + " --particle " + ref + " --impacts 20 --threads 1 -o late");
-  ASSERT_EQ(after.code, 0) << after.err;
-  const Outcome before = run("--threads 1 impact " + scene + " --particle " + ref + " --impacts 20 -o early");
-  ASSERT_EQ(before.code, 0) << before.err;
+  const std::string scene = data("scenes/paper.toml");
+  const std::string ref = data("particles/reference.json");
+  ok("impact " + scene + " --particle " + ref + " --impacts 20 --threads 1 -o late");
+  ok("--threads 1 impact " + scene + " --particle " + ref + " --impacts 20 -o early");
   EXPECT_EQ(slurp(dir_ / "late/impacts.csv"), slurp(dir_ / "early/impacts.csv"));
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "late/summary.json"))["run"]["threads"], 1);
   const Outcome quiet = run("rho " + ref + " --quiet", "0 0 1\n");
@@ -398,7 +396,7 @@ TEST_F(Cli, GlobalOptionsAreAcceptedAfterTheSubcommand) {
 }
 
 TEST_F(Cli, RangeErrorsReadAsRules) {
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string ref = data("particles/reference.json");
   const std::pair<std::string, std::string> cases[] = {
       {"profile " + ref + " --rays 0", "--rays: must be an integer from 1 to 1000000000, got 0"},
       {"profile " + ref + " --bins 0", "--bins: must be an integer from 1 to 100000, got 0"},
@@ -419,7 +417,7 @@ TEST_F(Cli, RangeErrorsReadAsRules) {
 
 TEST_F(Cli, SampledProfileRefusesRaysBeyondItsLimitBeforeAllocating) {
   // 1e11 rays would need 800 GB for the depths the median keeps: refused at once, the limit named.
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string ref = data("particles/reference.json");
   const Outcome r = run("profile " + ref + " --rays 100000000000");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("1000000000"), std::string::npos) << r.err;
@@ -427,7 +425,7 @@ TEST_F(Cli, SampledProfileRefusesRaysBeyondItsLimitBeforeAllocating) {
 }
 
 TEST_F(Cli, PropsWritesToOutputFileAsToStdout) {
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string ref = data("particles/reference.json");
   for (const std::string json : {"", " --json"}) {
     const Outcome printed = run("props " + ref + json);
     ASSERT_EQ(printed.code, 0) << printed.err;
@@ -467,7 +465,7 @@ TEST_F(Cli, ProfileTakesTheMeasuresItsHelpNamesAndRefusesOthers) {
 }
 
 TEST_F(Cli, ImpactIsByteIdenticalAtAnyThreadCount) {
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string scene = data("scenes/paper.toml");
   ASSERT_EQ(run("--threads 1 impact '" + scene + "' --impacts 300 --seed 5 -o one").code, 0);
   const Outcome r = run("--threads 2 impact '" + scene + "' --impacts 300 --seed 5 -o two");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -537,12 +535,10 @@ TEST_F(Cli, ReproduceRefusesScenesItCannotVary) {
 TEST_F(Cli, SupportOfAParticleWhoseMomentsNeedMoreThanDoubleEnds) {
   // data/hard/support_quadrature_below_rounding.json once looped: the per-arc error budget of
   // the F_max² moment lay below its rounding. It ends, exact values agree with the lattice.
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
-  const std::string p = std::string(QSPHERE_DATA_DIR) + "/hard/support_quadrature_below_rounding.json";
-  const Outcome r = run("--threads 1 support '" + p + "' --scene '" + scene + "' --json -o s.json");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const Outcome n = run("--threads 1 support '" + p + "' --scene '" + scene + "' --normals 200000 --json -o n.json");
-  ASSERT_EQ(n.code, 0) << n.err;
+  const std::string scene = data("scenes/paper.toml");
+  const std::string p = data("hard/support_quadrature_below_rounding.json");
+  ok("--threads 1 support '" + p + "' --scene '" + scene + "' --json -o s.json");
+  ok("--threads 1 support '" + p + "' --scene '" + scene + "' --normals 200000 --json -o n.json");
   const auto j = nlohmann::json::parse(slurp(dir_ / "s.json")), k = nlohmann::json::parse(slurp(dir_ / "n.json"));
   double prob = 0;
   for (const auto& w : j["owners"]) prob += double(w["probability"]);
@@ -585,7 +581,7 @@ TEST_F(Cli, ExactCommandsRefuseParticlesWithOOnASubspheresSurfaceAndAnswerWhenAn
 }
 
 TEST_F(Cli, SupportJsonHasTheOwnersDepthsAndPredictions) {
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string scene = data("scenes/paper.toml");
   ASSERT_EQ(run("generate regular --n 120 --radius 0.3 --depth 0.05 --seed 2 -o p.json").code, 0);
   const Outcome r = run("support p.json --scene '" + scene + "' --json -o s.json");
   ASSERT_EQ(r.code, 0) << r.err;

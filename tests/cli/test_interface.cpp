@@ -26,6 +26,8 @@ using qsphere::test::slurp;
 
 namespace {
 
+using qsphere::test::expect_refused;
+
 const std::string kData = QSPHERE_DATA_DIR;
 
 class Interface : public qsphere::test::ScratchDirTest {
@@ -123,19 +125,15 @@ TEST_F(Interface, AMisspeltKeyIsUnknownWithTheNearestNotAMissingOne) {
 }
 
 TEST_F(Interface, MisspeltSubcommandsAndOptionsGetTheNearestNameAndTheirHelp) {
-  const Outcome a = run("optimise");
-  EXPECT_EQ(a.code, 2);
-  EXPECT_NE(a.err.find("unknown subcommand 'optimise' (did you mean 'optimize'?)"), std::string::npos) << a.err;
+  expect_refused(run("optimise"), "unknown subcommand 'optimise' (did you mean 'optimize'?)");
   const Outcome b = run("optimize --reference r.json --max-second 1 -o x.json");
-  EXPECT_EQ(b.code, 2);
-  EXPECT_NE(b.err.find("unknown option --max-second for 'optimize' (did you mean --max-seconds?)"), std::string::npos) << b.err;
+  expect_refused(b, "unknown option --max-second for 'optimize' (did you mean --max-seconds?)");
   EXPECT_NE(b.err.find("Run 'qsphere optimize --help'"), std::string::npos) << b.err;
   const Outcome c = run("bench dme");
   EXPECT_NE(c.err.find("(did you mean 'dem'?)"), std::string::npos) << c.err;
   // A rule of the library's options names the flag, not the struct.
   const Outcome r = run("generate regular --radius 1.5 -o g.json");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("error: --radius: must be in (0, 1]"), std::string::npos) << r.err;
+  expect_refused(r, "error: --radius: must be in (0, 1]");
   EXPECT_EQ(r.err.find("Options"), std::string::npos) << r.err;
   const Outcome h = run("help impact");
   EXPECT_EQ(h.code, 0);

@@ -5,18 +5,9 @@
 
 TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   ASSERT_EQ(run("generate regular --seed 1 -o ref.json").code, 0);
-  const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet optimize --reference ref.json --n 40 "
-                          "--seed 2 --rays 20000 --max-seconds 30 --checkpoint ck.json -o out.json > /dev/null 2>&1";
-  const pid_t child = spawn_shell(cmd);
-  ASSERT_GT(child, 0);
   // A sign of progress, not a fixed time: half a CPU-second of work (the set-up, or the search
   // under a sanitizer build). A signal at any moment must end it with 130 and a checkpoint.
-  wait_for_cpu(child, 0.5);
-  kill(child, SIGTERM);
-  int status = 0;
-  waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "ended by the signal, not cleanly";
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  terminate_after_cpu("--quiet optimize --reference ref.json --n 40 --seed 2 --rays 20000 --max-seconds 30 --checkpoint ck.json -o out.json", 0.5);
   EXPECT_TRUE(fs::exists(dir_ / "ck.json"));
   const auto ck = nlohmann::json::parse(slurp(dir_ / "ck.json"));
   const std::uint64_t done = ck["state"]["evals"];
@@ -59,7 +50,7 @@ TEST_F(Cli, OptimizeCheckpointSurvivesSigtermAndResumes) {
   };
   edited([](nlohmann::json&) {});
   refused("--reference ref3.json " + same, "another reference particle");
-  refused("--reference ref.json --match contact --scene " + std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml " + same,
+  refused("--reference ref.json --match contact --scene " + data("scenes/paper.toml ") + same,
           "another goal (match)");
   refused("--reference ref.json --bins 10 " + same, "other options (bins)");
   refused("--reference ref.json " + std::string("--n 40 --seed 5 --rays 20000 --max-evals 10 --checkpoint other.json -o x.json"),
@@ -105,25 +96,20 @@ TEST_F(Cli, OptimizeSigtermDuringItsSetUpEndsCleanlyWithACheckpoint) {
   // The contact goal's set-up (the reference's exact distributions) takes over a second: a
   // SIGTERM a fifth of a CPU-second in lands in it. The search then stops before its first
   // evaluation: exit 130, a checkpoint, no particle.
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
-  const std::string cmd = "cd '" + dir_.string() + "' && exec '" QSPHERE_BIN "' --quiet --threads 1 optimize --reference " + ref +
-                          " --n 40 --match both --scene " + scene + " --max-seconds 30 --checkpoint ck.json -o out.json > /dev/null 2>&1";
-  const pid_t child = spawn_shell(cmd);
-  ASSERT_GT(child, 0);
-  wait_for_cpu(child, 0.2);
-  kill(child, SIGTERM);
-  int status = 0;
-  waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "ended by the signal, not cleanly";
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string ref = data("particles/reference.json");
+  const std::string scene = data("scenes/paper.toml");
+  // The contact goal's set-up over 2·10⁶ directions (several CPU-seconds, ~10x the wait: work,
+  // not a clock, decides) is where the signal arrives.
+  terminate_after_cpu("--quiet --threads 1 optimize --reference " + ref + " --n 40 --match both --scene " + scene +
+                          " --contact-directions 2000000 --max-seconds 30 --checkpoint ck.json -o out.json",
+                      0.2);
   ASSERT_TRUE(fs::exists(dir_ / "ck.json"));
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "ck.json"))["state"]["evals"], 0u) << "stopped before the search began";
   EXPECT_FALSE(fs::exists(dir_ / "out.json"));
 }
 
 TEST_F(Cli, APlanParentVariableOutsideAPlanIsHarmlessUnlessItsRunnerIsGone) {
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
+  const std::string ref = data("particles/reference.json");
   // A live process that is not the command's parent (this test, whose child is the shell).
   const Outcome live = run("props " + ref + " --json -o p.json");
   const std::string cmd = "cd '" + dir_.string() + "' && QSPHERE_PLAN_PARENT=" + std::to_string(getpid()) + " '" QSPHERE_BIN

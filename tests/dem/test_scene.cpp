@@ -9,24 +9,13 @@
 
 #include "dem/scene.hpp"
 #include "geometry/base/error.hpp"
+#include "test_support.hpp"
 
 namespace qsphere::dem {
 namespace {
 
-const std::string kMinimal = R"([particle]
-file = "p.json"
-scale = 2.5e-3
-[particle.material]
-E = 71e9
-nu = 0.17
-density = 2200
-[wall]
-E = 71e9
-nu = 0.17
-[impacts]
-v0 = 1
-count = 100
-)";
+const std::string kMinimal = "[particle]\nfile = \"p.json\"\nscale = 2.5e-3\n" + qsphere::test::kGlassMaterials +
+                             "[impacts]\nv0 = 1\ncount = 100\n";
 
 // kMinimal with one piece of text replaced (it must occur).
 std::string edited(const std::string& from, const std::string& to) {

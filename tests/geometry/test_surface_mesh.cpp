@@ -25,12 +25,17 @@ using namespace qsphere;
 using test::make_particle;
 
 namespace {
-void expect_sound(const TriangleMesh& m, const Particle& p, double tol) {
-  const MeshReport r = check_mesh(m, p);
+// CGAL's topology checks of either mesh kind all pass.
+void expect_closed_manifold_outward(const MeshReport& r) {
   EXPECT_TRUE(r.closed);
   EXPECT_TRUE(r.manifold);
   EXPECT_TRUE(r.outward);
   EXPECT_FALSE(r.self_intersecting);
+}
+
+void expect_sound(const TriangleMesh& m, const Particle& p, double tol) {
+  const MeshReport r = check_mesh(m, p);
+  expect_closed_manifold_outward(r);
   // Vertices are placed on their subsphere in double and the caster's ρ is exact: the issue's
   // bar is 1e-12 R; rounding gives a few 1e-16.
   EXPECT_LE(r.max_vertex_error, 1e-12);
@@ -135,10 +140,7 @@ namespace {
 // (each triangle cuts off at most its area times the chord error: V − A·tol ≤ V_mesh ≤ V).
 void expect_sound_union(const TriangleMesh& m, const Particle& p, double tol) {
   const MeshReport r = check_union_mesh(m, p);
-  EXPECT_TRUE(r.closed);
-  EXPECT_TRUE(r.manifold);
-  EXPECT_TRUE(r.outward);
-  EXPECT_FALSE(r.self_intersecting);
+  expect_closed_manifold_outward(r);
   const double R = p.enveloping_radius;
   EXPECT_LE(r.max_vertex_error, 1e-12 * R);
   EXPECT_LE(r.max_crease_error, 1e-12 * R);

@@ -120,14 +120,14 @@ TEST(ContactGoal, ExactDistributionsAgreeWithALattice) {
 struct SmallReference {
   Particle particle = regular(100, 0.3, 0.05, 1);
   ReferenceHistogram h = reference_histogram(ParticleGeometry(particle, EmbreeDevice(), "ref"), 20);
+  ShapeOptions so{.n = 40};
 };
 
 TEST(ContactGoal, TheReferenceItselfHasZeroHeldOutGoal) {
   const SmallReference sr;
   const Particle& ref = sr.particle;
   const ReferenceHistogram& h = sr.h;
-  ShapeOptions so;
-  so.n = 40;
+  const ShapeOptions& so = sr.so;
   const auto m = contact_match(scene(), ref, h, so, Match::contact, 1);
   double total_f = std::accumulate(m->reference.f_p.begin(), m->reference.f_p.end(), 0.0);
   double total_t = std::accumulate(m->reference.t_p.begin(), m->reference.t_p.end(), 0.0);
@@ -144,8 +144,7 @@ TEST(ContactGoal, ShapeDependentMassIsRefusedAtSetUp) {
   const SmallReference sr;
   const Particle& ref = sr.particle;
   const ReferenceHistogram& h = sr.h;
-  ShapeOptions so;
-  so.n = 40;
+  const ShapeOptions& so = sr.so;
   try {
     contact_match(scene("paper-angles", "solid"), ref, h, so, Match::contact, 1);
     FAIL() << "solid mass accepted";
@@ -180,8 +179,7 @@ void incremental_equals_full(const std::string& orientation, Match match) {
   const SmallReference sr;
   const Particle& ref = sr.particle;
   const ReferenceHistogram& h = sr.h;
-  ShapeOptions so;
-  so.n = 40;
+  ShapeOptions so = sr.so;
   so.rays = so.rays_start = 20000;
   auto m = contact_match(scene(orientation), ref, h, so, match, 2.0, 20000);
   ShapeProblem problem(h, so, 7, m.get());

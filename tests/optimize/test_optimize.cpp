@@ -314,10 +314,7 @@ TEST(OuterSurface, ChecksLimitedToWhatAMovedBallUncoveredAgreeWithFullOnes) {
 
 TEST(ShapeProblem, RaysFollowTheScheduleAndCountsStayExact) {
   const ReferenceHistogram ref = reference_histogram(20);
-  ShapeOptions so;
-  so.n = 80;
-  so.rays_start = 20000;
-  so.rays = 80000;
+  const ShapeOptions so{.n = 80, .rays = 80000, .rays_start = 20000};
   ShapeProblem p(ref, so, 5);
   EXPECT_EQ(p.rays(), 20000u);
   EXPECT_EQ(p.rays_at(1.0), 80000u);
@@ -356,11 +353,7 @@ TEST(ShapeProblem, IncrementalCountsEqualFullRecountAfterThousandsOfMoves) {
 
 TEST(ShapeProblem, EveryConstraintRejectsAViolatingParticle) {
   const ReferenceHistogram ref = reference_histogram(20);
-  ShapeOptions so;
-  so.n = 40;
-  so.rays = 20000;
-  so.sink_max = 0.25;
-  so.r_max = 0.6;
+  const ShapeOptions so{.n = 40, .rays = 20000, .r_max = 0.6, .sink_max = 0.25};
   ShapeProblem p(ref, so, 1);
   const std::vector<double> x = p.point();
   ASSERT_TRUE(p.set_point(x));

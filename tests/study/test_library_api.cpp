@@ -258,21 +258,8 @@ TEST(ImpactOptions, EveryRuleIsOneFieldAndOneRule) {
 
 TEST(ImpactOptions, RulesOnlyTheEngineCanCheckStillNameTheScenesLine) {
   // An automatic step longer than the explicit limit is known only once the engine resolves it.
-  const std::string text = R"([particle]
-scale = 2.5e-3
-[particle.material]
-E = 71e9
-nu = 0.17
-density = 2200
-[wall]
-E = 71e9
-nu = 0.17
-[impacts]
-v0 = 1
-[integrator]
-dt = "auto"
-max_time = 1e-9
-)";
+  const std::string text = "[particle]\nscale = 2.5e-3\n" + test::kGlassMaterials +
+                           "[impacts]\nv0 = 1\n[integrator]\ndt = \"auto\"\nmax_time = 1e-9\n";  // max_time: line 14
   const dem::Scene s = dem::parse_scene(text, "auto.toml");
   const std::vector<dem::Subsphere> one = {{Eigen::Vector3d::Zero(), 1.0}};
   const dem::ImpactOptions o = dem::impact_options(s, one);

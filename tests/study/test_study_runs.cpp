@@ -4,8 +4,8 @@
 #include "cli_fixture.hpp"
 
 TEST_F(Cli, ParetoOnASmallCaseTabulatesEachWeightAgainstItsImpacts) {
-  const std::string ref = std::string(QSPHERE_DATA_DIR) + "/particles/reference.json";
-  const std::string scene = std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml";
+  const std::string ref = data("particles/reference.json");
+  const std::string scene = data("scenes/paper.toml");
   const std::string args = "pareto --reference " + ref + " --n 40 --scene " + scene +
                            " --weights 0,3,inf --impacts 300 --max-evals 300 --jobs 2 -o front";
   const Outcome r = run(args);

@@ -16,6 +16,12 @@ struct Outcome {
   std::string out, err;
 };
 
+/// Refused as bad input: exit 2 and `message` on stderr.
+inline void expect_refused(const Outcome& r, const std::string& message) {
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+}
+
 class ScratchDirTest : public ::testing::Test {
  protected:
   /// `prefix` names the suite: the directory is TMP/<prefix><test name>.

@@ -76,4 +76,8 @@ double half_integral(F f) {
   return res / 2;
 }
 
+/// The paper's glass for particle and wall (E 71 GPa, ν 0.17, 2200 kg/m³) as scene TOML: seven
+/// lines, the [particle.material] and [wall] tables every small test scene shares.
+inline const std::string kGlassMaterials = "[particle.material]\nE = 71e9\nnu = 0.17\ndensity = 2200\n[wall]\nE = 71e9\nnu = 0.17\n";
+
 }  // namespace qsphere::test
