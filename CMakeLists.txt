@@ -19,7 +19,7 @@ option(QSPHERE_BUILD_TESTS "Build the tests" ON)
 option(QSPHERE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(QSPHERE_BUILD_PYTHON "Build the Python module qsphere (build/python/)" ON)
 # MPI (Debian's OpenMPI, libopenmpi-dev) spreads impact, reproduce and pareto over the ranks of
-# `mpirun`/`srun` (tools/mpi_ranks.hpp); without it qsphere is one process, as it was.
+# `mpirun`/`srun` (tools/study/mpi_ranks.hpp); without it qsphere is one process, as it was.
 option(QSPHERE_MPI "Use MPI when it is found" ON)
 # The libraries are static and also linked into the Python module (a shared object).
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)

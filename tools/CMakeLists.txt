@@ -12,16 +12,15 @@ add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_include_directories(qsphere PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere PRIVATE qsphere_study qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)
-# Most of these 15 files include CLI11 2.1 (header-only, ~8 s to parse at -O3, no precompiled
-# mode): two unity batches of 8 parse it twice instead of twelve times and keep both cores busy (a
-# cold build of this target: 105 s → 38 s on the 2-core machine).
+# Most of these files include CLI11 2.1 (header-only, no precompiled mode) and nlohmann-json: one
+# unity file parses them once (docs/development.md: build time).
 set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 # Option parsing and file writing, not a hot loop: -O1 (a third less compile time than -O3).
 target_compile_options(qsphere PRIVATE -O1)
 target_compile_options(qsphere_cli_support PRIVATE -O1)
 
 # cmake --install: the program in bin/, its data and plotting scripts in share/qsphere/ (found
-# beside the binary: tools/data_dir.hpp), so the installed program outlives the source tree.
+# beside the binary: tools/study/data_dir.hpp), so the installed program outlives the source tree.
 install(TARGETS qsphere RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION share/qsphere/data
         PATTERN fuzz EXCLUDE PATTERN invalid EXCLUDE PATTERN hard EXCLUDE)

@@ -182,7 +182,7 @@ void add_compare(CLI::App& app, const GlobalOptions&, Action& action) {
         for (double x : fa) lo = std::min(lo, x), hi = std::max(hi, x);
         for (double x : fb) lo = std::min(lo, x), hi = std::max(hi, x);
         if (!(lo <= hi)) lo = hi = 0;
-        if (hi == lo) hi = lo + 1;  // one value in both: a unit-wide range around it
+        // One value in both: dem::histogram widens the range by the one rule (geometry/base/histogram.hpp).
         const dem::Histogram ha = dem::histogram(fa, lo, hi, a->bins), hb = dem::histogram(fb, lo, hi, a->bins);
         j["metrics"][m.column] = {{"unit", m.unit},
                                   {"a", {{"mean", sa.mean}, {"sd", sa.sd}, {"n", sa.n}}},

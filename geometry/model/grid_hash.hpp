@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace qsphere {

@@ -5,6 +5,7 @@
 // functions.
 #include "geometry/statistics/exact_statistics.hpp"
 #include "geometry/base/bracketed_median.hpp"
+#include "geometry/base/histogram.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -160,7 +161,6 @@ std::array<double, 2> exact_medians(const OuterSurface& s, const double total[2]
   return median;
 }
 
-void check_tol(double tol) { require(tol > 0, "ExactOptions", "tol", "must be > 0"); }
 
 }  // namespace
 
@@ -199,7 +199,7 @@ ExactProfile exact_profile(const ParticleGeometry& g, const ExactOptions& o) {
   BandSpec S;
   const double lo = o.range ? o.range->first : std::min(0.0, r.z_min);
   const double hi = o.range ? o.range->second : r.z_max;
-  for (int j = 0; j <= o.bins; ++j) S.edges.push_back(lo + (hi - lo) * j / o.bins);
+  S.edges = equal_edges(lo, hi, std::size_t(o.bins));  // a sphere: the one empty-range rule
   S.z_mean[0] = r.solid_angle.z_mean;
   S.z_mean[1] = r.surface.z_mean;
   r.edges = S.edges;

@@ -12,8 +12,12 @@
 #include <vector>
 
 #include "geometry/arrangement/patch_integral.hpp"
+#include "geometry/base/error.hpp"
 
 namespace qsphere::smooth_terms {
+
+/// The integrators' error budget must be positive (ExactOptions.tol, the mass properties' tol).
+inline void check_tol(double tol) { require(tol > 0, "ExactOptions", "tol", "must be > 0"); }
 
 using patch::ArcPoint;
 using patch::Frame;

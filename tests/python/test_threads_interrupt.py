@@ -30,13 +30,15 @@ def test_other_python_threads_run_while_a_call_computes(reference):
     t = threading.Thread(target=count)
     t.start()
     try:
-        qsphere.profile(reference, rays=2_000_000, threads=1, progress=lambda f: seen.append((f, ticks[0])))
+        qsphere.profile(reference, rays=8_000_000, threads=1, progress=lambda f: seen.append((f, ticks[0])))
     finally:
         stop.set()
         t.join()
     during = [c for f, c in seen if f < 1.0]  # the calls while rays were being cast
-    assert len(during) >= 2, seen  # 2·10⁶ rays on one thread take several 50 ms intervals
-    assert any(b > a for a, b in zip(during, during[1:])), seen
+    assert len(during) >= 2, seen  # 8·10⁶ rays on one thread take many 50 ms intervals
+    # Each callback hands the counter the GIL once (about one tick); released between them for
+    # 50 ms, it counts dozens of 1 ms ticks.
+    assert max(b - a for a, b in zip(during, during[1:])) >= 10, seen
 
 
 def test_concurrent_calls_from_two_threads_give_the_serial_results(reference):
@@ -134,8 +136,10 @@ def test_ctrl_c_interrupts_the_optimiser_and_keeps_its_best_particle(data):
             print("finished")
         except KeyboardInterrupt as e:
             q = e.particle
-            print("interrupted", len(q.spheres), q.meta["interrupted"], q.meta["evaluations"] > 0)
+            print("interrupted", len(q.spheres), q.meta["interrupted"], q.meta["evaluations"] > 0,
+                  0 < e.completed_fraction < 1)
         """,
         data,
     )
-    assert out.strip().endswith("interrupted 40 True True"), (out, err)
+    # completed_fraction: a part of the 600 s budget, not the whole.
+    assert out.strip().endswith("interrupted 40 True True True"), (out, err)

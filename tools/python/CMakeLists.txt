@@ -2,7 +2,7 @@
 # top level found (Debian's /usr/bin/python3).
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
-# NO_EXTRAS: no link-time optimisation (the libraries are already -O3; LTO of the module alone
+# NO_EXTRAS: no link-time optimisation (the libraries have their optimisation levels; LTO of the module alone
 # costs a minute of linking on 2 cores for no measured gain).
 pybind11_add_module(qsphere_python NO_EXTRAS qsphere_module.cpp json_to_python.cpp)
 set_target_properties(qsphere_python PROPERTIES OUTPUT_NAME qsphere LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)

@@ -33,6 +33,8 @@ namespace py = pybind11;
 struct Control {
   std::atomic<bool> stop{false};
   std::atomic<double> fraction{0};
+  /// Set by work that returns a result although stop ended it early (the optimiser's best so far).
+  std::atomic<bool> stopped_early{false};
   /// Throws qsphere::Interrupted once stop is set (for work that can stop between chunks).
   void check() const {
     if (stop.load(std::memory_order_relaxed)) throw Interrupted("interrupted");
@@ -105,16 +107,9 @@ auto run_interruptible(int threads, Control& control, const py::object& progress
   if (python_error) {
     if constexpr (!std::is_same_v<K, std::nullptr_t>)
       if (result) keep(*result, *python_error);
-    // How far the work got: the fraction done when it stopped early, 1.0 when it had finished.
-    bool stopped = false;
-    if (error) try {
-        std::rethrow_exception(error);
-      } catch (const Interrupted&) {
-        stopped = true;
-      } catch (...) {
-      }
+    // How far the work got: 1.0 when it had finished, else the fraction done when it stopped.
     if (python_error->matches(PyExc_KeyboardInterrupt))
-      python_error->value().attr("completed_fraction") = stopped ? control.fraction.load() : 1.0;
+      python_error->value().attr("completed_fraction") = error || control.stopped_early ? control.fraction.load() : 1.0;
     throw std::move(*python_error);
   }
   if (error) std::rethrow_exception(error);

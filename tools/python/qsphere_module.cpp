@@ -561,7 +561,13 @@ ParticlePtr optimize_particle(const py::object& reference, std::size_t n, std::u
       py::setattr(e.value(), "particle", py::cast(std::make_shared<PyParticle>(r.particle, "<optimize, interrupted>")));
   };
   const optimize::ParticleOptimizeResult r = run_interruptible(
-      threads, control, progress, [&] { return optimize::optimize_particle(ref->file(), ref->source(), o, device); }, keep);
+      threads, control, progress,
+      [&] {
+        auto r = optimize::optimize_particle(ref->file(), ref->source(), o, device);
+        if (r.interrupted) control.stopped_early = true;
+        return r;
+      },
+      keep);
   if (r.interrupted) throw Interrupted("optimize: interrupted");  // stop was set without a Python error
   return std::make_shared<PyParticle>(r.particle, "<optimize>");
 }

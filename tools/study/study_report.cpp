@@ -79,15 +79,14 @@ std::pair<double, double> paired(const std::vector<double>& x, const std::vector
 static_assert(dem::impact_column("contacts_max") < dem::kImpactColumns.size() &&
               dem::impact_column("f_max_single") < dem::kImpactColumns.size());
 std::pair<double, double> single_and_multi(const fs::path& dir) {
-  const CsvTable t(read_text(dir / "impacts.csv"), (dir / "impacts.csv").string());
-  const std::size_t cc = t.column("complete"), cm = t.column("contacts_max"), fc = t.column("f_max");
+  const dem::ImpactTable t = dem::read_impacts_csv((dir / "impacts.csv").string());
+  const std::vector<double> f = t.column("f_max"), contacts = t.column("contacts_max", false);
   double s1 = 0, s2 = 0;
   std::size_t n1 = 0, n2 = 0;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    if (t.cell(i, cc) != "1") continue;
-    const double f = t.number(i, fc);
-    if (t.cell(i, cm) == "1") s1 += f, ++n1;
-    else s2 += f, ++n2;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!t.complete(i)) continue;
+    if (contacts[i] == 1) s1 += f[i], ++n1;
+    else s2 += f[i], ++n2;
   }
   return {n1 ? s1 / double(n1) : NAN, n2 ? s2 / double(n2) : NAN};
 }
