@@ -10,6 +10,7 @@
 #include "geometry/base/counter_rng.hpp"
 #include "geometry/base/error.hpp"
 #include "geometry/base/files.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::dem {
 
@@ -173,7 +174,7 @@ ImpactSummaryFile parse_impact_summary(const std::string& text, const std::strin
   ImpactSummaryFile f;
   f.source = source;
   try {
-    f.json = nlohmann::json::parse(text);
+    f.json = parse_json(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(source, "", std::string("not JSON: ") + e.what());
   }

@@ -5,12 +5,19 @@ find_package(PkgConfig REQUIRED)
 find_package(ZLIB REQUIRED)  # compressed VTK XML (mesh/vtk_binary.cpp)
 pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)
 
-# base: errors, names, the counter RNG, whole files, the version; what dem/ links instead of
+# base: errors, names, the counter RNG, whole files, JSON text, the version; what dem/ links instead of
 # borrowing headers.
 configure_file(base/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/geometry/base/version.hpp @ONLY)
-add_library(qsphere_base STATIC base/files.cpp base/csv_table.cpp)
+add_library(qsphere_base STATIC base/files.cpp base/csv_table.cpp base/json_text.cpp)
 add_library(qsphere::base ALIAS qsphere_base)
 target_include_directories(qsphere_base PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_link_libraries(qsphere_base PUBLIC nlohmann_json::nlohmann_json)
+# Small files and messages: the parser at -O1 (a second less to compile than -O3).
+set_source_files_properties(base/json_text.cpp PROPERTIES COMPILE_OPTIONS -O1)
+
+# CGAL's exact number types here are GMP's (mpq_class, Mpzf); without this CGAL also parses
+# Boost.Multiprecision, which none of our kernels uses (1 s per CGAL unit).
+add_compile_definitions(CGAL_DO_NOT_USE_BOOST_MP)
 
 # One room: a static library of the sources in geometry/ROOM, a unity build.
 # OPT: the optimisation level where the room's code is not the hot loop of any measured command
@@ -27,20 +34,24 @@ function(qsphere_room room)
   endif()
 endfunction()
 
-qsphere_room(model OPT -O1 SOURCES particle.cpp particle_io.cpp clump_io.cpp direction_lines.cpp sphere_grid.cpp
-  regular_particle.cpp
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+# The rooms are defined longest compile first, not in layer order: Ninja 1.11 (Debian 12) starts
+# the units that are ready in the order they are defined, and a 25 s unit started last would
+# leave one of the two cores idle at the end of a cold build (docs/development.md: build time).
+# The layers are the PUBLIC links.
+qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
+  PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
+qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_properties.cpp support.cpp support_statistics.cpp statistics_json.cpp
+  PUBLIC qsphere_union GSL::gsl)
 qsphere_room(arrangement SOURCES sphere_intersection.cpp circle_constraints.cpp sphere_neighbours.cpp
   sphere_adjacency.cpp patch_integral.cpp
   PUBLIC qsphere_model TBB::tbb PRIVATE CGAL::CGAL GSL::gsl)
-qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
-  PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
+qsphere_room(model OPT -O1 SOURCES particle.cpp particle_io.cpp clump_io.cpp direction_lines.cpp sphere_grid.cpp
+  regular_particle.cpp
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 qsphere_room(union SOURCES outer_surface.cpp union_faces.cpp particle_geometry.cpp
   PUBLIC qsphere_rays PRIVATE embree)
-qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_properties.cpp support.cpp support_statistics.cpp statistics_json.cpp
-  PUBLIC qsphere_union GSL::gsl)
-qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
-  PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
+qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
+  PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
 qsphere_room(export OPT -O1 SOURCES clump_export.cpp render.cpp
   PUBLIC qsphere_statistics PRIVATE embree PkgConfig::stb)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity

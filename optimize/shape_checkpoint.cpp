@@ -6,6 +6,7 @@
 #include <set>
 
 #include "geometry/base/error.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::optimize {
 
@@ -59,13 +60,13 @@ std::string checkpoint_json(const CheckpointFile& f) {
                       {"refresh_progress", s.refresh_progress}, {"rng_state", s.rng_state}};
   const json j = {{"format", kCheckpointFormat}, {"version", f.identity.version}, {"parameters", f.identity.parameters},
                   {"seed", f.identity.seed}, {"run_seed", f.checkpoint.run_seed}, {"state", state}};
-  return j.dump() + "\n";
+  return json_text(j) + "\n";
 }
 
 CheckpointFile parse_checkpoint(std::string_view text, const std::string& source) {
   json j;
   try {
-    j = json::parse(text.begin(), text.end());
+    j = parse_json(text);
   } catch (const json::exception& e) {
     throw InputError(source, "", std::string("malformed checkpoint: ") + e.what());
   }
@@ -75,7 +76,7 @@ CheckpointFile parse_checkpoint(std::string_view text, const std::string& source
   if (format == "qsphere-checkpoint/1")
     throw InputError(source, "format", "written by an earlier qsphere (qsphere-checkpoint/1, no version); remove it to start afresh");
   if (format != kCheckpointFormat)
-    throw InputError(source, "format", "must be \"" + std::string(kCheckpointFormat) + "\", not " + format.dump());
+    throw InputError(source, "format", "must be \"" + std::string(kCheckpointFormat) + "\", not " + json_text(format));
   only_keys(j, {"format", "version", "parameters", "seed", "run_seed", "state"}, source, "");
   CheckpointFile f;
   const json& version = member(j, "version", source, "");

@@ -15,8 +15,9 @@ target_link_libraries(qsphere PRIVATE qsphere_study qsphere_cli_support qsphere:
 # Most of these files include CLI11 2.1 (header-only, no precompiled mode) and nlohmann-json: one
 # unity file parses them once (docs/development.md: build time).
 set_target_properties(qsphere PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
-# Option parsing and file writing, not a hot loop: -O1 (a third less compile time than -O3).
-target_compile_options(qsphere PRIVATE -O1)
+# Option parsing and file writing, not a hot loop (the work is in the libraries): -O0, 3 s less
+# to compile than -O1, a third less than -O3 (docs/development.md: build time).
+target_compile_options(qsphere PRIVATE -O0)
 target_compile_options(qsphere_cli_support PRIVATE -O1)
 
 # cmake --install: the program in bin/, its data and plotting scripts in share/qsphere/ (found

@@ -21,6 +21,7 @@
 #include "dem/impact_table.hpp"
 #include "tools/cmd_compare.hpp"
 #include "tools/study/impact_comparison.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::cli {
 
@@ -203,7 +204,7 @@ void add_compare(CLI::App& app, const GlobalOptions&, Action& action) {
                                : "+-: half-width of Welch's interval; p: Welch's t-test\n");
       j["identical"] = identical;
       if (!a->figure.empty()) write_file_atomic(a->figure, svg.str());
-      write_result(a->json ? j.dump(2) + "\n" : o.str(), a->output);
+      write_result(a->json ? json_text(j, 2) + "\n" : o.str(), a->output);
       return 0;
     };
   });

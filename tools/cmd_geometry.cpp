@@ -23,6 +23,7 @@
 #include "geometry/mesh/mesh_file.hpp"
 #include "geometry/base/version.hpp"
 #include "tools/cmd_geometry.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::cli {
 
@@ -155,7 +156,7 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
         nlohmann::json out = records.size() == 1
                                  ? records[0]
                                  : nlohmann::json{{"format", "qsphere-props-set/1"}, {"particle", a->in.path}, {"clumps", records}};
-        write_result(out.dump(2) + "\n", a->output);
+        write_result(json_text(out, 2) + "\n", a->output);
       } else {
         write_result(o.str(), a->output);
       }

@@ -22,6 +22,7 @@
 #include "tools/cmd_impact.hpp"
 #include "tools/study/mpi_ranks.hpp"
 #include "tools/study/scene_impact.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::cli {
 
@@ -145,7 +146,7 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
       const auto threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
       summary["run"] = {{"wall_time_s", wall}, {"ranks", ranks}, {"threads", threads},
                         {"impacts_per_s", double(r.size()) / wall}};
-      write_files_atomic(a->out, {{"impacts.csv", dem::impacts_csv(q, r)}, {"summary.json", summary.dump(2) + "\n"}});
+      write_files_atomic(a->out, {{"impacts.csv", dem::impacts_csv(q, r)}, {"summary.json", json_text(summary, 2) + "\n"}});
       const auto& st = summary["statistics"];
       std::fprintf(stderr, "impact: %zu impacts in %.2f s (%.0f /s, %d rank%s x %d thread%s); F_max %.4g ± %.2g N, T_c %.5g ± %.2g us, contacts %.3g\n",
                    r.size(), wall, double(r.size()) / wall, ranks, ranks > 1 ? "s" : "", threads, threads > 1 ? "s" : "",

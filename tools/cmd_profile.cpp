@@ -16,6 +16,7 @@
 #include "geometry/statistics/statistics_json.hpp"
 #include "geometry/base/version.hpp"
 #include "tools/cmd_profile.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::cli {
 
@@ -33,7 +34,7 @@ std::string render_exact_json(const ProfileArgs& a, const ExactProfile& e, doubl
   nlohmann::json j = exact_profile_json(e, a.tol);
   j["particle"] = a.particle;
   j["wall_time_s"] = secs;
-  return j.dump(2) + "\n";
+  return json_text(j, 2) + "\n";
 }
 
 std::string render_exact_text(const ProfileArgs& a, const ExactProfile& e, double secs) {
@@ -66,7 +67,7 @@ std::string render_json(const ProfileArgs& a, const DepthProfile& r, double secs
   nlohmann::json j = profile_json(r, a.o);
   j["particle"] = a.particle;
   j["wall_time_s"] = secs;
-  return j.dump(2) + "\n";
+  return json_text(j, 2) + "\n";
 }
 
 std::string render_text(const ProfileArgs& a, const DepthProfile& r, double secs) {

@@ -22,6 +22,7 @@
 #include "tools/study/study_report.hpp"
 #include "tools/study/study_plan.hpp"
 #include "tools/study/study_realisations.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::cli {
 
@@ -212,7 +213,7 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
         st.inputs = {p, ref_profile};
         st.outputs = {prof};
         st.command = [p, prof, ref_profile] {
-          const double zmax = nlohmann::json::parse(read_text(ref_profile.string()))["z_max"];
+          const double zmax = parse_json(read_text(ref_profile.string()))["z_max"];
           return std::vector<std::string>{"profile", p.string(), "--exact", "--json", "--bins", "20", "--range", "0",
                                           format_double(zmax), "-o", prof.string()};
         };

@@ -19,6 +19,7 @@
 #include "tools/study/support_report.hpp"
 #include "tools/cmd_support.hpp"
 #include "tools/study/scene_impact.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::cli {
 
@@ -82,7 +83,7 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       if (a->json) {
         nlohmann::json j = report.json;
         j["wall_time_s"] = secs;
-        text = j.dump(2) + "\n";
+        text = json_text(j, 2) + "\n";
       } else {
         std::ostringstream out;
         char buf[512];

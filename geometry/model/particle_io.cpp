@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "geometry/base/error.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere {
 
@@ -36,7 +37,7 @@ void write_json_value(std::ostringstream& o, const nlohmann::json& j, int indent
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (!first) o << ",\n";
       first = false;
-      o << pad << "  " << nlohmann::json(it.key()).dump() << ": ";
+      o << pad << "  " << json_text(nlohmann::json(it.key())) << ": ";
       write_json_value(o, it.value(), indent + 2);
     }
     o << "\n" << pad << "}";
@@ -50,7 +51,7 @@ void write_json_value(std::ostringstream& o, const nlohmann::json& j, int indent
   } else if (j.is_number_float()) {
     o << format_double(j.get<double>());
   } else {
-    o << j.dump();
+    o << json_text(j);
   }
 }
 
@@ -59,7 +60,7 @@ void write_json_value(std::ostringstream& o, const nlohmann::json& j, int indent
 ParticleFile parse_particle(const std::string& text, const std::string& source) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    j = parse_json(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source, "", std::string("malformed JSON: ") + e.what());
   }
@@ -75,7 +76,7 @@ ParticleFile parse_particle(const std::string& text, const std::string& source) 
                                            kParticleFormat + "\")");
   if (!j["format"].is_string() || j["format"].get<std::string>() != kParticleFormat)
     throw InputError(source, "format",
-                     std::string("wrong format tag ") + j["format"].dump() + " (expected \"" +
+                     std::string("wrong format tag ") + json_text(j["format"]) + " (expected \"" +
                          kParticleFormat + "\")");
   ParticleFile f;
   if (!j.contains("enveloping_radius")) throw InputError(source, "enveloping_radius", "missing");

@@ -17,6 +17,7 @@
 #include "dem/impact.hpp"
 #include "dem/orientation.hpp"
 #include "dem/viscoelastic.hpp"
+#include "geometry/base/counter_rng.hpp"
 #include "geometry/base/error.hpp"
 #include "geometry/model/regular_particle.hpp"
 #include "test_support.hpp"
@@ -568,6 +569,33 @@ TEST(Orientation, UniformIsHaarAndPaperAnglesFaceTheWall) {
   const Eigen::Quaterniond q = paper_angles_rotation(1.0, 2.0);
   const Eigen::Vector3d d(std::sin(1.0) * std::cos(2.0), std::sin(1.0) * std::sin(2.0), std::cos(1.0));
   EXPECT_NEAR((q * d - Eigen::Vector3d(0, 0, -1)).norm(), 0, 1e-14);
+}
+
+TEST(Orientation, RotationToMinusZIsEigensShortestArcAndExactNearTheAntipode) {
+  // Away from d = +z the written-out formula is Eigen's FromTwoVectors, bit for bit (the
+  // impact files' orientation columns depend on it).
+  for (int i = 0; i < 2000; ++i) {
+    const double phi = std::numbers::pi * qsphere::counter_uniform(5, 1, 2 * i),
+                 psi = 2 * std::numbers::pi * qsphere::counter_uniform(5, 1, 2 * i + 1);
+    const Eigen::Vector3d d(std::sin(phi) * std::cos(psi), std::sin(phi) * std::sin(psi), std::cos(phi));
+    const Eigen::Quaterniond eigen = Eigen::Quaterniond::FromTwoVectors(d, -Eigen::Vector3d::UnitZ());
+    const Eigen::Quaterniond ours = rotation_to_minus_z(d);
+    ASSERT_EQ(ours.coeffs(), eigen.coeffs()) << "phi " << phi << " psi " << psi;
+  }
+  // Within 1.4e-6 rad of +z (Eigen's SVD branch, off by up to φ there): a unit quaternion taking
+  // d to −z to rounding (|q d + z| ≤ a few ε: the axis is exactly ⟂ to d and z, the angle's gap
+  // to π from atan2, not from c = −cos φ, which is −1 below φ ≈ 1e-8). 1e-160: the cross
+  // product's squares underflow. (Just above 1.4e-6 Eigen's formula, kept for the bytes, loses
+  // ε/φ² to the cancellation in 1 + c: |q| − 1 ≈ 5e-6 there, 1e-10 at φ = 1e-3; the engine
+  // normalises q.)
+  for (double phi : {0.0, 1e-300, 1e-160, 1e-12, 1e-9, 3e-7, 1.3e-6}) {
+    for (double psi : {0.0, 1.0, 2.5, 4.0}) {
+      const Eigen::Vector3d d(std::sin(phi) * std::cos(psi), std::sin(phi) * std::sin(psi), std::cos(phi));
+      const Eigen::Quaterniond q = rotation_to_minus_z(d);
+      EXPECT_NEAR(q.norm(), 1, 4e-16);
+      EXPECT_LT((q * d + Eigen::Vector3d::UnitZ()).norm(), 1e-15) << "phi " << phi << " psi " << psi;
+    }
+  }
 }
 
 TEST(InvalidInput, EngineRejectsNonsense) {

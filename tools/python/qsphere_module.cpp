@@ -47,6 +47,7 @@
 #include "geometry/base/files.hpp"
 #include "tools/python/interruptible.hpp"
 #include "tools/python/json_to_python.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -108,7 +109,7 @@ ParticlePtr particle_from_array(py::array_t<double, py::array::c_style | py::arr
     } catch (py::error_already_set& e) {
       throw InputError("meta", "", std::string("must be a JSON-serialisable dict: ") + e.what());
     }
-    f.meta = nlohmann::json::parse(text);
+    f.meta = parse_json(text);
     if (!f.meta.is_object()) throw InputError("meta", "", "must be a dict");
   }
   return std::make_shared<PyParticle>(std::move(f), "<array>");

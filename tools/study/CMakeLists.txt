@@ -8,7 +8,8 @@ target_include_directories(qsphere_study PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(qsphere_study PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(qsphere_study PUBLIC qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem GSL::gsl TBB::tbb)
 set_target_properties(qsphere_study PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)
-target_compile_options(qsphere_study PRIVATE -O1)
+# Orchestration: the steps' work is in the libraries (-O0: 1.4 s less to compile than -O1).
+target_compile_options(qsphere_study PRIVATE -O0)
 if(MPI_CXX_FOUND)
   # mpi.h stays inside mpi_ranks.cpp; everything else sees the plain header.
   set_source_files_properties(mpi_ranks.cpp PROPERTIES COMPILE_DEFINITIONS QSPHERE_WITH_MPI SKIP_UNITY_BUILD_INCLUSION ON)

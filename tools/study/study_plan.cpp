@@ -23,6 +23,7 @@
 #include "geometry/base/error.hpp"
 #include "tools/cli_support.hpp"
 #include "tools/study/mpi_ranks.hpp"
+#include "geometry/base/json_text.hpp"
 
 extern char** environ;
 
@@ -267,7 +268,7 @@ class Runner {
     bool fresh = fs::exists(manifest);
     if (fresh) {
       try {
-        fresh = nlohmann::json::parse(read_text(manifest.string())).value("hash", "") == hash;
+        fresh = parse_json(read_text(manifest.string())).value("hash", "") == hash;
       } catch (const nlohmann::json::exception&) {
         fresh = false;
       }
@@ -296,7 +297,7 @@ class Runner {
     const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
     nlohmann::json m{{"hash", hash}, {"params", params}, {"seconds", sec}};
     if (rank_count() > 1 && rank >= 0) m["rank"] = rank;
-    write_file_atomic(manifest_of(s).string(), m.dump(2) + "\n");
+    write_file_atomic(manifest_of(s).string(), json_text(m, 2) + "\n");
     if (rank_count() > 1 && rank >= 0)
       std::fprintf(stderr, "%-30s done in %6.2f s (rank %d)\n", s.name.c_str(), sec, rank);
     else
@@ -324,7 +325,7 @@ class Runner {
                                 {"cwd", fs::current_path().string()},
                                 {"err", fs::absolute(r.err).string()},
                                 {"out", out.empty() ? "" : fs::absolute(out).string()}};
-      send_to_rank(rank, kTask, task.dump());
+      send_to_rank(rank, kTask, json_text(task));
     }
     ++in_flight_[std::size_t(rank)];
     running_.emplace(key, std::move(r));
@@ -386,7 +387,7 @@ class Runner {
       if (stop_->load()) throw Interrupted("interrupted: the running steps were stopped");
       if (const auto m = poll_rank_message()) {
         if (m->tag != kResult) throw std::logic_error("study runner: unexpected message " + std::to_string(m->tag));
-        const auto j = nlohmann::json::parse(m->bytes);
+        const auto j = parse_json(m->bytes);
         return complete(j.at("key").get<long>(), j.at("status").get<int>(), j.at("error").get<std::string>());
       }
       usleep(2000);
@@ -503,7 +504,7 @@ int serve_plan_steps(int threads) {
       if (const auto it = running.find(pid); it != running.end()) {
         send_to_rank(
             0, kResult,
-            nlohmann::json{{"key", it->second.key}, {"status", status}, {"error", ""}}.dump());
+            json_text(nlohmann::json{{"key", it->second.key}, {"status", status}, {"error", ""}}));
         running.erase(it);
       }
     const auto m = poll_rank_message();
@@ -521,7 +522,7 @@ int serve_plan_steps(int threads) {
       continue;
     }
     if (m->tag != kTask) throw std::logic_error("plan server: unexpected message " + std::to_string(m->tag));
-    const auto j = nlohmann::json::parse(m->bytes);
+    const auto j = parse_json(m->bytes);
     const long key = j.at("key");
     const std::string program = j.at("program");
     const fs::path err = j.at("err").get<std::string>(), out = j.at("out").get<std::string>();
@@ -536,7 +537,7 @@ int serve_plan_steps(int threads) {
       running.emplace(pid, Task{key, err, out});
     } catch (const std::exception& e) {
       send_to_rank(0, kResult,
-                   nlohmann::json{{"key", key}, {"status", 0}, {"error", e.what()}}.dump());
+                   json_text(nlohmann::json{{"key", key}, {"status", 0}, {"error", e.what()}}));
     }
   }
 }

@@ -15,6 +15,7 @@
 #include "geometry/base/error.hpp"
 #include "geometry/model/particle_io.hpp"
 #include "tools/cli_support.hpp"
+#include "geometry/base/json_text.hpp"
 
 namespace qsphere::cli {
 
@@ -59,7 +60,7 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
       std::vector<double> means, ses;
       for (std::size_t r = 1; r <= R; ++r) {
         const fs::path f = out / "impacts" / (s.name + "-" + std::to_string(r)) / "summary.json";
-        const auto st = nlohmann::json::parse(read_text(f)).at("statistics").at(q);
+        const auto st = parse_json(read_text(f)).at("statistics").at(q);
         // A mean needs its orientation noise: at least two complete impacts.
         if (!(st.at("n").get<double>() >= 2 && st.at("mean").is_number() && st.at("sd").is_number()))
           throw InputError(f.string(), std::string("statistics.") + q, "a realisation needs the mean and SD of at least 2 complete impacts");
@@ -127,11 +128,11 @@ std::map<fs::path, std::string> realisation_tables(const fs::path& out, const st
                        {"alpha", 0.05}, {"target", 0.8}};
     }
   }
-  return {{out / "table3.md", md.str()}, {out / "table3.csv", csv.str()}, {out / "realisations.json", j.dump(1) + "\n"}};
+  return {{out / "table3.md", md.str()}, {out / "table3.csv", csv.str()}, {out / "realisations.json", json_text(j, 1) + "\n"}};
 }
 
 std::string realisations_section(const fs::path& out, bool plots) {
-  const auto j = nlohmann::json::parse(read_text(out / "realisations.json"));
+  const auto j = parse_json(read_text(out / "realisations.json"));
   const std::size_t R = j["realisations"];
   std::ostringstream r;
   r << "## 6. N or chance? " << R << " realisations per sample (Table 3, Fig. 9)\n\n"
