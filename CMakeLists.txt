@@ -46,12 +46,12 @@ else()
   message(STATUS "qsphere: without MPI (install libopenmpi-dev for mpirun runs)")
 endif()
 
-# Geometry, the commands, the optimiser, then the engine: roughly the order of their longest units
-# (Ninja starts ready units in the order they are defined; see geometry/CMakeLists.txt).
-add_subdirectory(geometry)
+# In the order that packs a cold build's units best on two cores (Ninja starts ready units in the
+# order they are defined; see geometry/CMakeLists.txt), not in the order they depend on each other.
+add_subdirectory(dem)
 add_subdirectory(tools)
 add_subdirectory(optimize)
-add_subdirectory(dem)
+add_subdirectory(geometry)
 if(QSPHERE_BUILD_PYTHON)
   # Debian's /usr/bin/python3 (the python3 first on PATH may be another build, without numpy).
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)

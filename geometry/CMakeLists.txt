@@ -34,14 +34,18 @@ function(qsphere_room room)
   endif()
 endfunction()
 
-# The rooms are defined longest compile first, not in layer order: Ninja 1.11 (Debian 12) starts
-# the units that are ready in the order they are defined, and a 25 s unit started last would
-# leave one of the two cores idle at the end of a cold build (docs/development.md: build time).
-# The layers are the PUBLIC links.
+# The rooms are defined in compile-time order, not in layer order (the layers are the PUBLIC
+# links): Ninja 1.11 (Debian 12) starts the units that are ready in the order they are defined,
+# and a 20 s unit started last leaves one of the two cores idle at the end of a cold build. This
+# order (the two longest first, the short ones last) and the top level's (the engine, the
+# commands, the optimiser, then geometry) pack the measured unit times best on two cores
+# (docs/development.md: build time).
 qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
   PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
 qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_properties.cpp support.cpp support_statistics.cpp statistics_json.cpp
   PUBLIC qsphere_union GSL::gsl)
+qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
+  PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
 qsphere_room(arrangement SOURCES sphere_intersection.cpp circle_constraints.cpp sphere_neighbours.cpp
   sphere_adjacency.cpp patch_integral.cpp
   PUBLIC qsphere_model TBB::tbb PRIVATE CGAL::CGAL GSL::gsl)
@@ -50,8 +54,6 @@ qsphere_room(model OPT -O1 SOURCES particle.cpp particle_io.cpp clump_io.cpp dir
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 qsphere_room(union SOURCES outer_surface.cpp union_faces.cpp particle_geometry.cpp
   PUBLIC qsphere_rays PRIVATE embree)
-qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
-  PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
 qsphere_room(export OPT -O1 SOURCES clump_export.cpp render.cpp
   PUBLIC qsphere_statistics PRIVATE embree PkgConfig::stb)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
