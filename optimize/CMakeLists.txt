@@ -6,3 +6,7 @@ add_library(qsphere::optimize ALIAS qsphere_optimize)
 target_include_directories(qsphere_optimize PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere_optimize PUBLIC qsphere::geometry qsphere::dem GSL::gsl)
 set_target_properties(qsphere_optimize PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 0)
+# -O2: 1.4 s less to compile than -O3 and the same evaluations per second (3000 at N = 160,
+# 11 paired runs: wall ratio 0.997); the exact statistics stay -O3 (at -O2 profile --exact is 19 %
+# slower).
+target_compile_options(qsphere_optimize PRIVATE -O2)
