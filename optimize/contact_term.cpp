@@ -13,6 +13,7 @@
 #include "geometry/base/counter_rng.hpp"
 #include "geometry/base/error.hpp"
 #include "optimize/contact_statistics.hpp"
+#include "optimize/top_two.hpp"
 
 namespace qsphere::optimize {
 
@@ -257,13 +258,7 @@ void ContactTerm::rebuild(std::span<const PackedSphere> s, std::uint64_t epoch) 
   for (std::uint32_t u = 0; u < M; ++u) {
     State& st = state_[u];
     for (auto j : cover_[u]) {
-      const double h = support(sph_[j], u);
-      if (h > st.h1) {
-        st.h2 = st.h1, st.o2 = st.o1;
-        st.h1 = h, st.o1 = j;
-      } else if (h > st.h2) {
-        st.h2 = h, st.o2 = j;
-      }
+      offer_top_two(support(sph_[j], u), j, st.h1, st.o1, st.h2, st.o2);
     }
     settle(st, u, cover_[u], sph_.size(), nullptr);
     if (is_deep(st)) {
@@ -307,14 +302,11 @@ std::optional<double> ContactTerm::propose(std::size_t k, const PackedSphere& tr
       st.o1 = st.o2 = kNoPatch;
       for (auto j : cover_[u]) {
         if (j == kk) continue;
-        const double h = support(sph_[j], u);
-        if (h > st.h1) st.h2 = st.h1, st.o2 = st.o1, st.h1 = h, st.o1 = j;
-        else if (h > st.h2) st.h2 = h, st.o2 = j;
+        offer_top_two(support(sph_[j], u), j, st.h1, st.o1, st.h2, st.o2);
       }
       top = true;
     }
-    if (hk_new > st.h1) st.h2 = st.h1, st.o2 = st.o1, st.h1 = hk_new, st.o1 = kk, top = true;
-    else if (hk_new > st.h2) st.h2 = hk_new, st.o2 = kk, top = true;
+    if (offer_top_two(hk_new, kk, st.h1, st.o1, st.h2, st.o2)) top = true;
     // k within the owner's clearing bound, before or after: the criterion may change.
     const bool near_old = in_old && before.o1 != kk && before.o1 != kNoPatch && (before.h1 - hk_old) * o_.scale < before.clear;
     const bool near_new = in_new && st.o1 != kk && st.o1 != kNoPatch && st.o1 == before.o1 &&
@@ -379,9 +371,7 @@ ContactTerm::Tally ContactTerm::full_tally() const {
   for (std::uint32_t u = 0; u < dir_.size(); ++u) {
     State st;
     for (auto j : all) {
-      const double h = support(sph_[j], u);
-      if (h > st.h1) st.h2 = st.h1, st.o2 = st.o1, st.h1 = h, st.o1 = j;
-      else if (h > st.h2) st.h2 = h, st.o2 = j;
+      offer_top_two(support(sph_[j], u), j, st.h1, st.o1, st.h2, st.o2);
     }
     if (st.h1 < floor_) st.o1 = kNoPatch;  // as the caps see it: nothing reaches the floor
     settle(st, u, all, all.size(), nullptr);

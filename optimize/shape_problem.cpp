@@ -1,6 +1,7 @@
 // Incremental depth-histogram goal for statistically similar particles. Normalised units.
 // Thread-safety: single-threaded object (the full recount uses the TBB caster).
 #include "optimize/shape_problem.hpp"
+#include "optimize/top_two.hpp"
 
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
@@ -229,16 +230,7 @@ void ShapeProblem::rebuild() {
   second_owner_.assign(dir_.size(), kNoSphere);
   for (std::size_t u = 0; u < dir_.size(); ++u) {
     for (auto j : cover_[u]) {
-      const double r = exit_eff(u, sph_[j]);
-      if (r > best_[u]) {
-        second_[u] = best_[u];
-        second_owner_[u] = owner_[u];
-        best_[u] = r;
-        owner_[u] = j;
-      } else if (r > second_[u]) {
-        second_[u] = r;
-        second_owner_[u] = j;
-      }
+      offer_top_two(exit_eff(u, sph_[j]), j, best_[u], owner_[u], second_[u], second_owner_[u]);
     }
     counts_[bin_of(best_[u])]++;
   }
@@ -302,16 +294,7 @@ std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const doubl
       c.second_owner = kNoSphere;
       for (auto j : cover_[u]) {
         if (j == k) continue;
-        const double r = exit_eff(u, sph_[j]);
-        if (r > c.best) {
-          c.second = c.best;
-          c.second_owner = c.owner;
-          c.best = r;
-          c.owner = j;
-        } else if (r > c.second) {
-          c.second = r;
-          c.second_owner = j;
-        }
+        offer_top_two(exit_eff(u, sph_[j]), j, c.best, c.owner, c.second, c.second_owner);
       }
     }
     const int ob = bin_of(best_[u]), nb = bin_of(c.best);

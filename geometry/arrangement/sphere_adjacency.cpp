@@ -54,24 +54,19 @@ SphereAdjacency sphere_adjacency(const std::vector<Sphere>& s, const std::string
     const double d = (s[i].centre - s[j].centre).norm();
     if (!(d < s[i].radius + s[j].radius)) continue;  // apart or externally tangent: no common surface
     if (++out.power_edges > kMaxOverlappingPairs)
-      throw GeometryError(source, "more than " + std::to_string(kMaxOverlappingPairs) +
-                                      " pairs of overlapping power neighbours among its " + std::to_string(n) +
-                                      " subspheres: beyond the bound of the exact arrangement and deepest point "
-                                      "(8 bytes a pair); rho along given directions still works");
+      throw pair_bound_error(source, n, "overlap as power neighbours",
+                             "the exact arrangement and the deepest point (8 bytes a pair)",
+                             "rho along given directions still works");
     cand[i].push_back(j);
     cand[j].push_back(i);
-    // Near-duplicates (centres and radii within 1e-8 of the radius) merge into the lower index:
-    // their crease circle is ill-conditioned and moves the surface by less than 1e-8 R.
-    const double tol = kNearDuplicate * std::max(s[i].radius, s[j].radius);
-    if (d <= tol && std::abs(s[i].radius - s[j].radius) <= tol) {
+    if (near_duplicate_balls(s[i], s[j], d)) {  // merged into the lower index
       const std::uint32_t later = std::max(i, j);
       out.buried[later] = out.merged[later] = true;
       container[later] = std::min(i, j);
       continue;
     }
-    // Inside (or internally tangent to) the other, either form of the test (see buried_spheres).
-    if (d + s[i].radius <= s[j].radius || d <= s[j].radius - s[i].radius) out.buried[i] = true, container[i] = j;
-    if (d + s[j].radius <= s[i].radius || d <= s[i].radius - s[j].radius) out.buried[j] = true, container[j] = i;
+    if (ball_inside(s[i], s[j], d)) out.buried[i] = true, container[i] = j;
+    if (ball_inside(s[j], s[i], d)) out.buried[j] = true, container[j] = i;
   }
   // A buried ball still bounds its neighbours' cells: it is replaced, in their lists, by the
   // ball that contains it (its container's, for a chain), which covers at least as much. That
@@ -88,7 +83,7 @@ SphereAdjacency sphere_adjacency(const std::vector<Sphere>& s, const std::string
         l = root(l);
         if (l == k) continue;
         const double d = (s[k].centre - s[l].centre).norm();
-        if (!out.buried[l] && (d + s[k].radius <= s[l].radius || d <= s[l].radius - s[k].radius)) {
+        if (!out.buried[l] && ball_inside(s[k], s[l], d)) {
           out.buried[k] = changed = true;
           container[k] = l;
           break;
@@ -103,7 +98,7 @@ SphereAdjacency sphere_adjacency(const std::vector<Sphere>& s, const std::string
       const std::uint32_t l = root(l0);
       if (l == k || out.buried[l]) continue;
       const double d = (s[k].centre - s[l].centre).norm();
-      if (d < s[k].radius + s[l].radius && d > std::abs(s[k].radius - s[l].radius)) a.push_back(l);
+      if (surfaces_cross(s[k], s[l], d)) a.push_back(l);
     }
     std::sort(a.begin(), a.end());
     a.erase(std::unique(a.begin(), a.end()), a.end());

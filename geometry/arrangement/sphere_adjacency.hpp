@@ -3,11 +3,14 @@
 // frame and unit. Thread-safety: pure function.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "geometry/base/error.hpp"
 #include "geometry/model/particle.hpp"
 
 namespace qsphere {
@@ -22,6 +25,35 @@ inline constexpr double kNearDuplicate = 1e-8;
 /// their neighbour lists hold 8 bytes a pair (2.5e7 pairs: 200 MB), and heavily overlapping
 /// particles beyond it (10⁴ subspheres all meeting all) would exhaust memory and time.
 inline constexpr std::size_t kMaxOverlappingPairs = 25'000'000;
+
+/// How two balls a, b at centre distance d = |X_a − X_b| meet: the one set of tests the power
+/// diagram (sphere_adjacency) and the sweep (buried_spheres, surface_neighbours) both use.
+/// The same ball: centres and radii within kNearDuplicate of the larger radius (their crease
+/// circle is ill-conditioned and moves the surface by less than 1e-8 R); the later one merges.
+inline bool near_duplicate_balls(const Sphere& a, const Sphere& b, double d) {
+  const double tol = kNearDuplicate * std::max(a.radius, b.radius);
+  return d <= tol && std::abs(a.radius - b.radius) <= tol;
+}
+/// `inner` inside (or internally tangent to) `outer`: either form of the test, so that every pair
+/// surfaces_cross leaves out with d ≤ |R_a − R_b| has its smaller ball inside, whichever way d
+/// rounds (one left out of both would count as a whole sphere).
+inline bool ball_inside(const Sphere& inner, const Sphere& outer, double d) {
+  return d + inner.radius <= outer.radius || d <= outer.radius - inner.radius;
+}
+/// The two surfaces cross in a circle: |R_a − R_b| < d < R_a + R_b.
+inline bool surfaces_cross(const Sphere& a, const Sphere& b, double d) {
+  return d < a.radius + b.radius && d > std::abs(a.radius - b.radius);
+}
+
+/// The refusal of a particle beyond kMaxOverlappingPairs, one message for both counts: `pairs`
+/// says which pairs were counted ("overlap", "overlap as power neighbours"), `beyond` what needs
+/// them, `still` what works without it.
+inline GeometryError pair_bound_error(const std::string& source, std::size_t n, const std::string& pairs,
+                                      const std::string& beyond, const std::string& still) {
+  return GeometryError(source, "more than " + std::to_string(kMaxOverlappingPairs) + " pairs of its " +
+                                   std::to_string(n) + " subspheres " + pairs + ": beyond the bound of " + beyond +
+                                   "; " + still);
+}
 
 /// What the exact arrangements and the deepest point clip against, from the regular (weighted
 /// Delaunay) triangulation of the balls (CGAL, exact predicates on the centres and weights r²):

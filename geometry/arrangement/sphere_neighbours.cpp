@@ -39,11 +39,9 @@ void require_overlap_bound(const std::vector<Sphere>& s, const std::string& sour
   std::size_t pairs = 0;
   for_overlapping_pairs(s, [&](std::uint32_t, std::uint32_t) { return ++pairs <= kMaxOverlappingPairs; });
   if (pairs > kMaxOverlappingPairs)
-    throw GeometryError(source, "more than " + std::to_string(kMaxOverlappingPairs) + " pairs of its " +
-                                    std::to_string(s.size()) +
-                                    " subspheres overlap: beyond the bound of the ray-cast checks and the deepest "
-                                    "point (a ray meets thousands of balls); mass properties and rho along given "
-                                    "directions still work");
+    throw pair_bound_error(source, s.size(), "overlap",
+                           "the ray-cast checks and the deepest point (a ray meets thousands of balls)",
+                           "mass properties and rho along given directions still work");
 }
 
 std::vector<bool> union_boundary_spheres(const std::vector<Sphere>& s) {
@@ -78,19 +76,12 @@ std::vector<bool> buried_spheres(const std::vector<Sphere>& s) {
   std::vector<bool> buried(s.size(), false);
   for_overlapping_pairs(s, [&](std::uint32_t i, std::uint32_t j) {
     const double d = (s[i].centre - s[j].centre).norm();
-    // Near-duplicates (centres and radii within 1e-8 of the radius) are merged: their crease
-    // circle is ill-conditioned and moves the surface by less than 1e-8 R.
-    const double tol = kNearDuplicate * std::max(s[i].radius, s[j].radius);
-    const bool same = d <= tol && std::abs(s[i].radius - s[j].radius) <= tol;
-    if (same) {
+    if (near_duplicate_balls(s[i], s[j], d)) {  // the later one merges
       buried[std::max(i, j)] = true;
       return true;
     }
-    // Inside (or internally tangent to) the other: either form of the test, so that every ball
-    // the neighbour test below leaves out (d ≤ |r_i − r_j|) is buried, whichever way d rounds;
-    // one left out of both would count as a whole sphere.
-    if (d + s[i].radius <= s[j].radius || d <= s[j].radius - s[i].radius) buried[i] = true;
-    if (d + s[j].radius <= s[i].radius || d <= s[i].radius - s[j].radius) buried[j] = true;
+    if (ball_inside(s[i], s[j], d)) buried[i] = true;
+    if (ball_inside(s[j], s[i], d)) buried[j] = true;
     return true;
   });
   return buried;
@@ -102,7 +93,7 @@ std::vector<std::vector<std::uint32_t>> surface_neighbours(const std::vector<Sph
   for_overlapping_pairs(s, [&](std::uint32_t i, std::uint32_t j) {
     if (buried[i] || buried[j]) return true;
     const double d = (s[i].centre - s[j].centre).norm();
-    if (d < s[i].radius + s[j].radius && d > std::abs(s[i].radius - s[j].radius)) {
+    if (surfaces_cross(s[i], s[j], d)) {
       adj[i].push_back(j);
       adj[j].push_back(i);
     }

@@ -50,30 +50,52 @@ int facing_everywhere(bool outside_o, const TrigConstraint& g) {
   return -g.C >= R ? 1 : (-g.C <= -R ? -1 : 0);
 }
 
+// The facing constraints of an overhang fold on the crease circle c of spheres a and b: there
+// the circle faces away from O on one sphere and towards O on the other, and the union's
+// boundary folds under itself. A sphere containing O (outside_o false) faces away everywhere:
+// its "faces away" constraint holds trivially and is left out. One definition for the surface's
+// count (folded_pieces) and the optimiser's early-exit test (crease_folds).
+struct FoldFacing {
+  bool outside_a, outside_b;  // O outside sphere a, b
+  TrigConstraint a, b;        // kept where a (b) faces away from O along c
+};
+
+FoldFacing fold_facing(const Circle3& c, const Sphere& a, const Sphere& b) {
+  return {a.centre.norm() > a.radius, b.centre.norm() > b.radius, front_facing(c, a.centre, -1),
+          front_facing(c, b.centre, -2)};
+}
+
+// No fold anywhere: each sphere faces the same way all round the circle, and both the same way.
+bool fold_impossible(const FoldFacing& f) {
+  const int fa = facing_everywhere(f.outside_a, f.a);
+  return fa != 0 && fa == facing_everywhere(f.outside_b, f.b);
+}
+
+// Appends the side's two facing constraints: a faces away from O and b towards it (a_away), or
+// the converse. Only a side whose O-facing sphere has O outside can fold (the callers check
+// outside_b for a_away, outside_a otherwise).
+void push_fold_side(const FoldFacing& f, bool a_away, std::vector<TrigConstraint>& out) {
+  auto flip = [](TrigConstraint g) { return TrigConstraint{-g.A, -g.B, -g.C, g.id}; };
+  if (a_away) {
+    if (f.outside_a) out.push_back(f.a);
+    out.push_back(flip(f.b));
+  } else {
+    out.push_back(flip(f.a));
+    if (f.outside_b) out.push_back(f.b);
+  }
+}
+
 // Pieces of the crease circle c of spheres a and b that lie outside every other ball (`outside`,
-// constraints already built for c) yet face O on exactly one of a, b: there the union's boundary
-// folds under itself (an overhang). A sphere containing O faces away from O everywhere.
+// constraints already built for c) yet face O on exactly one of a, b: the overhang folds.
 std::size_t folded_pieces(const Circle3& c, const Sphere& a, const Sphere& b,
                           const std::vector<TrigConstraint>& outside) {
-  const bool sa = a.centre.norm() > a.radius, sb = b.centre.norm() > b.radius;
+  const FoldFacing ff = fold_facing(c, a, b);
+  if (fold_impossible(ff)) return 0;
   std::size_t n = 0;
-  auto flip = [](TrigConstraint g) { return TrigConstraint{-g.A, -g.B, -g.C, g.id}; };
-  // A fold needs the circle to face away from O on one sphere and towards O on the other; when
-  // either sphere faces the same way all round the circle and the other does too, there is none.
-  const int fa = facing_everywhere(sa, front_facing(c, a.centre, -1));
-  const int fb = facing_everywhere(sb, front_facing(c, b.centre, -2));
-  if (fa != 0 && fa == fb) return 0;
-  // a faces away from O and b faces O; then the converse.
-  if (sb) {
+  for (bool a_away : {true, false}) {
+    if (!(a_away ? ff.outside_b : ff.outside_a)) continue;
     std::vector<TrigConstraint> f = outside;
-    if (sa) f.push_back(front_facing(c, a.centre, -1));
-    f.push_back(flip(front_facing(c, b.centre, -2)));
-    n += kept_arcs(f).size();
-  }
-  if (sa) {
-    std::vector<TrigConstraint> f = outside;
-    f.push_back(flip(front_facing(c, a.centre, -1)));
-    if (sb) f.push_back(front_facing(c, b.centre, -2));
+    push_fold_side(ff, a_away, f);
     n += kept_arcs(f).size();
   }
   return n;
@@ -275,11 +297,9 @@ OuterSurface union_surface(const Particle& p) { return Builder(p, true).build();
 bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphere*>& others, const MovedBall* moved) {
   const auto c = crease_circle(a, b);
   if (!c) return false;
-  const bool sa = a.centre.norm() > a.radius, sb = b.centre.norm() > b.radius;
-  auto flip = [](TrigConstraint g) { return TrigConstraint{-g.A, -g.B, -g.C, g.id}; };
-  const TrigConstraint fa = front_facing(*c, a.centre, -1), fb = front_facing(*c, b.centre, -2);
-  if (facing_everywhere(sa, fa) != 0 && facing_everywhere(sa, fa) == facing_everywhere(sb, fb)) return false;
-  // The same pieces as folded_pieces, decided with an early exit: the facing constraints first,
+  const FoldFacing ff = fold_facing(*c, a, b);
+  if (fold_impossible(ff)) return false;
+  // The pieces folded_pieces counts, decided with an early exit: the facing constraints first,
   // since they reject most of the circle before the balls are tested.
   thread_local std::vector<TrigConstraint> f;
   auto folds = [&](bool a_away) {
@@ -288,18 +308,12 @@ bool crease_folds(const Sphere& a, const Sphere& b, const std::vector<const Sphe
       f.push_back(inside_ball(*c, moved->from));
       f.push_back(outside_ball(*c, moved->to, 0));
     }
-    if (a_away) {
-      if (sa) f.push_back(fa);
-      f.push_back(flip(fb));
-    } else {
-      f.push_back(flip(fa));
-      if (sb) f.push_back(fb);
-    }
+    push_fold_side(ff, a_away, f);
     const std::size_t lead = f.size();
     for (const Sphere* s : others) f.push_back(outside_ball(*c, *s, 0));
     return arcs::any_kept(f, lead);
   };
-  return (sb && folds(true)) || (sa && folds(false));
+  return (ff.outside_b && folds(true)) || (ff.outside_a && folds(false));
 }
 
 bool silhouette_exposed(const Sphere& k, const std::vector<const Sphere*>& others, const MovedBall* moved) {
