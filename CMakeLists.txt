@@ -27,6 +27,10 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # No FMA contraction: the exact ray caster and the brute-force reference evaluate the same
 # expressions and must round identically wherever the compiler inlines them.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+# CGAL's exact number types here are GMP's (mpq_class, Mpzf); without this CGAL also parses
+# Boost.Multiprecision, which none of our kernels uses (1 s per CGAL unit). Set for every
+# directory, so the tests see the CGAL configuration the libraries do.
+add_compile_definitions(CGAL_DO_NOT_USE_BOOST_MP)
 
 find_package(embree 3 REQUIRED)
 find_package(CGAL REQUIRED)

@@ -15,10 +15,6 @@ target_link_libraries(qsphere_base PUBLIC nlohmann_json::nlohmann_json)
 # Small files and messages: the parser at -O1 (a second less to compile than -O3).
 set_source_files_properties(base/json_text.cpp PROPERTIES COMPILE_OPTIONS -O1)
 
-# CGAL's exact number types here are GMP's (mpq_class, Mpzf); without this CGAL also parses
-# Boost.Multiprecision, which none of our kernels uses (1 s per CGAL unit).
-add_compile_definitions(CGAL_DO_NOT_USE_BOOST_MP)
-
 # One room: a static library of the sources in geometry/ROOM, a unity build.
 # OPT: the optimisation level where the room's code is not the hot loop of any measured command
 # (docs/development.md: build time).

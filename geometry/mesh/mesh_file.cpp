@@ -18,6 +18,7 @@ namespace qsphere {
 
 namespace {
 
+using cgal_mesh::K;
 using cgal_mesh::Mesh;
 using cgal_mesh::to_surface_mesh;
 
@@ -78,7 +79,8 @@ std::string vtp(const TriangleMesh& m, bool ascii) {
 // The four ASCII formats as CGAL 5.5's writers lay them out (CGAL::IO::write_OFF, _OBJ, _PLY,
 // _STL with stream_precision(17), whose bytes these are, tests/geometry: MeshFile), written
 // from the half-edge mesh in its own vertex, face and face-vertex order: the same traversal
-// without CGAL's I/O headers (5 s of every cold build).
+// without instantiating CGAL's writers (their named parameters and generic printers: 4–5 s of
+// every cold build; Surface_mesh.h still declares them).
 std::string cgal_ascii(const Mesh& sm, const std::string& ext) {
   std::ostringstream o;
   o.precision(17);

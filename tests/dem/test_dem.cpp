@@ -592,7 +592,8 @@ TEST(Orientation, RotationToMinusZIsEigensShortestArcAndExactNearTheAntipode) {
     for (double psi : {0.0, 1.0, 2.5, 4.0}) {
       const Eigen::Vector3d d(std::sin(phi) * std::cos(psi), std::sin(phi) * std::sin(psi), std::cos(phi));
       const Eigen::Quaterniond q = rotation_to_minus_z(d);
-      EXPECT_NEAR(q.norm(), 1, 4e-16);
+      // |q| − 1: a hypot, a division and two sin/cos of one rounding each: a few ε.
+      EXPECT_NEAR(q.norm(), 1, 4 * std::numeric_limits<double>::epsilon());
       EXPECT_LT((q * d + Eigen::Vector3d::UnitZ()).norm(), 1e-15) << "phi " << phi << " psi " << psi;
     }
   }

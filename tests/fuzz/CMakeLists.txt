@@ -26,13 +26,14 @@ add_link_options(-fsanitize=fuzzer ${san})
 include_directories(${QSPHERE_ROOT})
 
 add_library(fuzz_geometry STATIC ${QSPHERE_ROOT}/geometry/model/particle.cpp ${QSPHERE_ROOT}/geometry/model/particle_io.cpp
-  ${QSPHERE_ROOT}/geometry/model/direction_lines.cpp ${QSPHERE_ROOT}/geometry/model/clump_io.cpp)
+  ${QSPHERE_ROOT}/geometry/model/direction_lines.cpp ${QSPHERE_ROOT}/geometry/model/clump_io.cpp
+  ${QSPHERE_ROOT}/geometry/base/json_text.cpp)
 target_link_libraries(fuzz_geometry PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 add_library(fuzz_dem STATIC ${QSPHERE_ROOT}/dem/viscoelastic.cpp ${QSPHERE_ROOT}/dem/impact.cpp
   ${QSPHERE_ROOT}/dem/ensemble.cpp ${QSPHERE_ROOT}/dem/scene.cpp ${QSPHERE_ROOT}/dem/impact_table.cpp
   ${QSPHERE_ROOT}/dem/single_contact.cpp ${QSPHERE_ROOT}/dem/realisation_statistics.cpp ${QSPHERE_ROOT}/dem/time_step.cpp)
 target_link_libraries(fuzz_dem PUBLIC Eigen3::Eigen TBB::tbb GSL::gsl tomlplusplus::tomlplusplus)
-add_library(fuzz_optimize STATIC ${QSPHERE_ROOT}/optimize/shape_checkpoint.cpp)
+add_library(fuzz_optimize STATIC ${QSPHERE_ROOT}/optimize/shape_checkpoint.cpp ${QSPHERE_ROOT}/geometry/base/json_text.cpp)
 target_link_libraries(fuzz_optimize PUBLIC nlohmann_json::nlohmann_json)
 
 foreach(t particle directions clumps)

@@ -9,8 +9,10 @@
 #include <CGAL/boost/graph/IO/STL.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "geometry/mesh/mesh_file.hpp"
 #include "geometry/mesh/surface_mesh.hpp"
