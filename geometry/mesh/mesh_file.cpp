@@ -131,11 +131,14 @@ std::string cgal_ascii(const Mesh& sm, const std::string& ext) {
   return o.str();
 }
 
+// The formats of mesh_to_string: the four CGAL layouts, and VTK XML PolyData.
+bool cgal_ascii_format(const std::string& e) { return e == "off" || e == "obj" || e == "ply" || e == "stl"; }
+
 }  // namespace
 
 std::string mesh_to_string(const TriangleMesh& m, const std::string& ext, bool ascii) {
   if (ext == "vtp") return vtp(m, ascii);
-  if (ext != "off" && ext != "obj" && ext != "ply" && ext != "stl")
+  if (!cgal_ascii_format(ext))
     throw InputError("mesh format", ext, "unknown (off, obj, ply, stl, vtp)");
   Mesh sm;
   if (!to_surface_mesh(m, sm)) throw std::logic_error("mesh is not 2-manifold; cannot write " + ext);
@@ -147,7 +150,7 @@ std::string mesh_file_extension(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
   if (!e.empty()) e.erase(0, 1);
   for (char& ch : e) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-  if (e != "off" && e != "obj" && e != "ply" && e != "stl" && e != "vtp")
+  if (!cgal_ascii_format(e) && e != "vtp")
     throw InputError(path, "", "unknown mesh extension (use .off, .obj, .ply, .stl or .vtp)");
   return e;
 }

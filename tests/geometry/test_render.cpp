@@ -51,7 +51,9 @@ void expect_one_ball_image(double cx, double r) {
       }
       ++checked;
     }
-  // The disc covers π r² / (2.16)² of the frame: the image is not blank or full.
+  // The disc covers π r² / (2.16)² of the frame: the image is not blank or full. ±0.02: the
+  // ~190 pixels the silhouette crosses (of 4096) can move the count by at most 0.046, and their
+  // centres fall in or out evenly, so the fraction is within 1/4096·√190 ≈ 0.003 typically.
   EXPECT_NEAR(double(hits) / (size * size), std::numbers::pi * r * r / (2.16 * 2.16), 0.02);
   EXPECT_GT(checked, size * size * 9 / 10);
 }
