@@ -23,15 +23,17 @@ qsphere_test_program(qsphere_geometry_tests unit
   geometry/test_particle_io.cpp geometry/test_sphere_grid.cpp geometry/test_regular_particle.cpp
   geometry/test_radial_depth.cpp geometry/test_deepest_point.cpp geometry/test_depth_profile.cpp
   geometry/test_exact_statistics.cpp geometry/test_surface_mesh.cpp geometry/test_clump_export.cpp
-  geometry/test_support.cpp geometry/test_union_mass.cpp geometry/test_clump_io.cpp geometry/test_kernels.cpp geometry/test_mesh_file.cpp geometry/test_render.cpp)
+  geometry/test_support.cpp geometry/test_union_mass.cpp geometry/test_clump_io.cpp geometry/test_kernels.cpp geometry/test_mesh_file.cpp geometry/test_render.cpp
+  geometry/test_patch_arrangement.cpp)
 # test_mesh_file.cpp compares the mesh files with CGAL's own writers.
 target_link_libraries(qsphere_geometry_tests PRIVATE CGAL::CGAL)
 qsphere_test_program(qsphere_dem_tests unit
   dem/test_dem.cpp dem/test_scene.cpp dem/test_realisation_statistics.cpp dem/test_time_step.cpp dem/test_impact_files.cpp)
 qsphere_test_program(qsphere_optimize_tests unit
-  optimize/test_optimize.cpp optimize/test_contact_term.cpp optimize/test_single_contact.cpp)
+  optimize/test_optimize.cpp optimize/test_contact_term.cpp optimize/test_single_contact.cpp
+  optimize/test_direction_cells.cpp optimize/test_shape_checkpoint.cpp)
 qsphere_test_program(qsphere_study_tests unit
-  study/test_study_plan.cpp study/test_study_realisations.cpp study/test_library_api.cpp)
+  study/test_study_plan.cpp study/test_study_realisations.cpp study/test_library_api.cpp study/test_study_drivers.cpp)
 qsphere_test_program(qsphere_cli_tests cli cli/test_cli.cpp cli/test_interface.cpp)
 qsphere_test_program(qsphere_process_tests process cli/test_processes.cpp)
 qsphere_test_program(qsphere_study_run_tests slow study/test_study_runs.cpp)

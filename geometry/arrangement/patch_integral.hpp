@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // Frame: unitOrthogonal, cross
 #include <algorithm>
 #include <cmath>
 #include <limits>
