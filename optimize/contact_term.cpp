@@ -296,17 +296,11 @@ std::optional<double> ContactTerm::propose(std::size_t k, const PackedSphere& tr
     const State before = state_[u];
     State st = before;
     const double hk_old = in_old ? support(old, u) : none, hk_new = in_new ? support(trial, u) : none;
-    bool top = false;
-    if (st.o1 == kk || st.o2 == kk) {  // k was one of the two: recount them without it
-      st.h1 = st.h2 = -1;
-      st.o1 = st.o2 = kNoPatch;
-      for (auto j : cover_[u]) {
-        if (j == kk) continue;
-        offer_top_two(support(sph_[j], u), j, st.h1, st.o1, st.h2, st.o2);
-      }
-      top = true;
-    }
-    if (offer_top_two(hk_new, kk, st.h1, st.o1, st.h2, st.o2)) top = true;
+    const auto others = [&](auto offer) {
+      for (auto j : cover_[u])
+        if (j != kk) offer(support(sph_[j], u), j);
+    };
+    const bool top = update_top_two(hk_new, kk, st.h1, st.o1, st.h2, st.o2, -1.0, kNoPatch, others);
     // k within the owner's clearing bound, before or after: the criterion may change.
     const bool near_old = in_old && before.o1 != kk && before.o1 != kNoPatch && (before.h1 - hk_old) * o_.scale < before.clear;
     const bool near_new = in_new && st.o1 != kk && st.o1 != kNoPatch && st.o1 == before.o1 &&

@@ -270,33 +270,11 @@ std::optional<double> ShapeProblem::propose(std::size_t k, std::span<const doubl
   auto visit = [&](std::uint32_t u) {
     const double rk = exit_eff(u, trial_sphere_);
     Change c{u, best_[u], second_[u], owner_[u], second_owner_[u]};
-    bool recompute = false;
-    if (owner_[u] == k) {
-      if (rk >= second_[u]) c.best = rk;
-      else recompute = true;
-    } else if (rk > best_[u]) {
-      c.second = best_[u];
-      c.second_owner = owner_[u];
-      c.best = rk;
-      c.owner = std::uint32_t(k);
-    } else if (second_owner_[u] == k) {
-      recompute = true;
-    } else if (rk > second_[u]) {
-      c.second = rk;
-      c.second_owner = std::uint32_t(k);
-    } else {
-      return;
-    }
-    if (recompute) {
-      c.best = rk;
-      c.owner = rk >= 0 ? std::uint32_t(k) : kNoSphere;
-      c.second = -1.0;
-      c.second_owner = kNoSphere;
-      for (auto j : cover_[u]) {
-        if (j == k) continue;
-        offer_top_two(exit_eff(u, sph_[j]), j, c.best, c.owner, c.second, c.second_owner);
-      }
-    }
+    const auto others = [&](auto offer) {
+      for (auto j : cover_[u])
+        if (j != k) offer(exit_eff(u, sph_[j]), j);
+    };
+    if (!update_top_two(rk, std::uint32_t(k), c.best, c.owner, c.second, c.second_owner, -1.0, kNoSphere, others)) return;
     const int ob = bin_of(best_[u]), nb = bin_of(c.best);
     if (ob != nb) {
       trial_counts_[ob]--;
