@@ -87,6 +87,17 @@ double max_chord_error(const TriangleMesh& m, const std::vector<Sphere>& sp) {
 
 }  // namespace
 
+bool triangles_self_intersect(const std::vector<Eigen::Vector3d>& vertices,
+                              const std::vector<std::array<std::uint32_t, 3>>& triangles) {
+  TriangleMesh m;
+  m.vertices = vertices;
+  m.triangles.reserve(triangles.size());
+  for (const auto& t : triangles) m.triangles.push_back({int(t[0]), int(t[1]), int(t[2])});
+  Mesh sm;
+  if (!to_surface_mesh(m, sm)) return true;  // not a manifold: the caller checked it is
+  return PMP::does_self_intersect(sm);
+}
+
 MeshReport check_mesh(const TriangleMesh& m, const Particle& p) { return check_mesh(m, ParticleGeometry(p)); }
 
 MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g) {

@@ -21,6 +21,11 @@ struct MeshReport {
   double max_chord_error = 0;              ///< max distance from a triangle to its subsphere
 };
 MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g);
+
+/// Whether any two of the triangles intersect other than along an edge or at a vertex they share
+/// (CGAL's exact predicates). The triangles must form a 2-manifold (each edge in at most two).
+bool triangles_self_intersect(const std::vector<Eigen::Vector3d>& vertices,
+                              const std::vector<std::array<std::uint32_t, 3>>& triangles);
 /// One-off form.
 MeshReport check_mesh(const TriangleMesh& m, const Particle& p);
 

@@ -1,0 +1,62 @@
+// A solid bounded by a closed triangle mesh that another tool wrote (the shapes `fit` starts
+// from): the polygons as read, the rules that make them a solid's boundary, and the solid's
+// exact mass properties. Lengths in the file's unit, the file's frame. Thread-safety: plain
+// values and pure functions.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace qsphere {
+
+/// Polygons as a file lists them: vertex positions and, per face, its vertex indices in the
+/// file's order (0-based). `face_entry[f]` names face f in messages ("facet 12", "face 3").
+struct PolygonSoup {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::vector<std::uint32_t>> faces;
+  std::vector<std::string> face_entry;
+};
+
+/// A closed, oriented, 2-manifold triangle mesh without self-intersections: the boundary of a
+/// solid, triangles counter-clockwise seen from outside.
+struct SolidMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::size_t components = 0;        ///< connected pieces of the boundary (each a closed surface)
+  std::vector<std::string> repairs;  ///< each repair that was applied, worded for the user
+};
+
+/// Makes `soup` a solid's boundary, or throws InputError(source, entry, rule) at the first rule
+/// broken. Repairs, each stated in SolidMesh::repairs: vertices at bit-identical positions become
+/// one (STL lists each facet's corners apart; other writers split vertices at texture seams);
+/// vertices no face uses are dropped; a polygon of k > 3 vertices becomes a fan of k − 2
+/// triangles from its first vertex (exact for a planar convex polygon; the rules below are then
+/// checked on the triangles); a boundary whose every piece faces inwards is reversed. Refused:
+/// a coordinate that is not finite; an index out of range; a face with fewer than 3 vertices, a
+/// repeated vertex or zero area; an edge of one face (open) or of more than two (non-manifold);
+/// two faces traversing an edge the same way (inconsistent orientation); a vertex whose faces
+/// form more than one fan (non-manifold vertex); a piece enclosing negative volume while another
+/// encloses positive (a cavity or a piece facing inwards: not supported); crossing faces.
+SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source);
+
+/// The solid of a mesh file (read_polygon_soup, then make_solid_mesh): InputError naming the file.
+SolidMesh read_solid_mesh(const std::string& path);
+
+/// Volume, centroid and inertia of the solid at unit density, by the divergence theorem over
+/// its triangles (tetrahedra from a reference point at the bounding box's centre): exact
+/// polynomial integrals, so the values are those of the polyhedron to rounding.
+struct SolidMassProperties {
+  double volume = 0;                                      ///< unit³
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();     ///< unit
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();      ///< about the centroid, unit⁵ (× density)
+  /// Bound on the rounding error of `volume`: 8 ε Σ |tetrahedron volumes| (each tetrahedron's
+  /// volume is a 3×3 determinant of coordinates relative to the reference point, accurate to a
+  /// few ε of its magnitude, summed in order).
+  double volume_error = 0;
+};
+SolidMassProperties solid_mass_properties(const SolidMesh& m);
+
+}  // namespace qsphere
