@@ -224,6 +224,12 @@ SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source) {
   return m;
 }
 
+bool inside_solid(const SolidMesh& m, const Eigen::Vector3d& p) {
+  double w = 0;
+  for (const auto& t : m.triangles) w += solid_angle(m.vertices[t[0]] - p, m.vertices[t[1]] - p, m.vertices[t[2]] - p);
+  return w > 2 * 3.14159265358979;  // winding number > 1/2
+}
+
 SolidMesh read_solid_mesh(const std::string& path) { return make_solid_mesh(read_polygon_soup(path), path); }
 
 SolidMassProperties solid_mass_properties(const SolidMesh& m) {

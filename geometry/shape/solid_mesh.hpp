@@ -45,6 +45,10 @@ SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source);
 /// The solid of a mesh file (read_polygon_soup, then make_solid_mesh): InputError naming the file.
 SolidMesh read_solid_mesh(const std::string& path);
 
+/// Whether p lies inside the solid: the winding number of its boundary about p (Σ solid angles /
+/// 4π, an integer away from the surface) rounded; O(triangles).
+bool inside_solid(const SolidMesh& m, const Eigen::Vector3d& p);
+
 /// Volume, centroid and inertia of the solid at unit density, by the divergence theorem over
 /// its triangles (tetrahedra from a reference point at the bounding box's centre): exact
 /// polynomial integrals, so the values are those of the polyhedron to rounding.

@@ -1,0 +1,32 @@
+// The overlap of a union of balls U and a mesh solid M, exactly: |U ∩ M| by the divergence
+// theorem over the boundary of U ∩ M, the part of ∂U inside M (sphere patches, integrated by the
+// patch integrator) and the part of ∂M inside U (planar, triangle_union_area); then |U △ M|,
+// |U \ M| and |M \ U| from the exact |U| and |M|. Lengths in the caller's unit (the mesh's and
+// the balls' common frame). Thread-safety: pure functions (TBB inside the integrator).
+#pragma once
+
+#include <span>
+
+#include "geometry/model/particle.hpp"
+#include "geometry/shape/solid_mesh.hpp"
+
+namespace qsphere {
+
+struct UnionSolidOverlap {
+  double union_volume = 0, solid_volume = 0;  ///< |U|, |M| (unit³)
+  double common = 0;                          ///< |U ∩ M|
+  double union_only = 0, solid_only = 0;      ///< |U \ M|, |M \ U|
+  double symmetric_difference = 0;            ///< |U △ M| = |U \ M| + |M \ U|
+  /// Bound on the error of `common` (and so of the others, twice for the symmetric difference):
+  /// the integrator's estimate within `tol`, the mesh volume's rounding bound, and rounding of
+  /// the planar part (a few ε of each triangle's area times its plane's offset).
+  double error = 0;
+};
+
+/// The overlap of the union of `balls` (any clump: pieces, cavities and all) with the solid `m`,
+/// `tol` the integrator's error budget (absolute, unit³). Cost: O(arcs × triangles) to cut ∂U's
+/// creases where ∂M crosses them and O(pieces × triangles) to place them (exact winding
+/// numbers), O(balls × triangles) for the circles where the spheres meet the faces.
+UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const SolidMesh& m, double tol = 1e-10);
+
+}  // namespace qsphere

@@ -1,0 +1,115 @@
+// |U ∩ M| of a union of balls and a mesh solid against closed forms (a ball in a cube, a ball
+// cut by one face, by six, a cube inside a ball) and against a dense sampling of random clumps
+// crossing an octahedron. Lengths unitless. Thread-safety: each test builds its own values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "geometry/shape/solid_mesh.hpp"
+#include "geometry/shape/union_solid_overlap.hpp"
+#include "test_support.hpp"
+
+using namespace qsphere;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+SolidMesh cube(double a) {  // [−a, a]³
+  PolygonSoup s;
+  for (int i = 0; i < 8; ++i) s.vertices.push_back(a * Eigen::Vector3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+  s.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {1, 3, 7, 5}, {0, 4, 6, 2}};
+  return make_solid_mesh(s, "cube");
+}
+
+SolidMesh octahedron(double a) {  // |x| + |y| + |z| ≤ a
+  PolygonSoup s;
+  s.vertices = {{a, 0, 0}, {-a, 0, 0}, {0, a, 0}, {0, -a, 0}, {0, 0, a}, {0, 0, -a}};
+  for (std::uint32_t x : {0u, 1u})
+    for (std::uint32_t y : {2u, 3u})
+      for (std::uint32_t z : {4u, 5u}) {
+        const double sgn = (x == 0 ? 1 : -1) * (y == 2 ? 1 : -1) * (z == 4 ? 1 : -1);
+        s.faces.push_back(sgn > 0 ? std::vector<std::uint32_t>{x, y, z} : std::vector<std::uint32_t>{x, z, y});
+      }
+  return make_solid_mesh(s, "octahedron");
+}
+
+double ball_volume(double r) { return 4.0 / 3 * kPi * r * r * r; }
+double cap(double r, double h) { return kPi * h * h * (3 * r - h) / 3; }  // height h of a ball of radius r
+
+// The integrals are exact to their budget (1e-10) and rounding; 1e-9 of the unit cube's scale.
+constexpr double kTol = 1e-9;
+
+void expect_overlap(const std::vector<Sphere>& balls, const SolidMesh& m, double common, const char* what) {
+  const UnionSolidOverlap o = union_solid_overlap(balls, m);
+  EXPECT_NEAR(o.common, common, kTol) << what;
+  EXPECT_NEAR(o.union_only, o.union_volume - common, kTol) << what;
+  EXPECT_NEAR(o.solid_only, o.solid_volume - common, kTol) << what;
+  EXPECT_NEAR(o.symmetric_difference, o.union_volume + o.solid_volume - 2 * common, 2 * kTol) << what;
+  EXPECT_LT(o.error, 1e-8) << what;
+}
+
+}  // namespace
+
+TEST(UnionSolidOverlap, ABallAndACubeHaveTheirClosedForms) {
+  const SolidMesh c = cube(1.0);
+  expect_overlap({{{0.1, -0.05, 0.02}, 0.8}}, c, ball_volume(0.8), "a ball inside the cube");
+  expect_overlap({{{0.9, 0, 0}, 0.5}}, c, ball_volume(0.5) - cap(0.5, 0.4), "a ball through the face x = 1");
+  expect_overlap({{{0, 0, 0}, 1.2}}, c, ball_volume(1.2) - 6 * cap(1.2, 0.2), "a ball through all six faces, r < √2");
+  expect_overlap({{{0.1, 0.2, -0.1}, 2.5}}, c, 8.0, "the cube inside a ball");
+  expect_overlap({{{3, 0, 0}, 0.5}}, c, 0.0, "a ball outside");
+  // Centred on a face, an edge, a corner (the circles meet the faces' diagonals and edges, and
+  // corners lie on the spheres' great circles): ½, ¼, ⅛ of the ball.
+  expect_overlap({{{1, 0, 0}, 0.5}}, c, ball_volume(0.5) / 2, "centred on a face");
+  expect_overlap({{{1, 1, 0}, 0.5}}, c, ball_volume(0.5) / 4, "centred on an edge");
+  expect_overlap({{{1, 1, 1}, 0.5}}, c, ball_volume(0.5) / 8, "centred on a corner");
+  expect_overlap({{{0, 0, 0.5}, 0.5}}, c, ball_volume(0.5), "touching the face z = 1 from inside");
+  // Tangencies: r = √2, the six caps' circles touch the cube's edges at their midpoints (and each
+  // other there); r = √3, the sphere passes through the eight corners (the cube inside).
+  const double s2 = std::numbers::sqrt2, s3 = std::numbers::sqrt3;
+  expect_overlap({{{0, 0, 0}, s2}}, c, ball_volume(s2) - 6 * cap(s2, s2 - 1), "caps touching at the edges' midpoints");
+  expect_overlap({{{0, 0, 0}, s3}}, c, 8.0, "the sphere through the corners");
+  // Two balls through the same face, overlapping each other: each ball minus its cap, less the
+  // lens of the two, V = π(4r + d)(2r − d)²/12, which lies inside the cube (it reaches
+  // x = 0.8 + √(r² − d²/4) ≈ 0.994 < 1).
+  const double r = 0.4, d = 0.7;
+  const double lens = kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12;
+  expect_overlap({{{0.8, -d / 2, 0}, r}, {{0.8, d / 2, 0}, r}}, c, 2 * (ball_volume(r) - cap(r, 0.2)) - lens,
+                 "two overlapping balls through one face");
+}
+
+TEST(UnionSolidOverlap, RandomClumpsAcrossAnOctahedronMatchADenseSampling) {
+  // Midpoint sampling on an n³ grid over [−1.2, 1.2]³ (n = 240, h = 0.01): the boundary cells
+  // (area ~12 of ∂U and ∂M over h² ≈ 1.2e5 cells) are each off by at most h³ = 1e-6 at random,
+  // so the error is ~√1.2e5 · 1e-6 / 3 ≈ 1e-4; 1e-3 is ten times that and far below a missing
+  // patch or face piece (≳ 1e-2).
+  const SolidMesh oct = octahedron(1.0);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    std::vector<Sphere> balls;
+    for (std::uint64_t k = 0; k < 6; ++k) {
+      const Eigen::Vector3d x = 0.8 * test::random_direction(seed, k) * std::cbrt(counter_uniform(seed, 5, k));
+      balls.push_back({x, 0.25 + 0.3 * counter_uniform(seed, 6, k)});
+    }
+    const UnionSolidOverlap o = union_solid_overlap(balls, oct);
+    const int n = 240;
+    const double h = 2.4 / n;
+    double common = 0, in_u = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int l = 0; l < n; ++l) {
+          const Eigen::Vector3d x(-1.2 + (i + 0.5) * h, -1.2 + (j + 0.5) * h, -1.2 + (l + 0.5) * h);
+          bool u = false;
+          for (const Sphere& s : balls) u = u || (x - s.centre).squaredNorm() <= s.radius * s.radius;
+          if (!u) continue;
+          in_u += 1;
+          common += x.cwiseAbs().sum() <= 1.0;
+        }
+    common *= h * h * h;
+    in_u *= h * h * h;
+    EXPECT_NEAR(o.solid_volume, 4.0 / 3, 1e-14);
+    EXPECT_NEAR(o.union_volume, in_u, 1e-3) << "seed " << seed;
+    EXPECT_NEAR(o.common, common, 1e-3) << "seed " << seed;
+    EXPECT_GT(o.union_only, 1e-2) << "seed " << seed << ": the clump sticks out";
+    EXPECT_GT(o.common, 1e-2) << "seed " << seed;
+  }
+}
