@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -23,6 +24,94 @@ using smooth_terms::kVolume;
 using smooth_terms::SmoothIntegrand;
 
 namespace {
+
+struct Tri {
+  Eigen::Vector3d a, b, c, nu, lo, hi;
+};
+
+bool boxes_overlap(const Eigen::Vector3d& lo0, const Eigen::Vector3d& hi0, const Eigen::Vector3d& lo1, const Eigen::Vector3d& hi1) {
+  return !((hi0.array() < lo1.array()).any() || (lo0.array() > hi1.array()).any());
+}
+
+// The triangles binned by their bounding boxes in a uniform grid (about one triangle per cell),
+// for the triangles near a box and for inside tests by ray parity. Read-only after building.
+class TriangleGrid {
+ public:
+  TriangleGrid(const std::vector<Tri>& tris, const SolidMesh& m) : tris_(tris), m_(m) {
+    lo_ = Eigen::Vector3d::Constant(INFINITY);
+    hi_ = -lo_;
+    for (const Tri& t : tris) lo_ = lo_.cwiseMin(t.lo), hi_ = hi_.cwiseMax(t.hi);
+    const Eigen::Vector3d ext = (hi_ - lo_).cwiseMax(1e-300);
+    const double cell = std::cbrt(ext.prod() / double(std::max<std::size_t>(1, tris.size())));
+    for (int a = 0; a < 3; ++a) n_[a] = std::clamp(int(std::ceil(ext[a] / std::max(cell, 1e-300))), 1, 128);
+    cells_.assign(std::size_t(n_[0]) * n_[1] * n_[2], {});
+    for (std::uint32_t t = 0; t < tris.size(); ++t) {
+      const auto a = index(tris[t].lo), b = index(tris[t].hi);
+      for (int i = a[0]; i <= b[0]; ++i)
+        for (int j = a[1]; j <= b[1]; ++j)
+          for (int k = a[2]; k <= b[2]; ++k) cells_[flat(i, j, k)].push_back(t);
+    }
+    stamp_.assign(tris.size(), 0);
+  }
+  /// Calls f(t) once for each triangle whose box overlaps [lo, hi]. Not reentrant (a stamp).
+  template <class F>
+  void in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& f) const {
+    if (!boxes_overlap(lo, hi, lo_, hi_)) return;
+    ++epoch_;
+    const auto a = index(lo), b = index(hi);
+    for (int i = a[0]; i <= b[0]; ++i)
+      for (int j = a[1]; j <= b[1]; ++j)
+        for (int k = a[2]; k <= b[2]; ++k)
+          for (std::uint32_t t : cells_[flat(i, j, k)]) {
+            if (stamp_[t] == epoch_) continue;
+            stamp_[t] = epoch_;
+            if (boxes_overlap(lo, hi, tris_[t].lo, tris_[t].hi)) f(t);
+          }
+  }
+  /// Whether p is inside the solid: the parity of a +x ray's crossings, or, when the ray passes
+  /// within rounding of an edge or a vertex, or p lies on a face, the exact winding number.
+  bool inside(const Eigen::Vector3d& p) const {
+    if ((p.array() < lo_.array()).any() || (p.array() > hi_.array()).any()) return false;
+    ++epoch_;
+    const auto a = index(p);
+    int crossings = 0;
+    for (int i = a[0]; i < n_[0]; ++i)
+      for (std::uint32_t t : cells_[flat(i, a[1], a[2])]) {
+        if (stamp_[t] == epoch_) continue;
+        stamp_[t] = epoch_;
+        const Tri& T = tris_[t];
+        if (T.hi.x() < p.x() || T.lo.y() > p.y() || T.hi.y() < p.y() || T.lo.z() > p.z() || T.hi.z() < p.z()) continue;
+        // The ray's crossing of the triangle's plane, then the (y, z) barycentric signs.
+        const double w0 = orient_yz(T.b, T.c, p), w1 = orient_yz(T.c, T.a, p), w2 = orient_yz(T.a, T.b, p);
+        const double scale = 1e-12 * ((T.hi - T.lo).squaredNorm() + 1e-300);
+        if (std::abs(w0) < scale || std::abs(w1) < scale || std::abs(w2) < scale) return inside_solid(m_, p);
+        if ((w0 > 0) != (w1 > 0) || (w1 > 0) != (w2 > 0)) continue;
+        const double x = (w0 * T.a.x() + w1 * T.b.x() + w2 * T.c.x()) / (w0 + w1 + w2);
+        if (std::abs(x - p.x()) < 1e-12 * (std::abs(x) + std::abs(p.x()) + 1e-300)) return inside_solid(m_, p);
+        crossings += x > p.x();
+      }
+    return crossings % 2 == 1;
+  }
+
+ private:
+  static double orient_yz(const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& p) {
+    return (u.y() - p.y()) * (v.z() - p.z()) - (u.z() - p.z()) * (v.y() - p.y());
+  }
+  std::array<int, 3> index(const Eigen::Vector3d& x) const {
+    std::array<int, 3> r;
+    for (int a = 0; a < 3; ++a)
+      r[a] = std::clamp(int(std::floor((x[a] - lo_[a]) / (hi_[a] - lo_[a] + 1e-300) * n_[a])), 0, n_[a] - 1);
+    return r;
+  }
+  std::size_t flat(int i, int j, int k) const { return (std::size_t(i) * n_[1] + j) * n_[2] + k; }
+  const std::vector<Tri>& tris_;
+  const SolidMesh& m_;
+  Eigen::Vector3d lo_, hi_;
+  int n_[3] = {1, 1, 1};
+  std::vector<std::vector<std::uint32_t>> cells_;
+  mutable std::vector<std::uint64_t> stamp_;
+  mutable std::uint64_t epoch_ = 0;
+};
 
 // Whether x (on the plane of triangle a, b, c, unit normal nu) lies in the closed triangle.
 bool in_triangle(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
@@ -99,9 +188,6 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   A.patches = u.faces.patches;
   for (Patch& P : A.patches) P.arcs.clear();
   std::vector<double> cuts;
-  struct Tri {
-    Eigen::Vector3d a, b, c, nu, lo, hi;
-  };
   std::vector<Tri> tris;
   for (const auto& t : mm.triangles) {
     Tri r{mm.vertices[t[0]], mm.vertices[t[1]], mm.vertices[t[2]], {}, {}, {}};
@@ -110,24 +196,25 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
     r.hi = r.a.cwiseMax(r.b).cwiseMax(r.c);
     tris.push_back(r);
   }
+  const TriangleGrid grid(tris, mm);
   // ∂U's crease arcs, cut where they cross a triangle; the pieces inside M kept.
   for (const PatchArc& arc : u.faces.arcs) {
     const Circle3& C = arc.circle;
     cuts.assign({arc.t0, arc.t1});
-    for (const Tri& T : tris) {
-      // The circle's box against the triangle's: no crossing without overlap.
-      const Eigen::Vector3d reach = C.radius * (Eigen::Vector3d::Ones() - C.axis.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
-      if (((C.centre + reach).array() < T.lo.array()).any() || ((C.centre - reach).array() > T.hi.array()).any()) continue;
+    // The circle's box (its reach along each axis is r·√(1 − a_i²)): no crossing without overlap.
+    const Eigen::Vector3d reach = C.radius * (Eigen::Vector3d::Ones() - C.axis.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+    grid.in_box(C.centre - reach, C.centre + reach, [&](std::uint32_t ti) {
+      const Tri& T = tris[ti];
       const std::size_t before = cuts.size();
       arcs::trig_crossings(C.radius * T.nu.dot(C.e1), C.radius * T.nu.dot(C.e2), -T.nu.dot(C.centre - T.a), arc.t0, arc.t1, cuts);
       for (std::size_t i = before; i < cuts.size();)
         if (in_triangle(C.at(cuts[i]), T.a, T.b, T.c, T.nu)) ++i;
         else cuts.erase(cuts.begin() + std::ptrdiff_t(i));
-    }
+    });
     std::sort(cuts.begin(), cuts.end());
     for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
       if (!(cuts[i + 1] > cuts[i])) continue;
-      if (!inside_solid(mm, C.at(0.5 * (cuts[i] + cuts[i + 1])))) continue;
+      if (!grid.inside(C.at(0.5 * (cuts[i] + cuts[i + 1])))) continue;
       PatchArc piece = arc;
       piece.t0 = cuts[i];
       piece.t1 = cuts[i + 1];
@@ -146,11 +233,12 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   for (std::uint32_t k = 0; k < sp.size(); ++k) {
     if (faces_of[k].empty()) continue;
     const Sphere& S = sp[k];
-    for (const Tri& T : tris) {
-      if (((S.centre.array() + S.radius) < T.lo.array()).any() || ((S.centre.array() - S.radius) > T.hi.array()).any()) continue;
+    const Eigen::Vector3d rr = Eigen::Vector3d::Constant(S.radius);
+    grid.in_box(S.centre - rr, S.centre + rr, [&](std::uint32_t ti) {
+      const Tri& T = tris[ti];
       const double h = T.nu.dot(S.centre - T.a);
       const double rho2 = S.radius * S.radius - h * h;
-      if (!(rho2 > 0)) continue;
+      if (!(rho2 > 0)) return;
       const Circle3 C = make_circle(S.centre - h * T.nu, -T.nu, std::sqrt(rho2));
       cons.clear();
       const Eigen::Vector3d P[3] = {T.a, T.b, T.c};
@@ -175,7 +263,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
         A.arcs.push_back(arc);
         A.patches[arc.left].arcs.push_back(idx);
       }
-    }
+    });
   }
   for (Patch& P : A.patches) {
     if (P.state == PatchState::Whole && !P.arcs.empty()) P.state = PatchState::Bounded;
@@ -183,16 +271,21 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
     P.wedge_from = P.wedge_to = 0;  // no arc passes through the new antipole
   }
   decide_antipoles(A, [&](std::uint32_t f, const Eigen::Vector3d& p) { return on_face(surface, u, f, p) && inside_solid(mm, p); });
+  // (decide_antipoles runs its tests in parallel: the exact winding number, not the grid's stamps.)
   const patch::PatchSums curved = patch::integrate_patches(A, mass, tol / (2 * L3));
   // ∂M inside U: (1/3) ∫ x·ν dA = (1/3)(ν·a) |T ∩ U| on each triangle.
   double planar = 0, planar_err = 0;
+  std::vector<std::vector<std::uint32_t>> near_of(tris.size());
+  for (std::uint32_t k = 0; k < sp.size(); ++k) {
+    const Eigen::Vector3d rr = Eigen::Vector3d::Constant(sp[k].radius);
+    grid.in_box(sp[k].centre - rr, sp[k].centre + rr, [&](std::uint32_t ti) { near_of[ti].push_back(k); });
+  }
   std::vector<Sphere> near;
-  for (const Tri& T : tris) {
+  for (std::uint32_t ti = 0; ti < tris.size(); ++ti) {
+    const Tri& T = tris[ti];
+    if (near_of[ti].empty()) continue;
     near.clear();
-    for (const Sphere& S : sp)
-      if (!(((S.centre.array() + S.radius) < T.lo.array()).any() || ((S.centre.array() - S.radius) > T.hi.array()).any()))
-        near.push_back(S);
-    if (near.empty()) continue;
+    for (std::uint32_t k : near_of[ti]) near.push_back(sp[k]);
     const double area = triangle_area_inside_balls(T.a, T.b, T.c, near);
     planar += T.nu.dot(T.a) * area / 3;
     planar_err += 64 * std::numeric_limits<double>::epsilon() * std::abs(T.nu.dot(T.a)) * (T.hi - T.lo).squaredNorm();
