@@ -71,6 +71,16 @@ std::vector<KeptArc> kept_arcs(const std::vector<TrigConstraint>& cons) {
   }
   auto emit = [&](std::size_t a, std::size_t b) {
     const std::size_t e = (b + 1) % n;
+    // A run of pieces of zero length (breakpoints that coincide exactly, two constraints crossing
+    // at one point: a triangle's corner on its circumcircle) is no arc; without this test its end
+    // equals its start and would wrap to a whole circle.
+    bool length = false;
+    for (std::size_t i = a;; i = (i + 1) % n) {
+      const double next = i + 1 < n ? br[i + 1].t : br[0].t + kTwoPi;
+      length = length || next > br[i].t;
+      if (i == b) break;
+    }
+    if (!length) return;
     double t1 = br[e].t;
     if (t1 <= br[a].t) t1 += kTwoPi;
     out.push_back({br[a].t, t1, br[a].id, br[e].id});

@@ -3,6 +3,8 @@
 // median, and the equal-width histogram (edges, empty range, bin lookup, the goal g).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -124,6 +126,36 @@ TEST(ArcClipping, AWholeCircleAndAnEmptyOne) {
   EXPECT_TRUE(arcs::kept_arcs({{1, 0, 2, 0}}).empty());  // cos t ≥ 2 nowhere
   EXPECT_TRUE(arcs::fails_everywhere({1, 0, 2, 0}));
   EXPECT_FALSE(arcs::fails_everywhere({1, 0, 1, 0}));  // a touch at t = 0: within the margin
+}
+
+TEST(ArcClipping, BreakpointsThatCoincideKeepNoWholeCircle) {
+  // A triangle inscribed in the unit circle: the half-planes of its edges cross the circle in
+  // pairs at its corners, so the breakpoints coincide (exactly, where one solve gives the same
+  // double twice) and the circle lies outside the triangle everywhere else. The kept set has no
+  // length; a zero-length kept piece once came out as the whole circle.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> angle(0, kTwoPi);
+  const std::vector<std::array<double, 3>> fixed{{0.0, kTwoPi / 3, 2 * kTwoPi / 3}, {std::numbers::pi / 2, 3.6, 5.8},
+                                                 {0.3, 2.1, 4.0}};
+  std::vector<std::array<double, 3>> corners = fixed;
+  for (int i = 0; i < 200; ++i) {
+    std::array<double, 3> a{angle(rng), angle(rng), angle(rng)};
+    std::sort(a.begin(), a.end());
+    corners.push_back(a);
+  }
+  for (const auto& c : corners) {
+    std::vector<TrigConstraint> cons;
+    for (int e = 0; e < 3; ++e) {
+      const double p = c[e], q = c[(e + 1) % 3];
+      // Inward normal of the chord p → q (counter-clockwise corners): m = ẑ × (q − p).
+      const double px = std::cos(p), py = std::sin(p), dx = std::cos(q) - px, dy = std::sin(q) - py;
+      const double mx = -dy, my = dx;
+      cons.push_back({mx, my, mx * px + my * py, e});  // m·(x − p) ≥ 0 with x = (cos t, sin t)
+    }
+    double length = 0;
+    for (const auto& k : arcs::kept_arcs(cons)) length += k.t1 - k.t0;
+    EXPECT_LT(length, 1e-9) << c[0] << " " << c[1] << " " << c[2];
+  }
 }
 
 // The median of a known distribution: the uniform density on [0, 1] and a triangular one
