@@ -33,7 +33,8 @@ qsphere_test_program(qsphere_dem_tests unit
   dem/test_dem.cpp dem/test_scene.cpp dem/test_realisation_statistics.cpp dem/test_time_step.cpp dem/test_impact_files.cpp)
 qsphere_test_program(qsphere_optimize_tests unit
   optimize/test_optimize.cpp optimize/test_contact_term.cpp optimize/test_single_contact.cpp
-  optimize/test_direction_cells.cpp optimize/test_shape_checkpoint.cpp optimize/test_top_two.cpp)
+  optimize/test_direction_cells.cpp optimize/test_shape_checkpoint.cpp optimize/test_top_two.cpp optimize/test_solid_fit.cpp)
+target_link_libraries(qsphere_optimize_tests PRIVATE qsphere::fit)
 qsphere_test_program(qsphere_study_tests unit
   study/test_study_plan.cpp study/test_study_realisations.cpp study/test_library_api.cpp study/test_study_drivers.cpp)
 qsphere_test_program(qsphere_cli_tests cli cli/test_cli.cpp cli/test_interface.cpp)

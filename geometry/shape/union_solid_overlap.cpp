@@ -13,6 +13,7 @@
 
 #include "geometry/arrangement/circle_constraints.hpp"
 #include "geometry/arrangement/patch_integral.hpp"
+#include "geometry/mesh/mesh_check.hpp"
 #include "geometry/shape/triangle_union_area.hpp"
 #include "geometry/statistics/smooth_integrand.hpp"
 #include "geometry/union/outer_surface.hpp"
@@ -68,6 +69,13 @@ class TriangleGrid {
             if (boxes_overlap(lo, hi, tris_[t].lo, tris_[t].hi)) f(t);
           }
   }
+  /// The distance from p to the surface when below `reach`, else `reach`.
+  double distance_within(const Eigen::Vector3d& p, double reach) const {
+    double d = reach;
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(reach);
+    in_box(p - r, p + r, [&](std::uint32_t t) { d = std::min(d, point_triangle_distance(p, tris_[t].a, tris_[t].b, tris_[t].c)); });
+    return d;
+  }
   /// Whether p is inside the solid: the parity of a +x ray's crossings, or, when the ray passes
   /// within rounding of an edge or a vertex, or p lies on a face, the exact winding number.
   bool inside(const Eigen::Vector3d& p) const {
@@ -121,9 +129,12 @@ bool in_triangle(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen
 
 // The integration pole of a patch whose arcs are `arcs`: the direction among a fixed set (the
 // builder's own, the 26 lattice directions and 8 off-lattice ones) whose pole and antipole lie
-// farthest from every arc's circle (angular distance on the carrier), so that no arc passes
-// through either: meshes and clumps built on axes put arcs through the builder's ±z otherwise.
-Eigen::Vector3d robust_pole(const Patch& P, const std::vector<PatchArc>& all, const std::vector<std::uint32_t>& arcs) {
+// farthest from every arc's circle (angular distance on the carrier) and from the mesh's
+// surface (its distance over the carrier's radius), so that no arc passes through either and
+// their inside tests are not taken on the surface: meshes and clumps built on axes put arcs (and
+// mesh vertices) at the builder's ±z otherwise.
+Eigen::Vector3d robust_pole(const Patch& P, const std::vector<PatchArc>& all, const std::vector<std::uint32_t>& arcs,
+                            const TriangleGrid& grid) {
   std::vector<Eigen::Vector3d> cand{P.pole};
   for (int i = -1; i <= 1; ++i)
     for (int j = -1; j <= 1; ++j)
@@ -137,6 +148,10 @@ Eigen::Vector3d robust_pole(const Patch& P, const std::vector<PatchArc>& all, co
   double best_score = -1;
   for (const Eigen::Vector3d& d : cand) {
     double score = INFINITY;
+    for (const double sgn : {1.0, -1.0}) {
+      const double reach = 0.25 * P.radius;
+      score = std::min(score, grid.distance_within(P.centre + sgn * P.radius * d, reach) / P.radius);
+    }
     for (std::uint32_t ai : arcs) {
       const Circle3& C = all[ai].circle;
       const Eigen::Vector3d w = C.centre - P.centre;
@@ -267,7 +282,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   }
   for (Patch& P : A.patches) {
     if (P.state == PatchState::Whole && !P.arcs.empty()) P.state = PatchState::Bounded;
-    P.pole = robust_pole(P, A.arcs, P.arcs);
+    P.pole = robust_pole(P, A.arcs, P.arcs, grid);
     P.wedge_from = P.wedge_to = 0;  // no arc passes through the new antipole
   }
   decide_antipoles(A, [&](std::uint32_t f, const Eigen::Vector3d& p) { return on_face(surface, u, f, p) && inside_solid(mm, p); });

@@ -8,6 +8,7 @@
 
 #include "geometry/shape/solid_mesh.hpp"
 #include "geometry/shape/union_solid_overlap.hpp"
+#include "test_meshes.hpp"
 #include "test_support.hpp"
 
 using namespace qsphere;
@@ -69,6 +70,10 @@ TEST(UnionSolidOverlap, ABallAndACubeHaveTheirClosedForms) {
   const double s2 = std::numbers::sqrt2, s3 = std::numbers::sqrt3;
   expect_overlap({{{0, 0, 0}, s2}}, c, ball_volume(s2) - 6 * cap(s2, s2 - 1), "caps touching at the edges' midpoints");
   expect_overlap({{{0, 0, 0}, s3}}, c, 8.0, "the sphere through the corners");
+  // A sphere through every vertex of a polyhedron (an icosphere, with vertices at ±x, ±y, ±z,
+  // where the integration's default poles lie): the solid inside the ball.
+  const SolidMesh ico = make_solid_mesh(test::icosphere_soup(2), "icosphere");
+  expect_overlap({{{0, 0, 0}, 1.0}}, ico, solid_mass_properties(ico).volume, "a sphere through every vertex");
   // Two balls through the same face, overlapping each other: each ball minus its cap, less the
   // lens of the two, V = π(4r + d)(2r − d)²/12, which lies inside the cube (it reaches
   // x = 0.8 + √(r² − d²/4) ≈ 0.994 < 1).

@@ -1,0 +1,223 @@
+// Balls fitted to a mesh solid: greedy inscribed balls, refined on the exact symmetric
+// difference; counts grown to a target. The mesh's unit and frame. Thread-safety: see header.
+#include "optimize/solid_fit.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "geometry/base/error.hpp"
+#include "geometry/mesh/mesh_check.hpp"
+#include "optimize/heuristic_random.hpp"
+
+namespace qsphere::optimize {
+
+namespace {
+
+// The balls as a block problem: block k = (x, y, z, r) of ball k, the goal |U △ M| / |M|.
+class FitProblem final : public BlockProblem {
+ public:
+  FitProblem(const SolidMesh& m, double volume, std::vector<Sphere> balls, const Eigen::Vector3d& lo,
+             const Eigen::Vector3d& hi, double r_min, double r_max)
+      : m_(m), volume_(volume), balls_(std::move(balls)) {
+    for (std::size_t k = 0; k < balls_.size(); ++k) {
+      blocks_.push_back({4 * k, 4 * k + 1, 4 * k + 2, 4 * k + 3});
+      for (int c = 0; c < 3; ++c) lo_.push_back(lo[c]), hi_.push_back(hi[c]);
+      lo_.push_back(r_min);
+      hi_.push_back(r_max);
+    }
+    goal_ = goal_of(balls_);
+  }
+  std::size_t dimension() const override { return 4 * balls_.size(); }
+  std::size_t blocks() const override { return blocks_.size(); }
+  std::span<const std::size_t> block(std::size_t b) const override { return blocks_[b]; }
+  double lower(std::size_t i) const override { return lo_[i]; }
+  double upper(std::size_t i) const override { return hi_[i]; }
+  std::vector<double> point() const override {
+    std::vector<double> x;
+    for (const Sphere& s : balls_) x.insert(x.end(), {s.centre.x(), s.centre.y(), s.centre.z(), s.radius});
+    return x;
+  }
+  double value() const override { return goal_; }
+  std::optional<double> propose(std::size_t b, std::span<const double> v) override {
+    trial_ = balls_;
+    trial_[b] = {Eigen::Vector3d(v[0], v[1], v[2]), v[3]};
+    trial_goal_ = goal_of(trial_);
+    return trial_goal_;
+  }
+  void accept() override {
+    balls_.swap(trial_);
+    goal_ = trial_goal_;
+  }
+  bool set_point(std::span<const double> x) override {
+    for (std::size_t k = 0; k < balls_.size(); ++k) balls_[k] = {Eigen::Vector3d(x[4 * k], x[4 * k + 1], x[4 * k + 2]), x[4 * k + 3]};
+    goal_ = goal_of(balls_);
+    return true;
+  }
+  const std::vector<Sphere>& balls() const { return balls_; }
+
+ private:
+  double goal_of(const std::vector<Sphere>& b) const {
+    // The integrator's budget: 1e-9 of |M|, far below any difference the search compares.
+    return union_solid_overlap(b, m_, 1e-9 * volume_).symmetric_difference / volume_;
+  }
+  const SolidMesh& m_;
+  double volume_;
+  std::vector<Sphere> balls_, trial_;
+  std::vector<std::vector<std::size_t>> blocks_;
+  std::vector<double> lo_, hi_;
+  double goal_ = 0, trial_goal_ = 0;
+};
+
+// Interior candidates: grid points inside M with their inscribed radius.
+struct Candidates {
+  std::vector<Sphere> balls;
+  double spacing = 0;
+};
+
+Candidates interior_candidates(const SolidMesh& m, double volume, std::size_t count) {
+  Eigen::Vector3d lo = m.vertices[0], hi = m.vertices[0];
+  for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  Candidates c;
+  c.spacing = std::cbrt(volume / double(std::max<std::size_t>(1, count)));
+  const Eigen::Vector3d ext = hi - lo;
+  int n[3];
+  for (int a = 0; a < 3; ++a) n[a] = std::max(1, int(std::floor(ext[a] / c.spacing)));
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < n[0]; ++i)
+    for (int j = 0; j < n[1]; ++j)
+      for (int k = 0; k < n[2]; ++k)
+        pts.push_back(lo + Eigen::Vector3d((i + 0.5) * ext.x() / n[0], (j + 0.5) * ext.y() / n[1], (k + 0.5) * ext.z() / n[2]));
+  std::vector<double> r(pts.size(), -1.0);
+  tbb::parallel_for(std::size_t(0), pts.size(), [&](std::size_t i) {
+    if (inside_solid(m, pts[i])) r[i] = distance_to_surface(m, pts[i]);
+  });
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (r[i] > 0) c.balls.push_back({pts[i], r[i]});
+  return c;
+}
+
+// Lazy greedy cover of the candidates: the next ball is the candidate covering the most
+// candidates not yet covered by `placed` or earlier picks (ties: the larger ball, then the lower index).
+class GreedyCover {
+ public:
+  explicit GreedyCover(const Candidates& c) : c_(c), covered_(c.balls.size(), 0) {
+    const auto& b = c.balls;
+    members_.resize(b.size());
+    tbb::parallel_for(std::size_t(0), b.size(), [&](std::size_t i) {
+      for (std::uint32_t j = 0; j < b.size(); ++j)
+        if ((b[j].centre - b[i].centre).squaredNorm() <= b[i].radius * b[i].radius) members_[i].push_back(j);
+    });
+    for (std::uint32_t i = 0; i < b.size(); ++i) heap_.push({members_[i].size(), b[i].radius, i});
+  }
+  /// Marks the candidates inside any of `balls` covered.
+  void cover(const std::vector<Sphere>& balls) {
+    for (std::size_t j = 0; j < c_.balls.size(); ++j)
+      for (const Sphere& s : balls)
+        if ((c_.balls[j].centre - s.centre).squaredNorm() <= s.radius * s.radius) covered_[j] = 1;
+  }
+  /// The next ball, or nullopt when every candidate is covered.
+  std::optional<Sphere> next() {
+    while (!heap_.empty()) {
+      Entry e = heap_.top();
+      heap_.pop();
+      std::size_t gain = 0;
+      for (std::uint32_t j : members_[e.i]) gain += !covered_[j];
+      if (gain == 0) continue;
+      if (gain < e.gain) {  // stale: re-queue with its current gain
+        e.gain = gain;
+        heap_.push(e);
+        continue;
+      }
+      for (std::uint32_t j : members_[e.i]) covered_[j] = 1;
+      return c_.balls[e.i];
+    }
+    return std::nullopt;
+  }
+
+ private:
+  struct Entry {
+    std::size_t gain;
+    double radius;
+    std::uint32_t i;
+    bool operator<(const Entry& o) const {
+      if (gain != o.gain) return gain < o.gain;
+      if (radius != o.radius) return radius < o.radius;
+      return i > o.i;
+    }
+  };
+  const Candidates& c_;
+  std::vector<std::vector<std::uint32_t>> members_;
+  std::vector<char> covered_;
+  std::priority_queue<Entry> heap_;
+};
+
+}  // namespace
+
+double distance_to_surface(const SolidMesh& m, const Eigen::Vector3d& p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& t : m.triangles) d = std::min(d, point_triangle_distance(p, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]));
+  return d;
+}
+
+SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
+  require(o.n > 0 || o.target > 0, "SolidFitOptions", "n", "give a sphere count or a target");
+  require(o.target >= 0 && o.target < 2, "SolidFitOptions", "target", "must be in [0, 2) (|U △ M| / |M|)");
+  require(o.evals_per_n > 0 || o.seconds_per_n > 0, "SolidFitOptions", "evals_per_n", "give an evaluation or a time budget");
+  require(o.candidates >= 8, "SolidFitOptions", "candidates", "must be at least 8");
+  require(o.max_n >= 1, "SolidFitOptions", "max_n", "must be at least 1");
+  const SolidMassProperties mp = solid_mass_properties(m);
+  Eigen::Vector3d lo = m.vertices[0], hi = m.vertices[0];
+  for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const Candidates cand = interior_candidates(m, mp.volume, o.candidates);
+  if (cand.balls.empty())
+    throw InputError("SolidFitOptions", "candidates", "no point of a grid of " + std::to_string(o.candidates) +
+                                                          " candidates lies inside the solid: use more candidates");
+  GreedyCover greedy(cand);
+  // Centres may leave the solid's box by a tenth; radii from a tenth of the grid spacing to the
+  // box's half-diagonal.
+  const Eigen::Vector3d pad = 0.1 * (hi - lo);
+  const double r_min = 0.1 * cand.spacing, r_max = 0.5 * (hi - lo).norm();
+  SolidFitResult out;
+  std::vector<Sphere> balls;
+  const std::size_t first = o.n > 0 ? o.n : 1, last = o.n > 0 ? o.n : o.max_n;
+  for (std::size_t n = first; n <= last; ++n) {
+    greedy.cover(balls);
+    while (balls.size() < n) {
+      const std::optional<Sphere> s = greedy.next();
+      if (!s) break;
+      balls.push_back(*s);
+    }
+    while (balls.size() < n) balls.push_back(cand.balls[balls.size() % cand.balls.size()]);  // more balls than candidates
+    FitProblem problem(m, mp.volume, balls, lo - pad, hi + pad, r_min, r_max);
+    HroOptions ho;
+    ho.seed = o.seed + 1000003 * n;
+    ho.max_evals = o.evals_per_n ? o.evals_per_n : std::numeric_limits<std::uint64_t>::max();
+    ho.max_seconds = o.seconds_per_n;
+    ho.initial_step = 0.02;
+    ho.shared_step_period = 0;
+    ho.target = o.n > 0 && o.target > 0 ? o.target : -INFINITY;
+    ho.stop = o.stop;
+    const HroResult r = heuristic_random_optimize(problem, ho);
+    balls = problem.balls();
+    out.curve.push_back({n, r.state.goal, r.state.evals});
+    if (r.stop_reason == "interrupted") {
+      out.stop_reason = "interrupted";
+      break;
+    }
+    if (o.target > 0 && r.state.goal <= o.target) {
+      out.stop_reason = "target";
+      break;
+    }
+    out.stop_reason = o.n > 0 ? "n" : "max_n";
+  }
+  out.spheres = balls;
+  out.overlap = union_solid_overlap(balls, m, 1e-10 * mp.volume);
+  return out;
+}
+
+}  // namespace qsphere::optimize

@@ -1,0 +1,91 @@
+// Balls fitted to mesh solids: one ball to a sphere's mesh does at least as well as the sphere
+// itself, growing to a target stops at the first count that reaches it with the whole curve, the
+// same options give the same balls, and options that cannot run are refused. The mesh's unit.
+// Thread-safety: each test builds its own values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geometry/base/error.hpp"
+#include "geometry/shape/union_solid_overlap.hpp"
+#include "optimize/solid_fit.hpp"
+#include "test_meshes.hpp"
+
+using namespace qsphere;
+
+namespace {
+
+SolidMesh icosphere(int level, double ax = 1, double ay = 1, double az = 1) {
+  return make_solid_mesh(test::icosphere_soup(level, ax, ay, az), "icosphere");
+}
+
+}  // namespace
+
+TEST(SolidFit, OneBallFitsASpheresMeshAtLeastAsWellAsTheSphere) {
+  // The mesh (320 triangles) lies inside the unit sphere: the unit ball's error is the faceting's,
+  // |B \ M| / |M|; the fitted ball must do at least as well (it can shrink to split the error).
+  const SolidMesh m = icosphere(2);
+  const double sphere_error = union_solid_overlap(std::vector<Sphere>{{{0, 0, 0}, 1.0}}, m).symmetric_difference /
+                              solid_mass_properties(m).volume;
+  optimize::SolidFitOptions o;
+  o.n = 1;
+  o.evals_per_n = 300;
+  o.candidates = 500;
+  const optimize::SolidFitResult r = optimize::fit_solid(m, o);
+  ASSERT_EQ(r.spheres.size(), 1u);
+  const double err = r.overlap.symmetric_difference / r.overlap.solid_volume;
+  EXPECT_LE(err, sphere_error) << "fitted " << err << ", the circumscribed ball " << sphere_error;
+  EXPECT_LT(r.spheres[0].centre.norm(), 0.02);
+  EXPECT_NEAR(r.spheres[0].radius, 0.98, 0.03);
+  EXPECT_EQ(r.stop_reason, "n");
+  EXPECT_NEAR(r.curve.back().symmetric_difference, err, 1e-8) << "the curve's last point is the result";
+}
+
+TEST(SolidFit, GrowingStopsAtTheFirstCountThatReachesTheTarget) {
+  const SolidMesh m = icosphere(2, 2, 1, 1);  // an ellipsoid 2 : 1 : 1
+  optimize::SolidFitOptions o;
+  o.target = 0.08;
+  o.evals_per_n = 200;
+  o.candidates = 800;
+  const optimize::SolidFitResult r = optimize::fit_solid(m, o);
+  ASSERT_FALSE(r.curve.empty());
+  EXPECT_EQ(r.stop_reason, "target");
+  EXPECT_LE(r.curve.back().symmetric_difference, o.target);
+  for (std::size_t i = 0; i < r.curve.size(); ++i) {
+    EXPECT_EQ(r.curve[i].n, i + 1) << "counts from 1, one at a time";
+    if (i + 1 < r.curve.size()) {
+      EXPECT_GT(r.curve[i].symmetric_difference, o.target);
+    }
+  }
+  EXPECT_EQ(r.spheres.size(), r.curve.back().n);
+  EXPECT_GT(r.curve.size(), 1u) << "one ball cannot fit a 2 : 1 : 1 ellipsoid to 8 %";
+}
+
+TEST(SolidFit, TheSameOptionsGiveTheSameBalls) {
+  const SolidMesh m = icosphere(2, 2, 1, 1);
+  optimize::SolidFitOptions o;
+  o.n = 3;
+  o.evals_per_n = 150;
+  o.candidates = 400;
+  const auto a = optimize::fit_solid(m, o), b = optimize::fit_solid(m, o);
+  ASSERT_EQ(a.spheres.size(), b.spheres.size());
+  for (std::size_t k = 0; k < a.spheres.size(); ++k) {
+    EXPECT_EQ(a.spheres[k].centre, b.spheres[k].centre);
+    EXPECT_EQ(a.spheres[k].radius, b.spheres[k].radius);
+  }
+  o.seed = 2;
+  const auto c = optimize::fit_solid(m, o);
+  EXPECT_NE(c.spheres[0].centre, a.spheres[0].centre) << "the seed is used";
+}
+
+TEST(SolidFit, OptionsThatCannotRunAreRefused) {
+  const SolidMesh m = icosphere(1);
+  optimize::SolidFitOptions o;
+  EXPECT_THROW(optimize::fit_solid(m, o), InputError) << "neither a count nor a target";
+  o.n = 2;
+  o.evals_per_n = 0;
+  EXPECT_THROW(optimize::fit_solid(m, o), InputError) << "no budget";
+  o.evals_per_n = 10;
+  o.target = 3;
+  EXPECT_THROW(optimize::fit_solid(m, o), InputError) << "a target beyond 2";
+}
