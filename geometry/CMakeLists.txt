@@ -54,7 +54,7 @@ qsphere_room(export OPT -O1 SOURCES clump_export.cpp render.cpp
   PUBLIC qsphere_statistics PRIVATE embree PkgConfig::stb)
 # Real shapes (the solids `fit` starts from: other tools' mesh files). Not part of qsphere::geometry
 # until a command uses it, so the program's cold build does not compile it.
-qsphere_room(shape OPT -O1 SOURCES solid_mesh.cpp mesh_reader.cpp triangle_union_area.cpp union_solid_overlap.cpp
+qsphere_room(shape OPT -O3 SOURCES solid_mesh.cpp mesh_reader.cpp triangle_union_area.cpp union_solid_overlap.cpp
   PUBLIC qsphere_mesh)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
 # file (-Wsubobject-linkage); it compiles alone.

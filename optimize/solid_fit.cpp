@@ -21,9 +21,9 @@ namespace {
 // The balls as a block problem: block k = (x, y, z, r) of ball k, the goal |U △ M| / |M|.
 class FitProblem final : public BlockProblem {
  public:
-  FitProblem(const SolidMesh& m, double volume, std::vector<Sphere> balls, const Eigen::Vector3d& lo,
-             const Eigen::Vector3d& hi, double r_min, double r_max)
-      : m_(m), volume_(volume), balls_(std::move(balls)) {
+  FitProblem(const SolidOverlapper& overlap, std::vector<Sphere> balls, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+             double r_min, double r_max)
+      : overlap_(overlap), volume_(overlap.solid_volume()), balls_(std::move(balls)) {
     for (std::size_t k = 0; k < balls_.size(); ++k) {
       blocks_.push_back({4 * k, 4 * k + 1, 4 * k + 2, 4 * k + 3});
       for (int c = 0; c < 3; ++c) lo_.push_back(lo[c]), hi_.push_back(hi[c]);
@@ -63,9 +63,9 @@ class FitProblem final : public BlockProblem {
  private:
   double goal_of(const std::vector<Sphere>& b) const {
     // The integrator's budget: 1e-9 of |M|, far below any difference the search compares.
-    return union_solid_overlap(b, m_, 1e-9 * volume_).symmetric_difference / volume_;
+    return overlap_(b, 1e-9 * volume_).symmetric_difference / volume_;
   }
-  const SolidMesh& m_;
+  const SolidOverlapper& overlap_;
   double volume_;
   std::vector<Sphere> balls_, trial_;
   std::vector<std::vector<std::size_t>> blocks_;
@@ -178,6 +178,7 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
     throw InputError("SolidFitOptions", "candidates", "no point of a grid of " + std::to_string(o.candidates) +
                                                           " candidates lies inside the solid: use more candidates");
   GreedyCover greedy(cand);
+  const SolidOverlapper overlap(m);
   // Centres may leave the solid's box by a tenth; radii from a tenth of the grid spacing to the
   // box's half-diagonal.
   const Eigen::Vector3d pad = 0.1 * (hi - lo);
@@ -193,7 +194,7 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
       balls.push_back(*s);
     }
     while (balls.size() < n) balls.push_back(cand.balls[balls.size() % cand.balls.size()]);  // more balls than candidates
-    FitProblem problem(m, mp.volume, balls, lo - pad, hi + pad, r_min, r_max);
+    FitProblem problem(overlap, balls, lo - pad, hi + pad, r_min, r_max);
     HroOptions ho;
     ho.seed = o.seed + 1000003 * n;
     ho.max_evals = o.evals_per_n ? o.evals_per_n : std::numeric_limits<std::uint64_t>::max();
@@ -216,7 +217,7 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
     out.stop_reason = o.n > 0 ? "n" : "max_n";
   }
   out.spheres = balls;
-  out.overlap = union_solid_overlap(balls, m, 1e-10 * mp.volume);
+  out.overlap = overlap(balls, 1e-10 * mp.volume);
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -24,7 +25,8 @@ namespace qsphere {
 using smooth_terms::kVolume;
 using smooth_terms::SmoothIntegrand;
 
-namespace {
+// Named, not anonymous: SolidOverlapper::Impl holds these types (GCC's -Wsubobject-linkage).
+namespace solid_overlap_detail {
 
 struct Tri {
   Eigen::Vector3d a, b, c, nu, lo, hi;
@@ -35,7 +37,13 @@ bool boxes_overlap(const Eigen::Vector3d& lo0, const Eigen::Vector3d& hi0, const
 }
 
 // The triangles binned by their bounding boxes in a uniform grid (about one triangle per cell),
-// for the triangles near a box and for inside tests by ray parity. Read-only after building.
+// for the triangles near a box and for inside tests by ray parity. Read-only after building; each
+// caller brings its own Visit (the stamps that report each triangle once).
+struct Visit {
+  std::vector<std::uint64_t> stamp;
+  std::uint64_t epoch = 0;
+};
+
 class TriangleGrid {
  public:
   TriangleGrid(const std::vector<Tri>& tris, const SolidMesh& m) : tris_(tris), m_(m) {
@@ -52,41 +60,41 @@ class TriangleGrid {
         for (int j = a[1]; j <= b[1]; ++j)
           for (int k = a[2]; k <= b[2]; ++k) cells_[flat(i, j, k)].push_back(t);
     }
-    stamp_.assign(tris.size(), 0);
   }
+  Visit visit() const { return {std::vector<std::uint64_t>(tris_.size(), 0), 0}; }
   /// Calls f(t) once for each triangle whose box overlaps [lo, hi]. Not reentrant (a stamp).
   template <class F>
-  void in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& f) const {
+  void in_box(Visit& v, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& f) const {
     if (!boxes_overlap(lo, hi, lo_, hi_)) return;
-    ++epoch_;
+    const std::uint64_t epoch = ++v.epoch;
     const auto a = index(lo), b = index(hi);
     for (int i = a[0]; i <= b[0]; ++i)
       for (int j = a[1]; j <= b[1]; ++j)
         for (int k = a[2]; k <= b[2]; ++k)
           for (std::uint32_t t : cells_[flat(i, j, k)]) {
-            if (stamp_[t] == epoch_) continue;
-            stamp_[t] = epoch_;
+            if (v.stamp[t] == epoch) continue;
+            v.stamp[t] = epoch;
             if (boxes_overlap(lo, hi, tris_[t].lo, tris_[t].hi)) f(t);
           }
   }
   /// The distance from p to the surface when below `reach`, else `reach`.
-  double distance_within(const Eigen::Vector3d& p, double reach) const {
+  double distance_within(Visit& v, const Eigen::Vector3d& p, double reach) const {
     double d = reach;
     const Eigen::Vector3d r = Eigen::Vector3d::Constant(reach);
-    in_box(p - r, p + r, [&](std::uint32_t t) { d = std::min(d, point_triangle_distance(p, tris_[t].a, tris_[t].b, tris_[t].c)); });
+    in_box(v, p - r, p + r, [&](std::uint32_t t) { d = std::min(d, point_triangle_distance(p, tris_[t].a, tris_[t].b, tris_[t].c)); });
     return d;
   }
   /// Whether p is inside the solid: the parity of a +x ray's crossings, or, when the ray passes
   /// within rounding of an edge or a vertex, or p lies on a face, the exact winding number.
-  bool inside(const Eigen::Vector3d& p) const {
+  bool inside(Visit& v, const Eigen::Vector3d& p) const {
     if ((p.array() < lo_.array()).any() || (p.array() > hi_.array()).any()) return false;
-    ++epoch_;
+    const std::uint64_t epoch = ++v.epoch;
     const auto a = index(p);
     int crossings = 0;
     for (int i = a[0]; i < n_[0]; ++i)
       for (std::uint32_t t : cells_[flat(i, a[1], a[2])]) {
-        if (stamp_[t] == epoch_) continue;
-        stamp_[t] = epoch_;
+        if (v.stamp[t] == epoch) continue;
+        v.stamp[t] = epoch;
         const Tri& T = tris_[t];
         if (T.hi.x() < p.x() || T.lo.y() > p.y() || T.hi.y() < p.y() || T.lo.z() > p.z() || T.hi.z() < p.z()) continue;
         // The ray's crossing of the triangle's plane, then the (y, z) barycentric signs.
@@ -117,8 +125,6 @@ class TriangleGrid {
   Eigen::Vector3d lo_, hi_;
   int n_[3] = {1, 1, 1};
   std::vector<std::vector<std::uint32_t>> cells_;
-  mutable std::vector<std::uint64_t> stamp_;
-  mutable std::uint64_t epoch_ = 0;
 };
 
 // Whether x (on the plane of triangle a, b, c, unit normal nu) lies in the closed triangle.
@@ -133,24 +139,36 @@ bool in_triangle(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen
 // surface (its distance over the carrier's radius), so that no arc passes through either and
 // their inside tests are not taken on the surface: meshes and clumps built on axes put arcs (and
 // mesh vertices) at the builder's ±z otherwise.
+// Candidates: the off-lattice ones first (structured inputs rarely align with them), the first
+// whose clearance reaches kClear taken at once; else the best.
+const std::vector<Eigen::Vector3d>& pole_candidates() {
+  static const std::vector<Eigen::Vector3d> cand = [] {
+    std::vector<Eigen::Vector3d> c;
+    const double g = (1 + std::sqrt(5.0)) / 2;
+    for (int sx : {-1, 1})
+      for (int sy : {-1, 1})
+        for (int sz : {-1, 1}) c.push_back(Eigen::Vector3d(sx * 1.0, sy * g, sz * g * g).normalized());
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j)
+        for (int k = -1; k <= 1; ++k)
+          if (i || j || k) c.push_back(Eigen::Vector3d(i, j, k).normalized());
+    return c;
+  }();
+  return cand;
+}
+constexpr double kClear = 0.05;  // rad from every arc, and 0.05 of the radius from the surface
+
 Eigen::Vector3d robust_pole(const Patch& P, const std::vector<PatchArc>& all, const std::vector<std::uint32_t>& arcs,
-                            const TriangleGrid& grid) {
+                            const TriangleGrid& grid, Visit& visit) {
   std::vector<Eigen::Vector3d> cand{P.pole};
-  for (int i = -1; i <= 1; ++i)
-    for (int j = -1; j <= 1; ++j)
-      for (int k = -1; k <= 1; ++k)
-        if (i || j || k) cand.push_back(Eigen::Vector3d(i, j, k).normalized());
-  const double g = (1 + std::sqrt(5.0)) / 2;
-  for (int sx : {-1, 1})
-    for (int sy : {-1, 1})
-      for (int sz : {-1, 1}) cand.push_back(Eigen::Vector3d(sx * 1.0, sy * g, sz * g * g).normalized());
+  cand.insert(cand.end(), pole_candidates().begin(), pole_candidates().end());
   Eigen::Vector3d best = P.pole;
   double best_score = -1;
   for (const Eigen::Vector3d& d : cand) {
     double score = INFINITY;
     for (const double sgn : {1.0, -1.0}) {
       const double reach = 0.25 * P.radius;
-      score = std::min(score, grid.distance_within(P.centre + sgn * P.radius * d, reach) / P.radius);
+      score = std::min(score, grid.distance_within(visit, P.centre + sgn * P.radius * d, reach) / P.radius);
     }
     for (std::uint32_t ai : arcs) {
       const Circle3& C = all[ai].circle;
@@ -161,34 +179,69 @@ Eigen::Vector3d robust_pole(const Patch& P, const std::vector<PatchArc>& all, co
         score = std::min(score, std::abs(std::acos(std::clamp(c, -1.0, 1.0)) - alpha));
     }
     if (score > best_score + 1e-12) best_score = score, best = d;
+    if (best_score >= kClear) break;
   }
   return best;
 }
 
-}  // namespace
+}  // namespace solid_overlap_detail
+
+using namespace solid_overlap_detail;
+
+struct SolidOverlapper::Impl {
+  SolidMesh mesh;  // in the frame (x − mid) / L
+  Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+  double L = 1, volume = 0, volume_error = 0;
+  std::vector<Tri> tris;
+  std::unique_ptr<TriangleGrid> grid;
+};
+
+SolidOverlapper::SolidOverlapper(const SolidMesh& m) : impl_(std::make_unique<Impl>()) {
+  Impl& I = *impl_;
+  const SolidMassProperties mp = solid_mass_properties(m);
+  I.volume = mp.volume;
+  I.volume_error = mp.volume_error;
+  // The union builders work near a unit ball: the mesh's box centre and half-diagonal are the frame.
+  Eigen::Vector3d lo = m.vertices.empty() ? Eigen::Vector3d::Zero() : m.vertices[0], hi = lo;
+  for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  I.mid = 0.5 * (lo + hi);
+  I.L = std::max(0.5 * (hi - lo).norm(), 1e-300);
+  I.mesh = m;
+  for (auto& v : I.mesh.vertices) v = (v - I.mid) / I.L;
+  for (const auto& t : I.mesh.triangles) {
+    Tri r{I.mesh.vertices[t[0]], I.mesh.vertices[t[1]], I.mesh.vertices[t[2]], {}, {}, {}};
+    r.nu = (r.b - r.a).cross(r.c - r.a).normalized();
+    r.lo = r.a.cwiseMin(r.b).cwiseMin(r.c);
+    r.hi = r.a.cwiseMax(r.b).cwiseMax(r.c);
+    I.tris.push_back(r);
+  }
+  I.grid = std::make_unique<TriangleGrid>(I.tris, I.mesh);
+}
+
+SolidOverlapper::~SolidOverlapper() = default;
+
+double SolidOverlapper::solid_volume() const { return impl_->volume; }
 
 UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const SolidMesh& m, double tol) {
+  return SolidOverlapper(m)(balls, tol);
+}
+
+UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, double tol) const {
+  const Impl& I = *impl_;
   UnionSolidOverlap out;
-  out.solid_volume = solid_mass_properties(m).volume;
+  out.solid_volume = I.volume;
   if (balls.empty()) {
     out.solid_only = out.symmetric_difference = out.solid_volume;
     return out;
   }
-  // The union builders work in a unit ball: centre on the balls' box, scale by their reach.
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  for (const Sphere& s : balls) {
-    lo = lo.cwiseMin(s.centre - Eigen::Vector3d::Constant(s.radius));
-    hi = hi.cwiseMax(s.centre + Eigen::Vector3d::Constant(s.radius));
-  }
-  const Eigen::Vector3d mid = 0.5 * (lo + hi);
-  double L = 0;
-  for (const Sphere& s : balls) L = std::max(L, (s.centre - mid).norm() + s.radius);
+  const double L = I.L, L3 = L * L * L;
   Particle q;
-  q.enveloping_radius = 1;
-  for (const Sphere& s : balls) q.spheres.push_back({(s.centre - mid) / L, s.radius / L});
-  SolidMesh mm = m;
-  for (auto& v : mm.vertices) v = (v - mid) / L;
-  const double L3 = L * L * L;
+  double reach = 0;
+  for (const Sphere& s : balls) {
+    q.spheres.push_back({(s.centre - I.mid) / L, s.radius / L});
+    reach = std::max(reach, q.spheres.back().centre.norm() + q.spheres.back().radius);
+  }
+  q.enveloping_radius = std::max(1.0, reach);
 
   const OuterSurface surface = union_surface(q);
   const UnionFaces u = union_faces(surface);
@@ -203,22 +256,17 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   A.patches = u.faces.patches;
   for (Patch& P : A.patches) P.arcs.clear();
   std::vector<double> cuts;
-  std::vector<Tri> tris;
-  for (const auto& t : mm.triangles) {
-    Tri r{mm.vertices[t[0]], mm.vertices[t[1]], mm.vertices[t[2]], {}, {}, {}};
-    r.nu = (r.b - r.a).cross(r.c - r.a).normalized();
-    r.lo = r.a.cwiseMin(r.b).cwiseMin(r.c);
-    r.hi = r.a.cwiseMax(r.b).cwiseMax(r.c);
-    tris.push_back(r);
-  }
-  const TriangleGrid grid(tris, mm);
+  const std::vector<Tri>& tris = I.tris;
+  const TriangleGrid& grid = *I.grid;
+  const SolidMesh& mm = I.mesh;
+  Visit visit = grid.visit();
   // ∂U's crease arcs, cut where they cross a triangle; the pieces inside M kept.
   for (const PatchArc& arc : u.faces.arcs) {
     const Circle3& C = arc.circle;
     cuts.assign({arc.t0, arc.t1});
     // The circle's box (its reach along each axis is r·√(1 − a_i²)): no crossing without overlap.
     const Eigen::Vector3d reach = C.radius * (Eigen::Vector3d::Ones() - C.axis.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
-    grid.in_box(C.centre - reach, C.centre + reach, [&](std::uint32_t ti) {
+    grid.in_box(visit, C.centre - reach, C.centre + reach, [&](std::uint32_t ti) {
       const Tri& T = tris[ti];
       const std::size_t before = cuts.size();
       arcs::trig_crossings(C.radius * T.nu.dot(C.e1), C.radius * T.nu.dot(C.e2), -T.nu.dot(C.centre - T.a), arc.t0, arc.t1, cuts);
@@ -229,7 +277,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
     std::sort(cuts.begin(), cuts.end());
     for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
       if (!(cuts[i + 1] > cuts[i])) continue;
-      if (!grid.inside(C.at(0.5 * (cuts[i] + cuts[i + 1])))) continue;
+      if (!grid.inside(visit, C.at(0.5 * (cuts[i] + cuts[i + 1])))) continue;
       PatchArc piece = arc;
       piece.t0 = cuts[i];
       piece.t1 = cuts[i + 1];
@@ -249,7 +297,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
     if (faces_of[k].empty()) continue;
     const Sphere& S = sp[k];
     const Eigen::Vector3d rr = Eigen::Vector3d::Constant(S.radius);
-    grid.in_box(S.centre - rr, S.centre + rr, [&](std::uint32_t ti) {
+    grid.in_box(visit, S.centre - rr, S.centre + rr, [&](std::uint32_t ti) {
       const Tri& T = tris[ti];
       const double h = T.nu.dot(S.centre - T.a);
       const double rho2 = S.radius * S.radius - h * h;
@@ -282,7 +330,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   }
   for (Patch& P : A.patches) {
     if (P.state == PatchState::Whole && !P.arcs.empty()) P.state = PatchState::Bounded;
-    P.pole = robust_pole(P, A.arcs, P.arcs, grid);
+    P.pole = robust_pole(P, A.arcs, P.arcs, grid, visit);
     P.wedge_from = P.wedge_to = 0;  // no arc passes through the new antipole
   }
   decide_antipoles(A, [&](std::uint32_t f, const Eigen::Vector3d& p) { return on_face(surface, u, f, p) && inside_solid(mm, p); });
@@ -293,7 +341,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   std::vector<std::vector<std::uint32_t>> near_of(tris.size());
   for (std::uint32_t k = 0; k < sp.size(); ++k) {
     const Eigen::Vector3d rr = Eigen::Vector3d::Constant(sp[k].radius);
-    grid.in_box(sp[k].centre - rr, sp[k].centre + rr, [&](std::uint32_t ti) { near_of[ti].push_back(k); });
+    grid.in_box(visit, sp[k].centre - rr, sp[k].centre + rr, [&](std::uint32_t ti) { near_of[ti].push_back(k); });
   }
   std::vector<Sphere> near;
   for (std::uint32_t ti = 0; ti < tris.size(); ++ti) {
@@ -309,7 +357,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   out.union_only = out.union_volume - out.common;
   out.solid_only = out.solid_volume - out.common;
   out.symmetric_difference = out.union_only + out.solid_only;
-  out.error = (whole.err[kVolume] + curved.err[kVolume] + planar_err) * L3 + solid_mass_properties(m).volume_error;
+  out.error = (whole.err[kVolume] + curved.err[kVolume] + planar_err) * L3 + I.volume_error;
   return out;
 }
 

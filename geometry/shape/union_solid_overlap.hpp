@@ -5,6 +5,7 @@
 // the balls' common frame). Thread-safety: pure functions (TBB inside the integrator).
 #pragma once
 
+#include <memory>
 #include <span>
 
 #include "geometry/model/particle.hpp"
@@ -28,5 +29,22 @@ struct UnionSolidOverlap {
 /// creases where ∂M crosses them and O(pieces × triangles) to place them (exact winding
 /// numbers), O(balls × triangles) for the circles where the spheres meet the faces.
 UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const SolidMesh& m, double tol = 1e-10);
+
+/// The same for many unions against one solid (an optimiser's goal): the solid's frame,
+/// triangles, their grid and its volume prepared once. Thread-safety: the calls are const and
+/// may run concurrently (each brings its own scratch).
+class SolidOverlapper {
+ public:
+  explicit SolidOverlapper(const SolidMesh& m);
+  ~SolidOverlapper();
+  SolidOverlapper(const SolidOverlapper&) = delete;
+  SolidOverlapper& operator=(const SolidOverlapper&) = delete;
+  UnionSolidOverlap operator()(std::span<const Sphere> balls, double tol = 1e-10) const;
+  double solid_volume() const;  ///< |M|, unit³
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace qsphere

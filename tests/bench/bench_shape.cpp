@@ -33,7 +33,17 @@ void BM_OverlapEllipsoid(benchmark::State& state) {
   state.counters["triangles"] = double(m.triangles.size());
 }
 
+// The same through a SolidOverlapper made once (the solid's frame, grid and volume reused).
+void BM_OverlapperEllipsoid(benchmark::State& state) {
+  const qsphere::SolidMesh m = ellipsoid(int(state.range(0)));
+  const qsphere::SolidOverlapper overlap(m);
+  const auto balls = string_of_balls(int(state.range(1)));
+  for (auto _ : state) benchmark::DoNotOptimize(overlap(balls).symmetric_difference);
+  state.counters["triangles"] = double(m.triangles.size());
+}
+
 }  // namespace
 
 BENCHMARK(BM_OverlapEllipsoid)->ArgsProduct({{3, 4, 5}, {10, 40, 160}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OverlapperEllipsoid)->ArgsProduct({{3, 4, 5}, {10, 40, 160}})->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
