@@ -37,6 +37,7 @@ endfunction()
 # commands, the optimiser, then geometry) pack the measured unit times best on two cores
 # (docs/development.md: build time).
 qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cpp mesh_file.cpp mesh_integrals.cpp vtk_binary.cpp
+  triangle_measures.cpp
   PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
 qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_properties.cpp support.cpp support_statistics.cpp statistics_json.cpp
   PUBLIC qsphere_union GSL::gsl)

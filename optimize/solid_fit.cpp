@@ -11,7 +11,7 @@
 #include <queue>
 
 #include "geometry/base/error.hpp"
-#include "geometry/mesh/mesh_check.hpp"
+#include "geometry/mesh/triangle_measures.hpp"
 #include "optimize/heuristic_random.hpp"
 
 namespace qsphere::optimize {

@@ -22,10 +22,6 @@ struct MeshReport {
 };
 MeshReport check_mesh(const TriangleMesh& m, const ParticleGeometry& g);
 
-/// Distance from p to the triangle (a, b, c) (Ericson, Real-Time Collision Detection §5.1.5).
-double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                               const Eigen::Vector3d& c);
-
 /// Whether any two of the triangles intersect other than along an edge or at a vertex they share
 /// (CGAL's exact predicates). The triangles must form a 2-manifold (each edge in at most two).
 bool triangles_self_intersect(const std::vector<Eigen::Vector3d>& vertices,

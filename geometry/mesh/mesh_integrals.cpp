@@ -1,5 +1,6 @@
 // Mesh quadrature of depth statistics. Particle frame; depths /R. Thread-safety: pure functions.
 #include "geometry/mesh/mesh_integrals.hpp"
+#include "geometry/mesh/triangle_measures.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -33,14 +34,6 @@ void bin(const std::vector<double>& edges, double z, double w, std::vector<doubl
   std::size_t j = std::upper_bound(edges.begin(), edges.end(), z) - edges.begin();
   j = std::clamp<std::size_t>(j, 1, edges.size() - 1) - 1;
   p[j] += w;
-}
-
-// Solid angle of the flat triangle (a, b, c) seen from O (Van Oosterom & Strackee 1983).
-double triangle_solid_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const double la = a.norm(), lb = b.norm(), lc = c.norm();
-  const double num = a.dot(b.cross(c));
-  const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-  return 2.0 * std::atan2(num, den);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "geometry/base/error.hpp"
 #include "geometry/mesh/mesh_check.hpp"
+#include "geometry/mesh/triangle_measures.hpp"
 #include "geometry/shape/mesh_reader.hpp"
 
 namespace qsphere {
@@ -55,15 +56,6 @@ struct UnionFind {
   }
   void join(std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); }
 };
-
-// Solid angle of triangle (a, b, c) seen from the origin, signed by the triangle's orientation
-// (Van Oosterom & Strackee 1983).
-double solid_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const double la = a.norm(), lb = b.norm(), lc = c.norm();
-  const double num = a.dot(b.cross(c));
-  const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-  return 2 * std::atan2(num, den);
-}
 
 }  // namespace
 
@@ -214,7 +206,7 @@ SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source) {
       for (std::uint32_t t = 0; t < nt; ++t) {
         if (piece_of[t] == k) continue;
         const auto& [a, b, c] = m.triangles[t];
-        w += solid_angle(m.vertices[a] - p, m.vertices[b] - p, m.vertices[c] - p);
+        w += triangle_solid_angle(m.vertices[a] - p, m.vertices[b] - p, m.vertices[c] - p);
       }
       if (std::abs(w) > 2 * 3.14159265358979)  // winding number |w/4π| > 1/2
         throw InputError(source, entry(face_of[first_triangle[k]]),
@@ -226,7 +218,7 @@ SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source) {
 
 bool inside_solid(const SolidMesh& m, const Eigen::Vector3d& p) {
   double w = 0;
-  for (const auto& t : m.triangles) w += solid_angle(m.vertices[t[0]] - p, m.vertices[t[1]] - p, m.vertices[t[2]] - p);
+  for (const auto& t : m.triangles) w += triangle_solid_angle(m.vertices[t[0]] - p, m.vertices[t[1]] - p, m.vertices[t[2]] - p);
   return w > 2 * 3.14159265358979;  // winding number > 1/2
 }
 

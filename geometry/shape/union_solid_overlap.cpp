@@ -14,7 +14,7 @@
 
 #include "geometry/arrangement/circle_constraints.hpp"
 #include "geometry/arrangement/patch_integral.hpp"
-#include "geometry/mesh/mesh_check.hpp"
+#include "geometry/mesh/triangle_measures.hpp"
 #include "geometry/shape/triangle_union_area.hpp"
 #include "geometry/statistics/smooth_integrand.hpp"
 #include "geometry/union/outer_surface.hpp"
