@@ -102,7 +102,7 @@ Candidates interior_candidates(const SolidMesh& m, double volume, std::size_t co
 }
 
 // Lazy greedy cover of the candidates: the next ball is the candidate covering the most
-// candidates not yet covered by `placed` or earlier picks (ties: the larger ball, then the lower index).
+// candidates no earlier pick covers (ties: the larger ball, then the lower index).
 class GreedyCover {
  public:
   explicit GreedyCover(const Candidates& c) : c_(c), covered_(c.balls.size(), 0) {
@@ -113,12 +113,6 @@ class GreedyCover {
         if ((b[j].centre - b[i].centre).squaredNorm() <= b[i].radius * b[i].radius) members_[i].push_back(j);
     });
     for (std::uint32_t i = 0; i < b.size(); ++i) heap_.push({members_[i].size(), b[i].radius, i});
-  }
-  /// Marks the candidates inside any of `balls` covered.
-  void cover(const std::vector<Sphere>& balls) {
-    for (std::size_t j = 0; j < c_.balls.size(); ++j)
-      for (const Sphere& s : balls)
-        if ((c_.balls[j].centre - s.centre).squaredNorm() <= s.radius * s.radius) covered_[j] = 1;
   }
   /// The next ball, or nullopt when every candidate is covered.
   std::optional<Sphere> next() {
@@ -184,16 +178,21 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
   const Eigen::Vector3d pad = 0.1 * (hi - lo);
   const double r_min = 0.1 * cand.spacing, r_max = 0.5 * (hi - lo).norm();
   SolidFitResult out;
-  std::vector<Sphere> balls;
+  // Each count starts afresh from the first n greedy picks (a fit of n balls, not the previous
+  // count's refined balls plus one: those sit in a local optimum tuned for n − 1), so the curve is
+  // the error of an n-ball fit at each n.
+  std::vector<Sphere> picks, balls;
   const std::size_t first = o.n > 0 ? o.n : 1, last = o.n > 0 ? o.n : o.max_n;
   for (std::size_t n = first; n <= last; ++n) {
-    greedy.cover(balls);
-    while (balls.size() < n) {
+    while (picks.size() < n) {
       const std::optional<Sphere> s = greedy.next();
       if (!s) break;
-      balls.push_back(*s);
+      picks.push_back(*s);
     }
-    while (balls.size() < n) balls.push_back(cand.balls[balls.size() % cand.balls.size()]);  // more balls than candidates
+    balls.assign(picks.begin(), picks.begin() + std::ptrdiff_t(std::min(n, picks.size())));
+    // More balls than distinct greedy picks (every candidate covered): copies of the picks, which
+    // the refinement then moves apart.
+    for (std::size_t k = 0; balls.size() < n; ++k) balls.push_back(picks[k % picks.size()]);
     FitProblem problem(overlap, balls, lo - pad, hi + pad, r_min, r_max);
     HroOptions ho;
     ho.seed = o.seed + 1000003 * n;
@@ -206,6 +205,7 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
     const HroResult r = heuristic_random_optimize(problem, ho);
     balls = problem.balls();
     out.curve.push_back({n, r.state.goal, r.state.evals});
+    if (o.on_count) o.on_count(out.curve.back());
     if (r.stop_reason == "interrupted") {
       out.stop_reason = "interrupted";
       break;

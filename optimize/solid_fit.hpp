@@ -1,12 +1,13 @@
 // Multi-sphere particles fitted to a real shape's solid: N balls whose union's symmetric
 // difference with the solid, |U △ M| / |M|, is minimised exactly (union_solid_overlap), from
 // inscribed balls chosen greedily, refined by heuristic random optimisation one ball at a time;
-// or counts grown one ball at a time until a target is reached (the error-against-N curve).
+// or one count after another until a target is reached (the error-against-N curve).
 // Lengths in the mesh's unit and frame. Thread-safety: one fit per call, no global state.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,11 +21,12 @@ struct SolidFitOptions {
   std::size_t n = 0;             ///< sphere count; 0: grow from 1 until `target`
   double target = 0;             ///< stop at |U △ M| / |M| ≤ target (0: none; needed when n = 0)
   std::size_t max_n = 1000;      ///< largest count tried when growing
-  std::uint64_t evals_per_n = 2000;  ///< refinement budget of each count (the same result on any machine)
+  std::uint64_t evals_per_n = 1000;  ///< refinement budget of each count (the same result on any machine)
   double seconds_per_n = 0;      ///< or a time budget of each count (0: none; the result then depends on the machine)
   std::uint64_t seed = 1;        ///< the refinement's generator
   std::size_t candidates = 4000; ///< interior grid points that seed the inscribed balls
   const std::atomic<bool>* stop = nullptr;  ///< set from outside: stop after the current evaluation
+  std::function<void(const struct SolidFitStep&)> on_count;  ///< after each count's refinement (progress)
 };
 
 /// One count of the curve: its exact error after refinement.
@@ -45,7 +47,8 @@ struct SolidFitResult {
 /// centre of the largest ball inside M there (its distance to the surface); balls are taken
 /// greedily by how many still-uncovered candidates they cover (lazy greedy). Each count is then
 /// refined by heuristic_random_optimize with one block (x, y, z, r) per ball on the exact
-/// |U △ M| / |M|; growing adds the next greedy ball to the refined set. InputError (named
+/// |U △ M| / |M|; growing fits each count afresh from the first n greedy balls (the curve is the
+/// error of an n-ball fit at each n). InputError (named
 /// "SolidFitOptions") for options that cannot run: n = 0 without a target, no budget.
 SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o);
 

@@ -37,7 +37,7 @@ qsphere_test_program(qsphere_optimize_tests unit
 target_link_libraries(qsphere_optimize_tests PRIVATE qsphere::fit)
 qsphere_test_program(qsphere_study_tests unit
   study/test_study_plan.cpp study/test_study_realisations.cpp study/test_library_api.cpp study/test_study_drivers.cpp)
-qsphere_test_program(qsphere_cli_tests cli cli/test_cli.cpp cli/test_interface.cpp)
+qsphere_test_program(qsphere_cli_tests cli cli/test_cli.cpp cli/test_interface.cpp cli/test_fit.cpp)
 qsphere_test_program(qsphere_process_tests process cli/test_processes.cpp)
 qsphere_test_program(qsphere_study_run_tests slow study/test_study_runs.cpp)
 

@@ -8,7 +8,7 @@ add_subdirectory(study)
 
 add_executable(qsphere main.cpp cmd_generate.cpp cmd_rho.cpp cmd_profile.cpp cmd_geometry.cpp cmd_bench.cpp cmd_optimize.cpp cmd_table1.cpp
   cmd_impact.cpp cmd_bench_dem.cpp cmd_support.cpp
-  cmd_render.cpp cmd_reproduce.cpp cmd_pareto.cpp cmd_compare.cpp)
+  cmd_render.cpp cmd_reproduce.cpp cmd_pareto.cpp cmd_compare.cpp cmd_fit.cpp)
 target_compile_definitions(qsphere PRIVATE QSPHERE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_include_directories(qsphere PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qsphere PRIVATE qsphere_study qsphere_cli_support qsphere::geometry qsphere::optimize qsphere::dem CLI11::CLI11 TBB::tbb)

@@ -15,3 +15,4 @@
 #include "tools/cmd_reproduce.hpp"
 #include "tools/cmd_pareto.hpp"
 #include "tools/cmd_compare.hpp"
+#include "tools/cmd_fit.hpp"

@@ -169,6 +169,7 @@ int run(int argc, char** argv) {
   cli::add_export(app, g, action);
   cli::add_bench(app, g, action);
   cli::add_optimize(app, g, action);
+  cli::add_fit(app, g, action);
   cli::add_table1(app, g, action);
   cli::add_impact(app, g, action);
   cli::add_support(app, g, action);

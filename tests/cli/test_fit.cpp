@@ -1,0 +1,94 @@
+// `qsphere fit` as a user meets it: a mesh file another tool could have written, the particle in
+// the mesh's frame that the other commands read, the record's errors against an independent
+// sampling, the same bytes from the same options, and refusals that name the file and the rule
+// with nothing written. The mesh's unit. Thread-safety: each test has its own scratch folder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+// Its own suite: the fixture of cli_fixture.hpp is per translation unit.
+class FitCli : public Cli {};
+
+// The cube [9, 11] × [−6, −4] × [2, 4] as an OFF file of quads (far from the origin).
+void write_cube(const fs::path& p) {
+  std::ofstream o(p);
+  o << "OFF\n8 6 0\n";
+  for (int i = 0; i < 8; ++i) o << (i & 1 ? 11 : 9) << ' ' << (i & 2 ? -4 : -6) << ' ' << (i & 4 ? 4 : 2) << '\n';
+  o << "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 1 3 7 5\n4 0 4 6 2\n";
+}
+
+}  // namespace
+
+TEST_F(FitCli, WritesAParticleInTheMeshsFrameWithErrorsASamplingConfirms) {
+  write_cube(dir_ / "cube.off");
+  ok("fit cube.off -o p.json --n 2 --evals-per-n 150 --candidates 300 --record r.json --curve c.csv");
+  const auto p = nlohmann::json::parse(slurp(dir_ / "p.json"));
+  const auto r = nlohmann::json::parse(slurp(dir_ / "r.json"));
+  EXPECT_EQ(r["format"], "qsphere-fit/1");
+  EXPECT_EQ(r["n"], 2);
+  EXPECT_EQ(p["spheres"].size(), 2u);
+  // O at the cube's centroid, given in the mesh's frame.
+  const auto& o = p["meta"]["file_origin"];
+  EXPECT_NEAR(o[0].get<double>(), 10, 1e-12);
+  EXPECT_NEAR(o[1].get<double>(), -5, 1e-12);
+  EXPECT_NEAR(o[2].get<double>(), 3, 1e-12);
+  // The parts add up: |U △ M| = |U \ M| + |M \ U|, |U ∩ M| + |M \ U| = |M|.
+  const auto& e = r["errors"];
+  EXPECT_NEAR(e["symmetric_difference"].get<double>(), e["union_only"].get<double>() + e["solid_only"].get<double>(), 1e-12);
+  EXPECT_NEAR(e["common"].get<double>() + e["solid_only"].get<double>(), 1.0, 1e-12);
+  // Independently: a midpoint sampling of the cube's box and beyond on a 120³ grid (h = 1/30;
+  // the error of ~√(boundary cells)·h³ ≈ 1e-4 of |M| = 8, so 2e-3 is ample and catches any
+  // misplaced ball or frame).
+  const double h = 4.0 / 120;
+  double sym = 0;
+  for (int i = 0; i < 120; ++i)
+    for (int j = 0; j < 120; ++j)
+      for (int k = 0; k < 120; ++k) {
+        const double x = 8 + (i + 0.5) * h, y = -7 + (j + 0.5) * h, z = 1 + (k + 0.5) * h;
+        const bool in_m = x > 9 && x < 11 && y > -6 && y < -4 && z > 2 && z < 4;
+        bool in_u = false;
+        for (const auto& s : p["spheres"]) {
+          const double dx = x - 10 - s[0].get<double>(), dy = y + 5 - s[1].get<double>(), dz = z - 3 - s[2].get<double>();
+          in_u = in_u || dx * dx + dy * dy + dz * dz <= s[3].get<double>() * s[3].get<double>();
+        }
+        sym += in_m != in_u;
+      }
+  EXPECT_NEAR(sym * h * h * h / 8, e["symmetric_difference"].get<double>(), 2e-3);
+  // The curve, and the other commands read the particle (props in the mesh's frame).
+  const auto rows = csv_rows(slurp(dir_ / "c.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0][0], "n");
+  EXPECT_EQ(rows[1][0], "2");
+  const auto props = nlohmann::json::parse(ok("props p.json --json").out);
+  EXPECT_NEAR(props["union"]["centroid"][0].get<double>(), 10, 0.05) << "the union's centroid in the mesh's frame";
+}
+
+TEST_F(FitCli, GivesTheSameBytesForTheSameOptions) {
+  write_cube(dir_ / "cube.off");
+  ok("fit cube.off -o a.json --n 3 --evals-per-n 60 --candidates 200 --record ra.json");
+  ok("--threads 1 fit cube.off -o b.json --n 3 --evals-per-n 60 --candidates 200 --record rb.json");
+  EXPECT_EQ(slurp(dir_ / "a.json"), slurp(dir_ / "b.json")) << "the same particle at any thread count";
+  EXPECT_EQ(slurp(dir_ / "ra.json"), slurp(dir_ / "rb.json"));
+}
+
+TEST_F(FitCli, RefusesWhatCannotBeASolidAndWritesNothing) {
+  std::ofstream(dir_ / "open.off") << "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n";
+  Outcome r = run("fit open.off -o p.json --n 2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("open.off: face 0 (line 7): open surface"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "p.json"));
+  write_cube(dir_ / "cube.off");
+  r = run("fit cube.off -o p.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--n: give a number of spheres (--n) or a target (--target)"), std::string::npos) << r.err;
+  r = run("fit cube.3ds -o p.json --n 2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not a mesh file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "p.json"));
+}

@@ -1,0 +1,102 @@
+// `qsphere fit`'s driver: mesh → fit → particle and qsphere-fit/1 record. The mesh's unit and
+// frame. Thread-safety: pure functions.
+#include "tools/study/shape_fit.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "geometry/base/version.hpp"
+#include "geometry/model/particle.hpp"
+#include "geometry/shape/solid_mesh.hpp"
+#include "geometry/statistics/mass_properties.hpp"
+
+namespace qsphere::optimize {
+
+namespace {
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Ascending principal moments and their axes (columns) of a symmetric inertia tensor.
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> principal(const Eigen::Matrix3d& I) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
+  return {es.eigenvalues(), es.eigenvectors()};
+}
+
+}  // namespace
+
+ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o) {
+  const SolidMesh mesh = read_solid_mesh(path);
+  const SolidMassProperties mp = solid_mass_properties(mesh);
+  const SolidFitResult r = fit_solid(mesh, o);
+  ShapeFitReport out;
+  out.interrupted = r.stop_reason == "interrupted";
+  // The particle: O at the solid's centroid (the DEM body's centre), R its balls' reach from there.
+  const Eigen::Vector3d origin = mp.centroid;
+  Particle p;
+  for (const Sphere& s : r.spheres) {
+    p.spheres.push_back({s.centre - origin, s.radius});
+    p.enveloping_radius = std::max(p.enveloping_radius, p.spheres.back().centre.norm() + s.radius);
+  }
+  // The union's exact mass properties (its own frame: the particle's), against the solid's.
+  const UnionProperties up = union_properties(p);
+  const MassProperties& u = up.union_body;
+  const auto [m_moments, m_axes] = principal(mp.inertia);
+  const double r_eq = std::cbrt(3 * mp.volume / (4 * std::numbers::pi));
+  // The largest angle between corresponding principal axes (sign-free), over the axes whose
+  // moment stands apart from the others by more than 1 % (an axis of a near-equal pair is any
+  // direction in their plane): none such (a sphere's), no angle.
+  nlohmann::json angle_deg = nullptr;
+  double angle = -1;
+  for (int i = 0; i < 3; ++i) {
+    bool apart = true;
+    for (int j = 0; j < 3; ++j)
+      if (j != i && std::abs(m_moments[i] - m_moments[j]) <= 0.01 * std::abs(m_moments[i])) apart = false;
+    if (apart) angle = std::max(angle, std::acos(std::clamp(std::abs(u.axes.col(i).dot(m_axes.col(i))), 0.0, 1.0)));
+  }
+  if (angle >= 0) angle_deg = angle * 180 / std::numbers::pi;
+  nlohmann::json moment_errors = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) moment_errors.push_back((u.principal_moments[i] - m_moments[i]) / m_moments[i]);
+  const double V = mp.volume;
+  const UnionSolidOverlap& ov = r.overlap;
+  nlohmann::json curve = nlohmann::json::array();
+  out.curve_csv = "n,symmetric_difference,evaluations\n";
+  for (const SolidFitStep& s : r.curve) {
+    curve.push_back({{"n", s.n}, {"symmetric_difference", s.symmetric_difference}, {"evaluations", s.evaluations}});
+    out.curve_csv += std::to_string(s.n) + "," + format_double(s.symmetric_difference) + "," + std::to_string(s.evaluations) + "\n";
+  }
+  nlohmann::json repairs = mesh.repairs;
+  out.record = {
+      {"format", "qsphere-fit/1"},
+      {"version", kVersion},
+      {"shape", path},
+      {"mesh", {{"vertices", mesh.vertices.size()}, {"triangles", mesh.triangles.size()}, {"pieces", mesh.components}, {"repairs", repairs}}},
+      {"method", "inscribed balls on a grid of interior points, taken greedily by the points they cover, then each count "
+                 "refined by heuristic random optimisation, one ball (x, y, z, r) per step, on the exact |U △ M| / |M|"},
+      {"options",
+       {{"n", o.n}, {"target", o.target}, {"max_n", o.max_n}, {"evals_per_n", o.evals_per_n}, {"seconds_per_n", o.seconds_per_n},
+        {"seed", o.seed}, {"candidates", o.candidates}}},
+      {"n", r.spheres.size()},
+      {"stop_reason", r.stop_reason},
+      {"errors",
+       {{"symmetric_difference", ov.symmetric_difference / V},
+        {"common", ov.common / V},
+        {"union_only", ov.union_only / V},
+        {"solid_only", ov.solid_only / V},
+        {"bound", 2 * ov.error / V},
+        {"volume", (u.volume - V) / V},
+        {"centroid_offset", (u.centroid + origin - mp.centroid).norm() / r_eq},
+        {"principal_moments", moment_errors},
+        {"principal_axes_angle_deg", angle_deg}}},
+      {"solid", {{"volume", V}, {"centroid", vec(mp.centroid)}, {"principal_moments", vec(m_moments)}}},
+      {"union", {{"volume", u.volume}, {"centroid", vec(u.centroid + origin)}, {"principal_moments", vec(u.principal_moments)}}},
+      {"curve", curve}};
+  out.particle.particle = p;
+  out.particle.meta = {{"generator", "fit"}, {"shape", path}, {"file_origin", vec(origin)}, {"seed", o.seed},
+                       {"version", kVersion}, {"fit", {{"n", r.spheres.size()}, {"symmetric_difference", ov.symmetric_difference / V}}}};
+  if (out.interrupted) out.particle.meta["interrupted"] = true;
+  return out;
+}
+
+}  // namespace qsphere::optimize

@@ -1,0 +1,27 @@
+// The record of `qsphere fit`: a mesh file fitted with balls (optimize/solid_fit), as a particle
+// in the mesh's frame and a qsphere-fit/1 record of the exact errors, with the error-against-N
+// curve. Lengths in the mesh's unit. Thread-safety: pure functions (the fit runs on TBB).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "geometry/model/particle_io.hpp"
+#include "optimize/solid_fit.hpp"
+
+namespace qsphere::optimize {
+
+struct ShapeFitReport {
+  ParticleFile particle;  ///< O at the solid's centroid; meta.file_origin places it in the mesh's frame
+  nlohmann::json record;  ///< qsphere-fit/1
+  std::string curve_csv;  ///< n,symmetric_difference,evaluations
+  bool interrupted = false;
+};
+
+/// Reads the mesh at `path` (read_solid_mesh: InputError naming the file and the rule), fits it
+/// under `o` and reports: the union's volume, centroid and principal moments against the solid's
+/// (exact both), the angle between their principal frames, |U △ M|, |U ∩ M|, |U \ M|, |M \ U|
+/// relative to |M| with their bound.
+ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o);
+
+}  // namespace qsphere::optimize
