@@ -41,6 +41,10 @@ qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cp
   PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
 qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_properties.cpp support.cpp support_statistics.cpp statistics_json.cpp
   PUBLIC qsphere_union GSL::gsl)
+# Real shapes (the solids `fit` starts from: other tools' mesh files, the exact overlap of a union
+# with them). Defined third: a 10 s unit started last leaves a core idle.
+qsphere_room(shape OPT -O3 SOURCES solid_mesh.cpp mesh_reader.cpp triangle_union_area.cpp union_solid_overlap.cpp
+  PUBLIC qsphere_mesh)
 qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
   PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
 qsphere_room(arrangement SOURCES sphere_intersection.cpp circle_constraints.cpp sphere_neighbours.cpp
@@ -53,10 +57,6 @@ qsphere_room(union SOURCES outer_surface.cpp union_faces.cpp particle_geometry.c
   PUBLIC qsphere_rays PRIVATE embree)
 qsphere_room(export OPT -O1 SOURCES clump_export.cpp render.cpp
   PUBLIC qsphere_statistics PRIVATE embree PkgConfig::stb)
-# Real shapes (the solids `fit` starts from: other tools' mesh files). Not part of qsphere::geometry
-# until a command uses it, so the program's cold build does not compile it.
-qsphere_room(shape OPT -O3 SOURCES solid_mesh.cpp mesh_reader.cpp triangle_union_area.cpp union_solid_overlap.cpp
-  PUBLIC qsphere_mesh)
 # RayCaster::Impl holds types of the file's anonymous namespace, which GCC flags inside a unity
 # file (-Wsubobject-linkage); it compiles alone.
 set_source_files_properties(rays/radial_depth.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
