@@ -10,7 +10,7 @@ set_target_properties(qsphere_optimize PROPERTIES UNITY_BUILD ON UNITY_BUILD_MOD
 # 11 paired runs: wall ratio 0.997); the exact statistics stay -O3 (at -O2 profile --exact is 19 %
 # slower).
 target_compile_options(qsphere_optimize PRIVATE -O2)
-# Fitting balls to real shapes (meshes): not in the program until its command exists.
+# Fitting balls to real shapes (meshes): `qsphere fit`, through the study library.
 add_library(qsphere_fit STATIC solid_fit.cpp)
 add_library(qsphere::fit ALIAS qsphere_fit)
 target_link_libraries(qsphere_fit PUBLIC qsphere_optimize qsphere::shape)

@@ -86,7 +86,12 @@ Candidates interior_candidates(const SolidMesh& m, double volume, std::size_t co
   c.spacing = std::cbrt(volume / double(std::max<std::size_t>(1, count)));
   const Eigen::Vector3d ext = hi - lo;
   int n[3];
-  for (int a = 0; a < 3; ++a) n[a] = std::max(1, int(std::floor(ext[a] / c.spacing)));
+  // The grid over the box: spacing from the solid's volume, widened when the box is mostly
+  // outside the solid (a thin or hollow shape) so the grid stays within 50 times the count.
+  double cells = 1;
+  for (int a = 0; a < 3; ++a) cells *= std::max(1.0, std::floor(ext[a] / c.spacing));
+  if (cells > 50.0 * double(count)) c.spacing *= std::cbrt(cells / (50.0 * double(count)));
+  for (int a = 0; a < 3; ++a) n[a] = int(std::clamp(std::floor(ext[a] / c.spacing), 1.0, 1e6));
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < n[0]; ++i)
     for (int j = 0; j < n[1]; ++j)
@@ -162,7 +167,8 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
   require(o.n > 0 || o.target > 0, "SolidFitOptions", "n", "give a sphere count or a target");
   require(o.target >= 0 && o.target < 2, "SolidFitOptions", "target", "must be in [0, 2) (|U △ M| / |M|)");
   require(o.evals_per_n > 0 || o.seconds_per_n > 0, "SolidFitOptions", "evals_per_n", "give an evaluation or a time budget");
-  require(o.candidates >= 8, "SolidFitOptions", "candidates", "must be at least 8");
+  // The greedy cover lists, per candidate, the candidates its ball holds: O(candidates²).
+  require(o.candidates >= 8 && o.candidates <= 10000, "SolidFitOptions", "candidates", "must be from 8 to 10000");
   require(o.max_n >= 1, "SolidFitOptions", "max_n", "must be at least 1");
   const SolidMassProperties mp = solid_mass_properties(m);
   Eigen::Vector3d lo = m.vertices[0], hi = m.vertices[0];
@@ -181,7 +187,8 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
   // Each count starts afresh from the first n greedy picks (a fit of n balls, not the previous
   // count's refined balls plus one: those sit in a local optimum tuned for n − 1), so the curve is
   // the error of an n-ball fit at each n.
-  std::vector<Sphere> picks, balls;
+  std::vector<Sphere> picks, balls, best;
+  double best_goal = INFINITY;
   const std::size_t first = o.n > 0 ? o.n : 1, last = o.n > 0 ? o.n : o.max_n;
   for (std::size_t n = first; n <= last; ++n) {
     while (picks.size() < n) {
@@ -207,9 +214,12 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
     out.curve.push_back({n, r.state.goal, r.state.evals});
     if (o.on_count) o.on_count(out.curve.back());
     if (r.stop_reason == "interrupted") {
+      // The best fit so far: this count's if it beats the last complete count's, else that one.
+      if (!best.empty() && best_goal < r.state.goal) balls = best;
       out.stop_reason = "interrupted";
       break;
     }
+    if (best.empty() || r.state.goal < best_goal) best = balls, best_goal = r.state.goal;
     if (o.target > 0 && r.state.goal <= o.target) {
       out.stop_reason = "target";
       break;

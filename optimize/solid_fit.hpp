@@ -24,7 +24,7 @@ struct SolidFitOptions {
   std::uint64_t evals_per_n = 1000;  ///< refinement budget of each count (the same result on any machine)
   double seconds_per_n = 0;      ///< or a time budget of each count (0: none; the result then depends on the machine)
   std::uint64_t seed = 1;        ///< the refinement's generator
-  std::size_t candidates = 4000; ///< interior grid points that seed the inscribed balls
+  std::size_t candidates = 4000; ///< interior grid points that seed the inscribed balls (8 to 10⁴)
   const std::atomic<bool>* stop = nullptr;  ///< set from outside: stop after the current evaluation
   std::function<void(const struct SolidFitStep&)> on_count;  ///< after each count's refinement (progress)
 };
@@ -40,7 +40,7 @@ struct SolidFitResult {
   std::vector<Sphere> spheres;   ///< the mesh's frame and unit
   UnionSolidOverlap overlap;     ///< of `spheres` with the solid, exact
   std::vector<SolidFitStep> curve;
-  std::string stop_reason;       ///< "n" (the count given), "target", "max_n", "interrupted"
+  std::string stop_reason;       ///< "n" (the count given), "target", "max_n", "interrupted" (the best fit so far)
 };
 
 /// Fits balls to the solid `m`. The start: `candidates` points of a grid inside M, each the

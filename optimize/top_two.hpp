@@ -27,7 +27,8 @@ inline bool offer_top_two(double h, std::uint32_t j, double& h1, std::uint32_t& 
 /// Subsphere k's value at a direction is now h, every other value unchanged: updates the top two
 /// (h1 ≥ h2, owners o1, o2; `floor` and `none` the values and owner of an empty place). Only when
 /// k held a place that h cannot keep are the two recounted, from empty: k first, then
-/// `others(offer)`, which must call offer(value, j) for every other subsphere j in index order.
+/// `others(offer)`, which must call offer(value, j) for every other subsphere j in index order
+/// (so on a recount an exact tie goes to k, not to the lower index).
 /// A value at or below `floor` holds no place. Returns false when neither place was k's nor is now.
 template <class Others>
 bool update_top_two(double h, std::uint32_t k, double& h1, std::uint32_t& o1, double& h2, std::uint32_t& o2, double floor,

@@ -50,7 +50,7 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--seed", a->o.seed, "seed of the refinement")->capture_default_str();
   cmd->add_option("--candidates", a->o.candidates, "interior grid points that seed the inscribed balls")
       ->capture_default_str()
-      ->check(CLI::Range(8, 10000000));
+      ->check(CLI::Range(8, 10000));
   cmd->add_option("--record", a->record, "write the qsphere-fit/1 record here (atomically) instead of printing it");
   cmd->add_option("--curve", a->curve, "write the error-against-N curve here (CSV: n, symmetric_difference, evaluations)");
   cmd->callback([a, &g, &action, evals] {
@@ -67,7 +67,6 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
                        (unsigned long long)s.evaluations);
       };
       const optimize::ShapeFitReport r = optimize::fit_shape_file(a->shape, a->o);
-      std::vector<std::pair<std::string, std::string>> files;
       write_file_atomic(a->output, particle_to_json(r.particle));
       if (!a->curve.empty()) write_file_atomic(a->curve, r.curve_csv);
       const std::string record = json_text(r.record, 2) + "\n";

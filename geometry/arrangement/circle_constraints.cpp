@@ -121,6 +121,7 @@ bool any_kept_of(const TrigConstraint* cons, std::size_t n) {
   std::sort(br.begin(), br.end());
   for (std::size_t i = 0; i < br.size(); ++i) {
     const double b = i + 1 < br.size() ? br[i + 1] : br[0] + kTwoPi;
+    if (!(b > br[i])) continue;  // a zero-length piece, as kept_arcs drops it
     if (holds(0.5 * (br[i] + b))) return true;
   }
   return false;

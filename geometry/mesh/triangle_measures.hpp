@@ -10,8 +10,9 @@ namespace qsphere {
 double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                const Eigen::Vector3d& c);
 
-/// Solid angle of the triangle (a, b, c) seen from the origin, positive when its vertices turn
-/// counter-clockwise seen from there (Van Oosterom & Strackee 1983).
+/// Solid angle of the triangle (a, b, c) seen from the origin, positive when a·(b × c) > 0: the
+/// vertices turn counter-clockwise seen from beyond the triangle (from outside a closed outward
+/// mesh around the origin), clockwise seen from the origin (Van Oosterom & Strackee 1983).
 double triangle_solid_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 }  // namespace qsphere

@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <functional>
 #include <limits>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "geometry/base/error.hpp"
@@ -108,7 +111,11 @@ PolygonSoup parse_stl(std::string_view text, const std::string& source) {
     std::uint32_t n = 0;
     std::memcpy(&n, text.data() + 80, 4);
     if constexpr (std::endian::native == std::endian::big) n = __builtin_bswap32(n);
-    if (84 + 50 * std::uint64_t(n) == text.size()) {
+    // The size decides, unless the file reads as ASCII STL throughout ('solid' first and
+    // 'endsolid' in its last kilobyte): an ASCII file can have a binary-looking size.
+    const bool ascii_like = text.substr(0, 5) == "solid" &&
+                            text.substr(text.size() > 1024 ? text.size() - 1024 : 0).find("endsolid") != std::string_view::npos;
+    if (84 + 50 * std::uint64_t(n) == text.size() && !ascii_like) {
       s.vertices.reserve(3 * std::size_t(n));
       for (std::uint32_t f = 0; f < n; ++f) {
         const char* p = text.data() + 84 + 50 * std::size_t(f) + 12;  // after the normal
@@ -136,6 +143,7 @@ PolygonSoup parse_stl(std::string_view text, const std::string& source) {
     if (text.size() >= 84) {
       std::uint32_t n = 0;
       std::memcpy(&n, text.data() + 80, 4);
+      if constexpr (std::endian::native == std::endian::big) n = __builtin_bswap32(n);
       throw InputError(source, "", "neither ASCII STL (no 'solid' first) nor binary STL (" + std::to_string(text.size()) +
                                        " bytes, where a count of " + std::to_string(n) + " facets needs " +
                                        std::to_string(84 + 50 * std::uint64_t(n)) + ")");
@@ -160,7 +168,7 @@ PolygonSoup parse_stl(std::string_view text, const std::string& source) {
       continue;
     }
     if (w != "facet") t.fail("expected 'facet' or 'endsolid', found '" + w.substr(0, 40) + "'");
-    const std::size_t f = s.faces.size();
+    const std::size_t f = s.faces.size(), facet_line = t.line();
     t.skip_line();  // normal nx ny nz: the vertex order decides the orientation
     expect("outer");
     expect("loop");
@@ -177,7 +185,7 @@ PolygonSoup parse_stl(std::string_view text, const std::string& source) {
     if (end != "endloop") t.fail("expected 'endloop', found '" + end.substr(0, 40) + "'");
     expect("endfacet");
     s.faces.push_back(std::move(face));
-    s.face_entry.push_back("facet " + std::to_string(f) + " (line " + std::to_string(t.line()) + ")");
+    s.face_entry.push_back("facet " + std::to_string(f) + " (line " + std::to_string(facet_line) + ")");
   }
   if (!ended) throw InputError(source, "line " + std::to_string(t.line()), "the file ends before 'endsolid'");
   return s;
@@ -193,12 +201,17 @@ PolygonSoup parse_obj(std::string_view text, const std::string& source) {
     if (w == "v") {
       Eigen::Vector3d x;
       for (int c = 0; c < 3; ++c) x[c] = t.number(t.on_line('#'), "a vertex coordinate");
-      const std::string_view ws = t.on_line('#');
-      if (!ws.empty()) {
-        const double wv = t.number(ws, "the vertex weight w");
-        if (wv == 0) t.fail("the vertex weight w must not be 0");
-        x /= wv;
-        if (!t.on_line('#').empty()) t.fail("a vertex has 3 coordinates and an optional weight");
+      // Then nothing, a weight w (x y z w), or a colour (x y z r g b, a common extension).
+      std::vector<double> more;
+      for (std::string_view w2 = t.on_line('#'); !w2.empty(); w2 = t.on_line('#')) {
+        if (more.size() == 3) t.fail("a vertex has 3 coordinates and a weight or an r g b colour");
+        more.push_back(t.number(w2, "a vertex's weight or colour"));
+      }
+      if (more.size() == 2) t.fail("a vertex has 3 coordinates and a weight or an r g b colour");
+      if (more.size() == 1) {
+        if (more[0] == 0) t.fail("the vertex weight w must not be 0");
+        x /= more[0];
+        if (!x.allFinite()) t.fail("the vertex divided by its weight w is not finite");
       }
       s.vertices.push_back(x);
     } else if (w == "f") {
@@ -293,7 +306,13 @@ struct PlyElement {
 };
 
 PolygonSoup parse_ply(std::string_view text, const std::string& source) {
-  const std::size_t end = text.find("end_header");
+  // The header ends at a line that is 'end_header' (not the words inside a comment).
+  std::size_t end = std::string_view::npos;
+  for (std::size_t at = text.find("end_header"); at != std::string_view::npos; at = text.find("end_header", at + 1))
+    if (at > 0 && text[at - 1] == '\n') {
+      end = at;
+      break;
+    }
   if (text.substr(0, 3) != "ply" || end == std::string_view::npos)
     throw InputError(source, "line 1", "a PLY file starts with 'ply' and has a header ending in 'end_header'");
   std::size_t body = text.find('\n', end);
@@ -380,6 +399,16 @@ PolygonSoup parse_ply(std::string_view text, const std::string& source) {
   };
   PolygonSoup s;
   bool have_vertices = false, have_faces = false;
+  // Each row needs at least its scalars (binary: their sizes; ASCII: a digit and a space each):
+  // counts beyond what the data can hold are refused before any row is read.
+  std::size_t need = 0;
+  for (const PlyElement& e : elements) {
+    std::size_t row = 0;
+    for (const auto& pr : e.properties) row += format == ascii ? 2 : ply_size(pr.list ? pr.count_type : pr.type);
+    if (row > 0 && e.count > (data.size() - std::min(need, data.size())) / row)
+      throw InputError(source, "element " + e.name, std::to_string(e.count) + " rows are more than the data can hold");
+    need += row * e.count;
+  }
   for (const PlyElement& e : elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     int xyz[3] = {-1, -1, -1};
@@ -398,6 +427,7 @@ PolygonSoup parse_ply(std::string_view text, const std::string& source) {
       if (indices < 0) throw InputError(source, "element face", "needs a list property vertex_indices");
       have_faces = true;
     }
+    if (e.properties.empty()) continue;  // rows of nothing (the vertex and face checks are above)
     for (std::size_t r = 0; r < e.count; ++r) {
       const std::string where = e.name + " " + std::to_string(r);
       std::vector<std::uint32_t> face;

@@ -56,9 +56,9 @@ struct SolidMassProperties {
   double volume = 0;                                      ///< unit³
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();     ///< unit
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();      ///< about the centroid, unit⁵ (× density)
-  /// Bound on the rounding error of `volume`: 8 ε Σ |tetrahedron volumes| (each tetrahedron's
-  /// volume is a 3×3 determinant of coordinates relative to the reference point, accurate to a
-  /// few ε of its magnitude, summed in order).
+  /// Bound on the rounding error of `volume`: 8 ε Σ ‖a‖‖b‖‖c‖/6 over the triangles (a, b, c
+  /// relative to the reference point: the triple product rounds within a few ε of that, not of
+  /// the tetrahedron's own volume, which a sliver makes small), the sum compensated.
   double volume_error = 0;
 };
 SolidMassProperties solid_mass_properties(const SolidMesh& m);

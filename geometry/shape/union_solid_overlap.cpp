@@ -52,7 +52,7 @@ class TriangleGrid {
     for (const Tri& t : tris) lo_ = lo_.cwiseMin(t.lo), hi_ = hi_.cwiseMax(t.hi);
     const Eigen::Vector3d ext = (hi_ - lo_).cwiseMax(1e-300);
     const double cell = std::cbrt(ext.prod() / double(std::max<std::size_t>(1, tris.size())));
-    for (int a = 0; a < 3; ++a) n_[a] = std::clamp(int(std::ceil(ext[a] / std::max(cell, 1e-300))), 1, 128);
+    for (int a = 0; a < 3; ++a) n_[a] = int(std::clamp(std::ceil(ext[a] / std::max(cell, 1e-300)), 1.0, 128.0));
     cells_.assign(std::size_t(n_[0]) * n_[1] * n_[2], {});
     for (std::uint32_t t = 0; t < tris.size(); ++t) {
       const auto a = index(tris[t].lo), b = index(tris[t].hi);
@@ -116,7 +116,7 @@ class TriangleGrid {
   std::array<int, 3> index(const Eigen::Vector3d& x) const {
     std::array<int, 3> r;
     for (int a = 0; a < 3; ++a)
-      r[a] = std::clamp(int(std::floor((x[a] - lo_[a]) / (hi_[a] - lo_[a] + 1e-300) * n_[a])), 0, n_[a] - 1);
+      r[a] = int(std::clamp(std::floor((x[a] - lo_[a]) / (hi_[a] - lo_[a] + 1e-300) * n_[a]), 0.0, double(n_[a] - 1)));
     return r;
   }
   std::size_t flat(int i, int j, int k) const { return (std::size_t(i) * n_[1] + j) * n_[2] + k; }
@@ -133,14 +133,14 @@ bool in_triangle(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen
   return nu.dot((b - a).cross(x - a)) >= 0 && nu.dot((c - b).cross(x - b)) >= 0 && nu.dot((a - c).cross(x - c)) >= 0;
 }
 
-// The integration pole of a patch whose arcs are `arcs`: the direction among a fixed set (the
-// builder's own, the 26 lattice directions and 8 off-lattice ones) whose pole and antipole lie
-// farthest from every arc's circle (angular distance on the carrier) and from the mesh's
-// surface (its distance over the carrier's radius), so that no arc passes through either and
-// their inside tests are not taken on the surface: meshes and clumps built on axes put arcs (and
-// mesh vertices) at the builder's ±z otherwise.
-// Candidates: the off-lattice ones first (structured inputs rarely align with them), the first
-// whose clearance reaches kClear taken at once; else the best.
+// The integration pole of a patch whose arcs are `arcs`: the first direction whose pole and
+// antipole both clear every arc's circle by kClear rad (angular distance on the carrier) and the
+// mesh's surface by kClear of the radius, trying the builder's own pole, then 8 off-lattice and
+// 26 lattice directions; if none clears, the one that clears most. So no arc passes through
+// either and their inside tests are not taken on the surface: meshes and clumps built on axes
+// put arcs (and mesh vertices) at the builder's ±z otherwise.
+// The candidates after the builder's pole: off-lattice first (structured inputs rarely align
+// with them), then the lattice.
 const std::vector<Eigen::Vector3d>& pole_candidates() {
   static const std::vector<Eigen::Vector3d> cand = [] {
     std::vector<Eigen::Vector3d> c;
@@ -186,17 +186,16 @@ Eigen::Vector3d robust_pole(const Patch& P, const std::vector<PatchArc>& all, co
 
 }  // namespace solid_overlap_detail
 
-using namespace solid_overlap_detail;
-
 struct SolidOverlapper::Impl {
   SolidMesh mesh;  // in the frame (x − mid) / L
   Eigen::Vector3d mid = Eigen::Vector3d::Zero();
   double L = 1, volume = 0, volume_error = 0;
-  std::vector<Tri> tris;
-  std::unique_ptr<TriangleGrid> grid;
+  std::vector<solid_overlap_detail::Tri> tris;
+  std::unique_ptr<solid_overlap_detail::TriangleGrid> grid;
 };
 
 SolidOverlapper::SolidOverlapper(const SolidMesh& m) : impl_(std::make_unique<Impl>()) {
+  using namespace solid_overlap_detail;
   Impl& I = *impl_;
   const SolidMassProperties mp = solid_mass_properties(m);
   I.volume = mp.volume;
@@ -227,6 +226,7 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
 }
 
 UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, double tol) const {
+  using namespace solid_overlap_detail;
   const Impl& I = *impl_;
   UnionSolidOverlap out;
   out.solid_volume = I.volume;

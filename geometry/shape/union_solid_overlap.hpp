@@ -25,9 +25,10 @@ struct UnionSolidOverlap {
 };
 
 /// The overlap of the union of `balls` (any clump: pieces, cavities and all) with the solid `m`,
-/// `tol` the integrator's error budget (absolute, unit³). Cost: O(arcs × triangles) to cut ∂U's
-/// creases where ∂M crosses them and O(pieces × triangles) to place them (exact winding
-/// numbers), O(balls × triangles) for the circles where the spheres meet the faces.
+/// `tol` the integrator's error budget (absolute, unit³). Cost: the triangles near each crease
+/// arc and each ball (a grid of the triangles' boxes), a ray-parity inside test per crease piece
+/// (the exact winding number, O(triangles), where a ray grazes an edge), and one integrated arc
+/// per circle where a sphere crosses a face.
 UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const SolidMesh& m, double tol = 1e-10);
 
 /// The same for many unions against one solid (an optimiser's goal): the solid's frame,

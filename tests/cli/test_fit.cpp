@@ -69,6 +69,23 @@ TEST_F(FitCli, WritesAParticleInTheMeshsFrameWithErrorsASamplingConfirms) {
   EXPECT_NEAR(props["union"]["centroid"][0].get<double>(), 10, 0.05) << "the union's centroid in the mesh's frame";
 }
 
+TEST_F(FitCli, AGrainInMillimetresGetsItsOwnEnvelopingRadius) {
+  // A 2 mm cube in metres: the particle's R is its balls' reach (~1.7e-3), not a default of 1.
+  std::ofstream o(dir_ / "mm.off");
+  o << "OFF\n8 6 0\n";
+  for (int i = 0; i < 8; ++i) o << (i & 1 ? 0.002 : 0) << ' ' << (i & 2 ? 0.002 : 0) << ' ' << (i & 4 ? 0.002 : 0) << '\n';
+  o << "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 1 3 7 5\n4 0 4 6 2\n";
+  o.close();
+  ok("fit mm.off -o p.json --n 1 --evals-per-n 80 --candidates 200 --record r.json");
+  const auto p = nlohmann::json::parse(slurp(dir_ / "p.json"));
+  const double R = p["enveloping_radius"].get<double>();
+  const auto& s = p["spheres"][0];
+  const double reach = std::hypot(s[0].get<double>(), s[1].get<double>(), s[2].get<double>()) + s[3].get<double>();
+  EXPECT_NEAR(R, reach, 1e-15);
+  EXPECT_LT(R, 3e-3);
+  EXPECT_LT(nlohmann::json::parse(slurp(dir_ / "r.json"))["errors"]["symmetric_difference"].get<double>(), 0.6);
+}
+
 TEST_F(FitCli, GivesTheSameBytesForTheSameOptions) {
   write_cube(dir_ / "cube.off");
   ok("fit cube.off -o a.json --n 3 --evals-per-n 60 --candidates 200 --record ra.json");

@@ -2,7 +2,7 @@
 // format on every input. Any input either gives polygons whose indices are in range, whose
 // coordinates are finite and whose faces are all named, or is refused with an InputError;
 // anything else (a crash, a hang, an allocation a forged count asked for, undefined behaviour,
-// another exception) is a bug.
+// another exception) is a bug. Lengths as the file gives them. Thread-safety: one input at a time.
 #include <cmath>
 #include <cstdint>
 #include <string>

@@ -282,4 +282,28 @@ TEST(MeshReader, MalformedFilesAreRefusedNamingTheLineOrElement) {
   ply.resize(ply.size() - 3);
   EXPECT_TRUE(has(refusal(ply, ".ply"), "face 5: a list count beyond the file's end")) << refusal(ply, ".ply");
   EXPECT_TRUE(has(refusal("", ".3ds"), "not a mesh file"));
+  // A weight that overflows the coordinates; an ASCII facet named by its own line; a PLY comment
+  // mentioning end_header; many empty elements bounded by the data, not read row by row.
+  EXPECT_EQ(refusal("v 1e300 0 0 1e-300\n", ".obj"), "m.obj: line 1: the vertex divided by its weight w is not finite");
+  EXPECT_TRUE(has(refusal("solid x\nfacet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 1 0 0\n vertex 0 1 0\n endloop\nendfacet\nendsolid x\n", ".stl"),
+                  "facet 0 (line 2): open surface"));
+  const std::string commented = ply_text(kCubeV, kCubeF, "ascii").insert(4, "comment not yet end_header here\n");
+  EXPECT_EQ(refusal(commented, ".ply"), "");
+  std::string empties = "ply\nformat binary_little_endian 1.0\n";
+  for (int i = 0; i < 1000; ++i) empties += "element e" + std::to_string(i) + " 1\n";
+  empties += "element vertex 10\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  empties += std::string(64, '\0');
+  EXPECT_TRUE(has(refusal(empties, ".ply"), "element vertex: 10 rows are more than the data can hold")) << refusal(empties, ".ply");
+}
+
+TEST(MeshReader, ObjVertexColoursAreIgnored) {
+  std::string obj;
+  for (const auto& x : kCubeV) obj += "v " + std::to_string(x.x()) + " " + std::to_string(x.y()) + " " + std::to_string(x.z()) + " 0.5 0.2 0.9\n";
+  for (const auto& p : kCubeF) {
+    obj += "f";
+    for (auto i : p) (obj += ' ') += std::to_string(i + 1);
+    obj += "\n";
+  }
+  const SolidMesh m = make_solid_mesh(parse_polygon_soup(obj, ".obj", "c.obj"), "c.obj");
+  EXPECT_NEAR(solid_mass_properties(m).volume, 1.0, kTol) << "r g b after x y z are colours, not a weight";
 }

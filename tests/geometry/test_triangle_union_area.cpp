@@ -56,11 +56,11 @@ TEST(TriangleUnionArea, ClosedFormsInPlanesOfAnyTilt) {
     const Sphere edge = ball(P, 2, 0, 0.5, 0.1), corner = ball(P, 0, 0, 0.5, -0.2);
     EXPECT_NEAR(triangle_area_inside_balls(a, b, c, std::span(&edge, 1)), kPi * 0.25 / 2, kTol);
     EXPECT_NEAR(triangle_area_inside_balls(a, b, c, std::span(&corner, 1)), kPi * 0.25 / 4, kTol);
-    // The same ball twice counts once; a ball tangent to the plane or missing it adds nothing.
-    const std::vector<Sphere> twice{one, one, ball(P, 2, 1, 0, 0.3), ball(P, 2, 1, 0.3, 0) };
-    const Sphere tangent{P.at(2, 1) + 0.3 * P.n, 0.3};
-    const std::vector<Sphere> with_tangent{one, one, tangent};
+    // The same ball twice counts once; a ball tangent to the plane, or missing it, adds nothing.
+    const Sphere tangent{P.at(2, 1) + 0.3 * P.n, 0.3}, missing{P.at(2, 1) - 0.5 * P.n, 0.3};
+    const std::vector<Sphere> with_tangent{one, one, tangent, missing};
     EXPECT_NEAR(triangle_area_inside_balls(a, b, c, with_tangent), kPi * 0.25, kTol);
+    EXPECT_EQ(triangle_area_inside_balls(a, b, c, std::span(&missing, 1)), 0.0);
     // Orientation of the triangle does not matter (the area is unsigned).
     EXPECT_NEAR(triangle_area_inside_balls(a, c, b, pair), 2 * kPi * rho * rho - lens, kTol);
   }

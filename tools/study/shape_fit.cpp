@@ -35,6 +35,7 @@ ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o)
   // The particle: O at the solid's centroid (the DEM body's centre), R its balls' reach from there.
   const Eigen::Vector3d origin = mp.centroid;
   Particle p;
+  p.enveloping_radius = 0;  // the balls' reach, whatever the mesh's unit (Particle's default is 1)
   for (const Sphere& s : r.spheres) {
     p.spheres.push_back({s.centre - origin, s.radius});
     p.enveloping_radius = std::max(p.enveloping_radius, p.spheres.back().centre.norm() + s.radius);
