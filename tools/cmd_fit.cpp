@@ -38,9 +38,9 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("shape", a->shape, "closed triangle mesh (.stl, .obj, .off, .ply)")->required();
   cmd->add_option("-o,--output", a->output, "particle file to write (qsphere JSON)")->required();
-  cmd->add_option("--n", a->o.n, "number of spheres (0: grow until --target)")->capture_default_str()->check(CLI::Range(0, 100000));
+  cmd->add_option("--n", a->o.n, "number of spheres (0: grow until --target; at most 10000)")->capture_default_str()->check(CLI::Range(0, 10000));
   cmd->add_option("--target", a->o.target, "stop at |U △ M| / |M| <= this (e.g. 0.02)")->capture_default_str()->check(CLI::Range(0.0, 1.9));
-  cmd->add_option("--max-n", a->o.max_n, "largest count tried when growing")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--max-n", a->o.max_n, "largest count tried when growing")->capture_default_str()->check(CLI::Range(1, 10000));
   auto* evals = cmd->add_option("--evals-per-n", a->o.evals_per_n, "refinement evaluations per count (the same result on any machine)")
                     ->capture_default_str()
                     ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1000000000)));

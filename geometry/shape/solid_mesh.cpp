@@ -66,6 +66,18 @@ SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source) {
   for (std::size_t i = 0; i < nv; ++i)
     if (!soup.vertices[i].allFinite()) throw InputError(source, "vertex " + std::to_string(i), "coordinates must be finite");
   if (soup.faces.empty()) throw InputError(source, "faces", "no faces: a solid needs a closed surface");
+  // Volumes and inertia go as size³ and size⁵: outside [1e-60, 1e60] they under- or overflow.
+  if (!soup.vertices.empty()) {
+    Eigen::Vector3d lo = soup.vertices[0], hi = lo;
+    for (const auto& v : soup.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    const double size = (hi - lo).maxCoeff(), far = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+    if (!(size >= 1e-60 && far <= 1e60)) {
+      char b[160];
+      std::snprintf(b, sizeof b, "the mesh spans %.3g and reaches %.3g from the origin: sizes from 1e-60 to 1e60 are supported (rescale the file)",
+                    size, far);
+      throw InputError(source, "vertices", b);
+    }
+  }
   // Weld bit-identical positions among the vertices the faces use, in order of first use.
   SolidMesh m;
   std::vector<std::uint32_t> to_new(nv, std::numeric_limits<std::uint32_t>::max());
@@ -104,7 +116,10 @@ SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source) {
     const auto& [a, b, c] = m.triangles[t];
     if (a == b || b == c || c == a)
       throw InputError(source, entry(face_of[t]), "degenerate: a vertex repeats (at " + vec_text(m.vertices[a == b || a == c ? a : b]) + ")");
-    const Eigen::Vector3d n = (m.vertices[b] - m.vertices[a]).cross(m.vertices[c] - m.vertices[a]);
+    // Relative to the triangle's own size, so a tiny mesh's products do not underflow to zero.
+    const Eigen::Vector3d e1 = m.vertices[b] - m.vertices[a], e2 = m.vertices[c] - m.vertices[a];
+    const double scale = std::max(e1.cwiseAbs().maxCoeff(), e2.cwiseAbs().maxCoeff());
+    const Eigen::Vector3d n = (e1 / scale).cross(e2 / scale);
     if (n.isZero(0.0)) throw InputError(source, entry(face_of[t]), "degenerate: zero area (its vertices are collinear)");
   }
   // Edges: each undirected edge in exactly two triangles, traversed once each way.

@@ -250,6 +250,16 @@ TEST(MeshReader, MalformedMeshesAreRefusedWithTheirRule) {
   // The inner one reversed: a cavity (not supported), refused as such.
   for (std::size_t k = 6; k < 12; ++k) std::reverse(f[k].begin(), f[k].end());
   EXPECT_TRUE(has(refusal(soup(v, f)), "cavity")) << refusal(soup(v, f));
+  // Tiny and huge meshes: a 1e-20 cube is a solid (its faces' areas are judged at their own
+  // scale), sizes beyond what volumes can hold are refused as such, not as degenerate faces.
+  auto scaled = [&](double k) {
+    std::vector<Eigen::Vector3d> w;
+    for (const auto& x : kCubeV) w.push_back(k * x);
+    return soup(w, kCubeF);
+  };
+  EXPECT_NEAR(solid_mass_properties(make_solid_mesh(scaled(1e-20), "tiny")).volume, 1e-60, 1e-74);
+  EXPECT_TRUE(has(refusal(scaled(1e-300)), "sizes from 1e-60 to 1e60 are supported")) << refusal(scaled(1e-300));
+  EXPECT_TRUE(has(refusal(scaled(1e300)), "sizes from 1e-60 to 1e60 are supported")) << refusal(scaled(1e300));
   // Two separate cubes are one solid of two pieces.
   v = kCubeV;
   for (const auto& x : kCubeV) v.push_back(x + Eigen::Vector3d(3, 0, 0));
