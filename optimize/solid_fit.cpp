@@ -79,7 +79,7 @@ struct Candidates {
   double spacing = 0;
 };
 
-Candidates interior_candidates(const SolidMesh& m, double volume, std::size_t count) {
+Candidates interior_candidates(const SolidMesh& m, const SolidOverlapper& solid, double volume, std::size_t count) {
   Eigen::Vector3d lo = m.vertices[0], hi = m.vertices[0];
   for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   Candidates c;
@@ -99,7 +99,7 @@ Candidates interior_candidates(const SolidMesh& m, double volume, std::size_t co
         pts.push_back(lo + Eigen::Vector3d((i + 0.5) * ext.x() / n[0], (j + 0.5) * ext.y() / n[1], (k + 0.5) * ext.z() / n[2]));
   std::vector<double> r(pts.size(), -1.0);
   tbb::parallel_for(std::size_t(0), pts.size(), [&](std::size_t i) {
-    if (inside_solid(m, pts[i])) r[i] = distance_to_surface(m, pts[i]);
+    if (solid.contains(pts[i])) r[i] = solid.distance_to_surface(pts[i]);
   });
   for (std::size_t i = 0; i < pts.size(); ++i)
     if (r[i] > 0) c.balls.push_back({pts[i], r[i]});
@@ -174,12 +174,12 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
   const SolidMassProperties mp = solid_mass_properties(m);
   Eigen::Vector3d lo = m.vertices[0], hi = m.vertices[0];
   for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
-  const Candidates cand = interior_candidates(m, mp.volume, o.candidates);
+  const SolidOverlapper overlap(m);
+  const Candidates cand = interior_candidates(m, overlap, mp.volume, o.candidates);
   if (cand.balls.empty())
     throw InputError("SolidFitOptions", "candidates", "no point of a grid of " + std::to_string(o.candidates) +
                                                           " candidates lies inside the solid: use more candidates");
   GreedyCover greedy(cand);
-  const SolidOverlapper overlap(m);
   // Centres may leave the solid's box by a tenth; radii from a tenth of the grid spacing to the
   // box's half-diagonal.
   const Eigen::Vector3d pad = 0.1 * (hi - lo);

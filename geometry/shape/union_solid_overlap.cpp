@@ -18,15 +18,31 @@
 #include "geometry/shape/triangle_union_area.hpp"
 #include "geometry/statistics/smooth_integrand.hpp"
 #include "geometry/union/outer_surface.hpp"
-#include "geometry/union/union_faces.hpp"
 
 namespace qsphere {
 
-using smooth_terms::kVolume;
-using smooth_terms::SmoothIntegrand;
-
 // Named, not anonymous: SolidOverlapper::Impl holds these types (GCC's -Wsubobject-linkage).
 namespace solid_overlap_detail {
+
+// The volume alone, (1/3) ∫ x·n dA over a patch, in closed form along each meridian
+// (smooth_terms::mass_meridian's volume slot): one component to integrate and to converge on,
+// instead of the mass properties' ten. A whole carrier adds 4/3 π r³ (the field's flux through
+// the full sphere; the X-dependent part integrates to 0).
+struct VolumeIntegrand {
+  static constexpr bool kSplitsArcs = false;
+  struct Data {};
+  std::size_t width() const { return 1; }
+  Data prepare(const patch::Frame&, std::uint32_t) const { return {}; }
+  void meridian(const Data&, const patch::Frame& F, const patch::ArcPoint& a, double* g) const {
+    const double r = F.r, th = a.theta, C = std::cos(th), h = std::sin(0.5 * th), omc = 2 * h * h;
+    const double XP = F.X.dot(F.pole), XA = F.X.dot(a.cphi * F.b1 + a.sphi * F.b2);
+    g[0] = r * r / 3 * (r * omc + XP * omc * (1 + C) / 2 + XA * (th - std::sin(th) * C) / 2);
+  }
+  void cuts(const Data&, const patch::Frame&, const PatchArc&, std::vector<double>&) const {}
+  void finish(const Data&, const patch::Frame& F, const Patch& P, double* sum, double*) const {
+    if (P.antipole) sum[0] += 4.0 / 3.0 * std::numbers::pi * F.r * F.r * F.r;
+  }
+};
 
 struct Tri {
   Eigen::Vector3d a, b, c, nu, lo, hi;
@@ -86,15 +102,14 @@ class TriangleGrid {
   }
   /// Whether p is inside the solid: the parity of a +x ray's crossings, or, when the ray passes
   /// within rounding of an edge or a vertex, or p lies on a face, the exact winding number.
-  bool inside(Visit& v, const Eigen::Vector3d& p) const {
+  /// Without stamps (so callers may run it concurrently): a triangle listed in several cells
+  /// along the ray counts only in the cell that holds its crossing point.
+  bool inside(const Eigen::Vector3d& p) const {
     if ((p.array() < lo_.array()).any() || (p.array() > hi_.array()).any()) return false;
-    const std::uint64_t epoch = ++v.epoch;
     const auto a = index(p);
     int crossings = 0;
     for (int i = a[0]; i < n_[0]; ++i)
       for (std::uint32_t t : cells_[flat(i, a[1], a[2])]) {
-        if (v.stamp[t] == epoch) continue;
-        v.stamp[t] = epoch;
         const Tri& T = tris_[t];
         if (T.hi.x() < p.x() || T.lo.y() > p.y() || T.hi.y() < p.y() || T.lo.z() > p.z() || T.hi.z() < p.z()) continue;
         // The ray's crossing of the triangle's plane, then the (y, z) barycentric signs.
@@ -104,7 +119,9 @@ class TriangleGrid {
         if ((w0 > 0) != (w1 > 0) || (w1 > 0) != (w2 > 0)) continue;
         const double x = (w0 * T.a.x() + w1 * T.b.x() + w2 * T.c.x()) / (w0 + w1 + w2);
         if (std::abs(x - p.x()) < 1e-12 * (std::abs(x) + std::abs(p.x()) + 1e-300)) return inside_solid(m_, p);
-        crossings += x > p.x();
+        // Its cell, clamped to the cells the triangle is listed in (x may round past its box).
+        const int home = std::clamp(cell_x(x), std::max(a[0], cell_x(T.lo.x())), cell_x(T.hi.x()));
+        if (x > p.x() && home == i) ++crossings;
       }
     return crossings % 2 == 1;
   }
@@ -113,12 +130,11 @@ class TriangleGrid {
   static double orient_yz(const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& p) {
     return (u.y() - p.y()) * (v.z() - p.z()) - (u.z() - p.z()) * (v.y() - p.y());
   }
-  std::array<int, 3> index(const Eigen::Vector3d& x) const {
-    std::array<int, 3> r;
-    for (int a = 0; a < 3; ++a)
-      r[a] = int(std::clamp(std::floor((x[a] - lo_[a]) / (hi_[a] - lo_[a] + 1e-300) * n_[a]), 0.0, double(n_[a] - 1)));
-    return r;
+  int cell(int a, double x) const {
+    return int(std::clamp(std::floor((x - lo_[a]) / (hi_[a] - lo_[a] + 1e-300) * n_[a]), 0.0, double(n_[a] - 1)));
   }
+  int cell_x(double x) const { return cell(0, x); }
+  std::array<int, 3> index(const Eigen::Vector3d& x) const { return {cell(0, x[0]), cell(1, x[1]), cell(2, x[2])}; }
   std::size_t flat(int i, int j, int k) const { return (std::size_t(i) * n_[1] + j) * n_[2] + k; }
   const std::vector<Tri>& tris_;
   const SolidMesh& m_;
@@ -221,6 +237,21 @@ SolidOverlapper::~SolidOverlapper() = default;
 
 double SolidOverlapper::solid_volume() const { return impl_->volume; }
 
+bool SolidOverlapper::contains(const Eigen::Vector3d& p) const { return impl_->grid->inside((p - impl_->mid) / impl_->L); }
+
+double SolidOverlapper::distance_to_surface(const Eigen::Vector3d& p) const {
+  const Impl& I = *impl_;
+  const Eigen::Vector3d q = (p - I.mid) / I.L;
+  solid_overlap_detail::Visit visit = I.grid->visit();
+  // The nearest triangle lies within the first reach that finds one nearer than the reach; the
+  // mesh fits in a ball of radius 1 about the origin, so a reach of |q| + 2 holds every triangle.
+  for (double reach = 0.05;; reach *= 2) {
+    const double far = q.norm() + 2;
+    const double d = I.grid->distance_within(visit, q, std::min(reach, far));
+    if (d < reach || reach >= far) return d * I.L;
+  }
+}
+
 UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const SolidMesh& m, double tol) {
   return SolidOverlapper(m)(balls, tol);
 }
@@ -244,24 +275,25 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
   q.enveloping_radius = std::max(1.0, reach);
 
   const OuterSurface surface = union_surface(q);
-  const UnionFaces u = union_faces(surface);
   const auto& sp = surface.particle.spheres;  // as the builder kept them (near-duplicates merged)
-  SmoothIntegrand mass;
-  mass.mass_only = true;
-  const patch::PatchSums whole = patch::integrate_patches(u.faces, mass, tol / (2 * L3));
-  out.union_volume = whole.sum[kVolume] * L3;
+  const VolumeIntegrand vol;
+  const patch::PatchSums whole = patch::integrate_patches(surface, vol, tol / (2 * L3));
+  out.union_volume = whole.sum[0] * L3;
 
-  // The cut arrangement: the faces of ∂U, each reduced to its part inside M.
+  // The cut arrangement: ∂U on each sphere, reduced to its part inside M.
   PatchArrangement A;
-  A.patches = u.faces.patches;
+  // One patch per sphere (its whole exposed part, however many faces), not union_faces' faces:
+  // each patch gets a new pole below, and a face's arcs alone need not close where the builder
+  // left a zero-length arc at a point where four spheres meet (a symmetric clump's axis), which
+  // made Green's sum depend on the pole; every sphere's arcs together always close.
+  A.patches = surface.patches;
   for (Patch& P : A.patches) P.arcs.clear();
   std::vector<double> cuts;
   const std::vector<Tri>& tris = I.tris;
   const TriangleGrid& grid = *I.grid;
-  const SolidMesh& mm = I.mesh;
   Visit visit = grid.visit();
   // ∂U's crease arcs, cut where they cross a triangle; the pieces inside M kept.
-  for (const PatchArc& arc : u.faces.arcs) {
+  for (const PatchArc& arc : surface.arcs) {
     const Circle3& C = arc.circle;
     cuts.assign({arc.t0, arc.t1});
     // The circle's box (its reach along each axis is r·√(1 − a_i²)): no crossing without overlap.
@@ -277,7 +309,7 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
     std::sort(cuts.begin(), cuts.end());
     for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
       if (!(cuts[i + 1] > cuts[i])) continue;
-      if (!grid.inside(visit, C.at(0.5 * (cuts[i] + cuts[i + 1])))) continue;
+      if (!grid.inside(C.at(0.5 * (cuts[i] + cuts[i + 1])))) continue;
       PatchArc piece = arc;
       piece.t0 = cuts[i];
       piece.t1 = cuts[i + 1];
@@ -290,11 +322,9 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
   }
   // The circles where each sphere crosses a triangle, inside the triangle and outside the other
   // balls, M on their left (axis −ν: the side towards the solid's inside).
-  std::vector<std::vector<std::uint32_t>> faces_of(sp.size());
-  for (std::uint32_t f = 0; f < u.face_sphere.size(); ++f) faces_of[u.face_sphere[f]].push_back(f);
   std::vector<arcs::TrigConstraint> cons;
   for (std::uint32_t k = 0; k < sp.size(); ++k) {
-    if (faces_of[k].empty()) continue;
+    if (!A.integrable(k)) continue;
     const Sphere& S = sp[k];
     const Eigen::Vector3d rr = Eigen::Vector3d::Constant(S.radius);
     grid.in_box(visit, S.centre - rr, S.centre + rr, [&](std::uint32_t ti) {
@@ -302,6 +332,10 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
       const double h = T.nu.dot(S.centre - T.a);
       const double rho2 = S.radius * S.radius - h * h;
       if (!(rho2 > 0)) return;
+      // A triangle inside the closed ball (its vertices are: the ball is convex) meets the
+      // sphere at most in vertices: no arc. Most triangles near a large ball are such.
+      const double r2 = S.radius * S.radius;
+      if ((T.a - S.centre).squaredNorm() <= r2 && (T.b - S.centre).squaredNorm() <= r2 && (T.c - S.centre).squaredNorm() <= r2) return;
       const Circle3 C = make_circle(S.centre - h * T.nu, -T.nu, std::sqrt(rho2));
       cons.clear();
       const Eigen::Vector3d P[3] = {T.a, T.b, T.c};
@@ -316,12 +350,7 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
         arc.t0 = ka.t0;
         arc.t1 = ka.t1;
         arc.kind = ArcKind::Silhouette;
-        arc.left = faces_of[k].front();
-        if (faces_of[k].size() > 1) {
-          const Eigen::Vector3d x = C.at(0.5 * (ka.t0 + ka.t1));
-          for (std::uint32_t f : faces_of[k])
-            if (on_face(surface, u, f, x)) arc.left = f;
-        }
+        arc.left = k;
         const auto idx = std::uint32_t(A.arcs.size());
         A.arcs.push_back(arc);
         A.patches[arc.left].arcs.push_back(idx);
@@ -333,31 +362,51 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
     P.pole = robust_pole(P, A.arcs, P.arcs, grid, visit);
     P.wedge_from = P.wedge_to = 0;  // no arc passes through the new antipole
   }
-  decide_antipoles(A, [&](std::uint32_t f, const Eigen::Vector3d& p) { return on_face(surface, u, f, p) && inside_solid(mm, p); });
-  // (decide_antipoles runs its tests in parallel: the exact winding number, not the grid's stamps.)
-  const patch::PatchSums curved = patch::integrate_patches(A, mass, tol / (2 * L3));
+  // On sphere k's exposed part (outside every neighbour ball) and inside M.
+  const auto exposed = [&](std::uint32_t k, const Eigen::Vector3d& p) {
+    for (std::uint32_t j : surface.neighbours[k])
+      if ((p - sp[j].centre).squaredNorm() < sp[j].radius * sp[j].radius) return false;
+    return true;
+  };
+  decide_antipoles(A, [&](std::uint32_t k, const Eigen::Vector3d& p) { return exposed(k, p) && grid.inside(p); });
+  // (decide_antipoles runs its tests in parallel: grid.inside keeps no stamps.)
+  const patch::PatchSums curved = patch::integrate_patches(A, vol, tol / (2 * L3));
   // ∂M inside U: (1/3) ∫ x·ν dA = (1/3)(ν·a) |T ∩ U| on each triangle.
   double planar = 0, planar_err = 0;
-  std::vector<std::vector<std::uint32_t>> near_of(tris.size());
+  // The balls near each triangle, (triangle, ball) pairs in triangle order (a counting sort).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   for (std::uint32_t k = 0; k < sp.size(); ++k) {
     const Eigen::Vector3d rr = Eigen::Vector3d::Constant(sp[k].radius);
-    grid.in_box(visit, sp[k].centre - rr, sp[k].centre + rr, [&](std::uint32_t ti) { near_of[ti].push_back(k); });
+    grid.in_box(visit, sp[k].centre - rr, sp[k].centre + rr, [&](std::uint32_t ti) { pairs.emplace_back(ti, k); });
+  }
+  std::vector<std::uint32_t> first(tris.size() + 1, 0), ball_of(pairs.size());
+  for (const auto& pr : pairs) ++first[pr.first + 1];
+  for (std::size_t t = 0; t < tris.size(); ++t) first[t + 1] += first[t];
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (const auto& pr : pairs) ball_of[fill[pr.first]++] = pr.second;  // balls in increasing order
   }
   std::vector<Sphere> near;
   for (std::uint32_t ti = 0; ti < tris.size(); ++ti) {
     const Tri& T = tris[ti];
-    if (near_of[ti].empty()) continue;
+    if (first[ti] == first[ti + 1]) continue;
     near.clear();
-    for (std::uint32_t k : near_of[ti]) near.push_back(sp[k]);
-    const double area = triangle_area_inside_balls(T.a, T.b, T.c, near);
+    bool whole = false;  // inside one closed ball: the whole triangle (the ball is convex)
+    for (std::uint32_t i = first[ti]; i < first[ti + 1] && !whole; ++i) {
+      const Sphere& S = sp[ball_of[i]];
+      const double r2 = S.radius * S.radius;
+      whole = (T.a - S.centre).squaredNorm() <= r2 && (T.b - S.centre).squaredNorm() <= r2 && (T.c - S.centre).squaredNorm() <= r2;
+      near.push_back(S);
+    }
+    const double area = whole ? 0.5 * (T.b - T.a).cross(T.c - T.a).norm() : triangle_area_inside_balls(T.a, T.b, T.c, near);
     planar += T.nu.dot(T.a) * area / 3;
     planar_err += 64 * std::numeric_limits<double>::epsilon() * std::abs(T.nu.dot(T.a)) * (T.hi - T.lo).squaredNorm();
   }
-  out.common = (curved.sum[kVolume] + planar) * L3;
+  out.common = (curved.sum[0] + planar) * L3;
   out.union_only = out.union_volume - out.common;
   out.solid_only = out.solid_volume - out.common;
   out.symmetric_difference = out.union_only + out.solid_only;
-  out.error = (whole.err[kVolume] + curved.err[kVolume] + planar_err) * L3 + I.volume_error;
+  out.error = (whole.err[0] + curved.err[0] + planar_err) * L3 + I.volume_error;
   return out;
 }
 

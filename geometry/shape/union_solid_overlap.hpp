@@ -42,6 +42,12 @@ class SolidOverlapper {
   SolidOverlapper& operator=(const SolidOverlapper&) = delete;
   UnionSolidOverlap operator()(std::span<const Sphere> balls, double tol = 1e-10) const;
   double solid_volume() const;  ///< |M|, unit³
+  /// Whether p (unit, the mesh's frame) is inside the solid: ray parity on the triangles' grid,
+  /// the exact winding number where the ray grazes an edge. Concurrent calls are safe.
+  bool contains(const Eigen::Vector3d& p) const;
+  /// The distance (unit) from p to the mesh's surface, searching the grid outwards from p.
+  /// Concurrent calls are safe.
+  double distance_to_surface(const Eigen::Vector3d& p) const;
 
  private:
   struct Impl;

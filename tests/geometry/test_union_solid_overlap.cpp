@@ -3,6 +3,7 @@
 // crossing an octahedron. Lengths unitless. Thread-safety: each test builds its own values.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -33,6 +34,32 @@ SolidMesh octahedron(double a) {  // |x| + |y| + |z| ≤ a
         s.faces.push_back(sgn > 0 ? std::vector<std::uint32_t>{x, y, z} : std::vector<std::uint32_t>{x, z, y});
       }
   return make_solid_mesh(s, "octahedron");
+}
+
+// The octahedron with each face split into 4^level coplanar triangles (CLUMP's example file has
+// level 4: 2048 triangles).
+SolidMesh subdivided_octahedron(int level) {
+  const SolidMesh o = octahedron(1.0);
+  PolygonSoup s;
+  std::vector<std::array<Eigen::Vector3d, 3>> tris;
+  for (const auto& t : o.triangles) tris.push_back({o.vertices[t[0]], o.vertices[t[1]], o.vertices[t[2]]});
+  for (int l = 0; l < level; ++l) {
+    std::vector<std::array<Eigen::Vector3d, 3>> next;
+    for (const auto& [a, b, c] : tris) {
+      const Eigen::Vector3d ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
+      next.push_back({a, ab, ca});
+      next.push_back({ab, b, bc});
+      next.push_back({ca, bc, c});
+      next.push_back({ab, bc, ca});
+    }
+    tris.swap(next);
+  }
+  for (const auto& t : tris) {
+    const auto i = std::uint32_t(s.vertices.size());
+    s.vertices.insert(s.vertices.end(), t.begin(), t.end());
+    s.faces.push_back({i, i + 1, i + 2});
+  }
+  return make_solid_mesh(s, "subdivided octahedron");
 }
 
 double ball_volume(double r) { return 4.0 / 3 * kPi * r * r * r; }
@@ -116,5 +143,24 @@ TEST(UnionSolidOverlap, RandomClumpsAcrossAnOctahedronMatchADenseSampling) {
     EXPECT_NEAR(o.common, common, 1e-3) << "seed " << seed;
     EXPECT_GT(o.union_only, 1e-2) << "seed " << seed << ": the clump sticks out";
     EXPECT_GT(o.common, 1e-2) << "seed " << seed;
+  }
+}
+
+// Four inscribed balls near the vertex (0, −1, 0) in pairs symmetric about the y axis (a greedy
+// start of `qsphere fit` on CLUMP's octahedron): the union builder leaves a zero-length crease arc
+// where four spheres meet on the axis, so one sphere's exposed part came as three faces whose arcs
+// did not close alone, and with a pole chosen per face the curved part counted whole spheres:
+// |U ∩ M| = 0.274 for |U| = 0.108. Every ball lies in M (each touches faces), so |U ∩ M| = |U|.
+TEST(UnionSolidOverlap, InscribedBallsMeetingOnASymmetryAxisCountOnce) {
+  const std::vector<Sphere> balls = {
+      {{0.035714285714285934, -0.4642857142857143, 0.035714285714285809}, 0.26805548212375474},
+      {{-0.035714285714285574, -0.4642857142857143, -0.035714285714285698}, 0.2680554821237548},
+      {{-0.035714285714285574, -0.75, -0.035714285714285698}, 0.10309826235529033},
+      {{0.035714285714285934, -0.75, 0.035714285714285809}, 0.10309826235529015}};
+  for (int level : {0, 4}) {
+    const UnionSolidOverlap o = union_solid_overlap(balls, subdivided_octahedron(level));
+    EXPECT_NEAR(o.common, o.union_volume, kTol) << "level " << level;
+    EXPECT_NEAR(o.union_only, 0.0, kTol) << "level " << level;
+    EXPECT_GT(o.union_volume, 0.1) << "level " << level;  // the four balls' union: 0.1084
   }
 }
