@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <queue>
 
 #include "geometry/base/error.hpp"
@@ -23,14 +24,14 @@ class FitProblem final : public BlockProblem {
  public:
   FitProblem(const SolidOverlapper& overlap, std::vector<Sphere> balls, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
              double r_min, double r_max)
-      : overlap_(overlap), volume_(overlap.solid_volume()), balls_(std::move(balls)) {
-    for (std::size_t k = 0; k < balls_.size(); ++k) {
+      : overlap_(overlap), volume_(overlap.solid_volume()) {
+    for (std::size_t k = 0; k < balls.size(); ++k) {
       blocks_.push_back({4 * k, 4 * k + 1, 4 * k + 2, 4 * k + 3});
       for (int c = 0; c < 3; ++c) lo_.push_back(lo[c]), hi_.push_back(hi[c]);
       lo_.push_back(r_min);
       hi_.push_back(r_max);
     }
-    goal_ = goal_of(balls_);
+    reset(balls);
   }
   std::size_t dimension() const override { return 4 * balls_.size(); }
   std::size_t blocks() const override { return blocks_.size(); }
@@ -42,35 +43,40 @@ class FitProblem final : public BlockProblem {
     for (const Sphere& s : balls_) x.insert(x.end(), {s.centre.x(), s.centre.y(), s.centre.z(), s.radius});
     return x;
   }
-  double value() const override { return goal_; }
+  double value() const override { return state_->current().symmetric_difference / volume_; }
+  // One ball's move: the incremental overlap recomputes its neighbourhood only.
   std::optional<double> propose(std::size_t b, std::span<const double> v) override {
-    trial_ = balls_;
-    trial_[b] = {Eigen::Vector3d(v[0], v[1], v[2]), v[3]};
-    trial_goal_ = goal_of(trial_);
-    return trial_goal_;
+    trial_k_ = b;
+    trial_ = {Eigen::Vector3d(v[0], v[1], v[2]), v[3]};
+    return state_->propose(b, trial_).symmetric_difference / volume_;
   }
   void accept() override {
-    balls_.swap(trial_);
-    goal_ = trial_goal_;
+    state_->accept();
+    balls_[trial_k_] = trial_;
   }
   bool set_point(std::span<const double> x) override {
-    for (std::size_t k = 0; k < balls_.size(); ++k) balls_[k] = {Eigen::Vector3d(x[4 * k], x[4 * k + 1], x[4 * k + 2]), x[4 * k + 3]};
-    goal_ = goal_of(balls_);
+    std::vector<Sphere> b(balls_.size());
+    for (std::size_t k = 0; k < b.size(); ++k) b[k] = {Eigen::Vector3d(x[4 * k], x[4 * k + 1], x[4 * k + 2]), x[4 * k + 3]};
+    reset(b);
     return true;
   }
   const std::vector<Sphere>& balls() const { return balls_; }
 
  private:
-  double goal_of(const std::vector<Sphere>& b) const {
-    // The integrator's budget: 1e-9 of |M|, far below any difference the search compares.
-    return overlap_(b, 1e-9 * volume_).symmetric_difference / volume_;
+  void reset(const std::vector<Sphere>& b) {
+    balls_ = b;
+    // The integrator's budget per boundary arc: 1e-14 of |M|, far below any difference the
+    // search compares (a fit has at most ~10^6 arcs).
+    state_ = std::make_unique<SolidOverlapState>(overlap_, balls_, 1e-14 * volume_);
   }
   const SolidOverlapper& overlap_;
   double volume_;
-  std::vector<Sphere> balls_, trial_;
+  std::vector<Sphere> balls_;
+  std::unique_ptr<SolidOverlapState> state_;
+  std::size_t trial_k_ = 0;
+  Sphere trial_;
   std::vector<std::vector<std::size_t>> blocks_;
   std::vector<double> lo_, hi_;
-  double goal_ = 0, trial_goal_ = 0;
 };
 
 // Interior candidates: grid points inside M with their inscribed radius.

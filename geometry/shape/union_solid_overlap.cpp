@@ -16,7 +16,7 @@
 #include "geometry/arrangement/patch_integral.hpp"
 #include "geometry/mesh/triangle_measures.hpp"
 #include "geometry/shape/triangle_union_area.hpp"
-#include "geometry/statistics/smooth_integrand.hpp"
+#include "geometry/base/error.hpp"
 #include "geometry/union/outer_surface.hpp"
 
 namespace qsphere {
@@ -256,44 +256,53 @@ UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const Solid
   return SolidOverlapper(m)(balls, tol);
 }
 
-UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, double tol) const {
-  using namespace solid_overlap_detail;
-  const Impl& I = *impl_;
-  UnionSolidOverlap out;
-  out.solid_volume = I.volume;
-  if (balls.empty()) {
-    out.solid_only = out.symmetric_difference = out.solid_volume;
-    return out;
-  }
-  const double L = I.L, L3 = L * L * L;
-  Particle q;
-  double reach = 0;
-  for (const Sphere& s : balls) {
-    q.spheres.push_back({(s.centre - I.mid) / L, s.radius / L});
-    reach = std::max(reach, q.spheres.back().centre.norm() + q.spheres.back().radius);
-  }
-  q.enveloping_radius = std::max(1.0, reach);
+namespace solid_overlap_detail {
 
-  const OuterSurface surface = union_surface(q);
+// Sums of one sphere's part of the union's boundary (normalised frame): its exposed patch's
+// volume term (for |U|) and the part of it inside M (for |U ∩ M|), with error estimates.
+struct SphereSums {
+  double whole = 0, whole_err = 0, curved = 0, curved_err = 0;
+};
+
+// The patch–arc uses integrate_patches shares its budget among: with tol = per_use × uses, each
+// patch's arcs get `per_use` whatever else the arrangement holds, so a sphere's sums depend on
+// its own patch alone (a local union gives the global one's values).
+std::size_t budget_uses(const PatchArrangement& s) {
+  std::size_t uses = 0;
+  for (std::uint32_t k = 0; k < s.patches.size(); ++k)
+    uses += s.integrable(k) ? std::max<std::size_t>(1, s.patches[k].arcs.size()) : 0;
+  return std::max<std::size_t>(1, uses);
+}
+
+// The sums of the spheres with want[k] of the union `surface` against the triangles (their grid).
+void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const OuterSurface& surface,
+                   const std::vector<char>& want, double per_use, std::vector<SphereSums>& out) {
   const auto& sp = surface.particle.spheres;  // as the builder kept them (near-duplicates merged)
+  out.assign(sp.size(), {});
   const VolumeIntegrand vol;
-  const patch::PatchSums whole = patch::integrate_patches(surface, vol, tol / (2 * L3));
-  out.union_volume = whole.sum[0] * L3;
-
-  // The cut arrangement: ∂U on each sphere, reduced to its part inside M.
+  {
+    std::vector<patch::PatchSums> per;
+    patch::integrate_patches(surface, vol, per_use * double(budget_uses(surface)), &per);
+    for (std::size_t k = 0; k < sp.size(); ++k)
+      if (want[k] && !per[k].sum.empty()) out[k].whole = per[k].sum[0], out[k].whole_err = per[k].err[0];
+  }
+  // The cut arrangement: ∂U on each wanted sphere, reduced to its part inside M. One patch per
+  // sphere (its whole exposed part, however many faces), not union_faces' faces: each patch gets
+  // a new pole below, and a face's arcs alone need not close where the builder left a
+  // zero-length arc at a point where four spheres meet (a symmetric clump's axis), which made
+  // Green's sum depend on the pole; every sphere's arcs together always close.
   PatchArrangement A;
-  // One patch per sphere (its whole exposed part, however many faces), not union_faces' faces:
-  // each patch gets a new pole below, and a face's arcs alone need not close where the builder
-  // left a zero-length arc at a point where four spheres meet (a symmetric clump's axis), which
-  // made Green's sum depend on the pole; every sphere's arcs together always close.
   A.patches = surface.patches;
-  for (Patch& P : A.patches) P.arcs.clear();
+  for (std::uint32_t k = 0; k < A.patches.size(); ++k) {
+    A.patches[k].arcs.clear();
+    if (!want[k] && A.integrable(k)) A.patches[k].state = PatchState::Covered;  // not integrated here
+  }
   std::vector<double> cuts;
-  const std::vector<Tri>& tris = I.tris;
-  const TriangleGrid& grid = *I.grid;
   Visit visit = grid.visit();
   // ∂U's crease arcs, cut where they cross a triangle; the pieces inside M kept.
   for (const PatchArc& arc : surface.arcs) {
+    const bool to_left = arc.left != kNoPatch && want[arc.left], to_right = arc.right != kNoPatch && want[arc.right];
+    if (!to_left && !to_right) continue;
     const Circle3& C = arc.circle;
     cuts.assign({arc.t0, arc.t1});
     // The circle's box (its reach along each axis is r·√(1 − a_i²)): no crossing without overlap.
@@ -316,8 +325,8 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
       piece.v0 = piece.v1 = -1;
       const auto idx = std::uint32_t(A.arcs.size());
       A.arcs.push_back(piece);
-      if (piece.left != kNoPatch) A.patches[piece.left].arcs.push_back(idx);
-      if (piece.right != kNoPatch) A.patches[piece.right].arcs.push_back(idx);
+      if (to_left) A.patches[piece.left].arcs.push_back(idx);
+      if (to_right) A.patches[piece.right].arcs.push_back(idx);
     }
   }
   // The circles where each sphere crosses a triangle, inside the triangle and outside the other
@@ -353,12 +362,13 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
         arc.left = k;
         const auto idx = std::uint32_t(A.arcs.size());
         A.arcs.push_back(arc);
-        A.patches[arc.left].arcs.push_back(idx);
+        A.patches[k].arcs.push_back(idx);
       }
     });
   }
   for (Patch& P : A.patches) {
     if (P.state == PatchState::Whole && !P.arcs.empty()) P.state = PatchState::Bounded;
+    if (P.state != PatchState::Whole && P.state != PatchState::Bounded) continue;
     P.pole = robust_pole(P, A.arcs, P.arcs, grid, visit);
     P.wedge_from = P.wedge_to = 0;  // no arc passes through the new antipole
   }
@@ -370,44 +380,212 @@ UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, dou
   };
   decide_antipoles(A, [&](std::uint32_t k, const Eigen::Vector3d& p) { return exposed(k, p) && grid.inside(p); });
   // (decide_antipoles runs its tests in parallel: grid.inside keeps no stamps.)
-  const patch::PatchSums curved = patch::integrate_patches(A, vol, tol / (2 * L3));
-  // ∂M inside U: (1/3) ∫ x·ν dA = (1/3)(ν·a) |T ∩ U| on each triangle.
-  double planar = 0, planar_err = 0;
-  // The balls near each triangle, (triangle, ball) pairs in triangle order (a counting sort).
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-  for (std::uint32_t k = 0; k < sp.size(); ++k) {
-    const Eigen::Vector3d rr = Eigen::Vector3d::Constant(sp[k].radius);
-    grid.in_box(visit, sp[k].centre - rr, sp[k].centre + rr, [&](std::uint32_t ti) { pairs.emplace_back(ti, k); });
+  std::vector<patch::PatchSums> per;
+  patch::integrate_patches(A, vol, per_use * double(budget_uses(A)), &per);
+  for (std::size_t k = 0; k < sp.size(); ++k)
+    if (want[k] && !per[k].sum.empty()) out[k].curved = per[k].sum[0], out[k].curved_err = per[k].err[0];
+}
+
+// ∂M inside U on one triangle: (1/3) ∫ x·ν dA = (1/3)(ν·a) |T ∩ U|, `near` the balls whose boxes
+// meet the triangle's; and its rounding bound.
+std::pair<double, double> planar_term(const Tri& T, std::span<const Sphere> near) {
+  if (near.empty()) return {0.0, 0.0};
+  bool whole = false;  // inside one closed ball: the whole triangle (the ball is convex)
+  for (const Sphere& S : near) {
+    const double r2 = S.radius * S.radius;
+    whole = whole || ((T.a - S.centre).squaredNorm() <= r2 && (T.b - S.centre).squaredNorm() <= r2 &&
+                      (T.c - S.centre).squaredNorm() <= r2);
   }
-  std::vector<std::uint32_t> first(tris.size() + 1, 0), ball_of(pairs.size());
-  for (const auto& pr : pairs) ++first[pr.first + 1];
-  for (std::size_t t = 0; t < tris.size(); ++t) first[t + 1] += first[t];
-  {
-    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-    for (const auto& pr : pairs) ball_of[fill[pr.first]++] = pr.second;  // balls in increasing order
+  const double area = whole ? 0.5 * (T.b - T.a).cross(T.c - T.a).norm() : triangle_area_inside_balls(T.a, T.b, T.c, near);
+  return {T.nu.dot(T.a) * area / 3,
+          64 * std::numeric_limits<double>::epsilon() * std::abs(T.nu.dot(T.a)) * (T.hi - T.lo).squaredNorm()};
+}
+
+bool balls_meet(const Sphere& a, const Sphere& b) {
+  const double s = a.radius + b.radius;
+  return (a.centre - b.centre).squaredNorm() <= s * s * (1 + 1e-12);
+}
+
+Particle normalised_particle(std::span<const Sphere> balls) {
+  Particle q;
+  double reach = 0;
+  for (const Sphere& s : balls) {
+    q.spheres.push_back(s);
+    reach = std::max(reach, s.centre.norm() + s.radius);
   }
-  std::vector<Sphere> near;
-  for (std::uint32_t ti = 0; ti < tris.size(); ++ti) {
-    const Tri& T = tris[ti];
-    if (first[ti] == first[ti + 1]) continue;
-    near.clear();
-    bool whole = false;  // inside one closed ball: the whole triangle (the ball is convex)
-    for (std::uint32_t i = first[ti]; i < first[ti + 1] && !whole; ++i) {
-      const Sphere& S = sp[ball_of[i]];
-      const double r2 = S.radius * S.radius;
-      whole = (T.a - S.centre).squaredNorm() <= r2 && (T.b - S.centre).squaredNorm() <= r2 && (T.c - S.centre).squaredNorm() <= r2;
-      near.push_back(S);
+  q.enveloping_radius = std::max(1.0, reach);
+  return q;
+}
+
+}  // namespace solid_overlap_detail
+
+// The per-sphere and per-triangle terms; the sums in index order (so a state reached by moves
+// and one built afresh add the same numbers the same way).
+struct SolidOverlapState::Data {
+  const SolidOverlapper::Impl* solid = nullptr;
+  double per_use = 0;
+  std::vector<Sphere> balls;  // normalised frame
+  std::vector<solid_overlap_detail::SphereSums> sphere;
+  std::vector<std::pair<double, double>> planar;  // per triangle: value, rounding bound
+  std::vector<std::vector<std::uint32_t>> near;   // per triangle: balls whose boxes meet its box, increasing
+  UnionSolidOverlap now, trial;
+  // The last proposal: its ball, the spheres and triangles it recomputed.
+  std::size_t trial_k = 0;
+  Sphere trial_ball;
+  std::vector<std::uint32_t> trial_spheres, trial_tris;
+  std::vector<solid_overlap_detail::SphereSums> trial_sphere;
+  std::vector<std::pair<double, double>> trial_planar;
+  std::vector<std::vector<std::uint32_t>> trial_near;
+  bool has_trial = false;
+
+  UnionSolidOverlap total(const std::vector<solid_overlap_detail::SphereSums>& s,
+                          const std::vector<std::pair<double, double>>& pl) const {
+    const double L3 = solid->L * solid->L * solid->L;
+    double whole = 0, curved = 0, planar_sum = 0, err = 0;
+    for (const auto& x : s) whole += x.whole, curved += x.curved, err += x.whole_err + x.curved_err;
+    for (const auto& [v, e] : pl) planar_sum += v, err += e;
+    UnionSolidOverlap out;
+    out.solid_volume = solid->volume;
+    out.union_volume = whole * L3;
+    out.common = (curved + planar_sum) * L3;
+    out.union_only = out.union_volume - out.common;
+    out.solid_only = out.solid_volume - out.common;
+    out.symmetric_difference = out.union_only + out.solid_only;
+    out.error = err * L3 + solid->volume_error;
+    return out;
+  }
+};
+
+namespace {
+// Ball k's box against triangle t's.
+bool ball_box_meets(const Sphere& s, const solid_overlap_detail::Tri& t) {
+  const Eigen::Vector3d rr = Eigen::Vector3d::Constant(s.radius);
+  return solid_overlap_detail::boxes_overlap(s.centre - rr, s.centre + rr, t.lo, t.hi);
+}
+}  // namespace
+
+SolidOverlapState::SolidOverlapState(const SolidOverlapper& solid, std::span<const Sphere> balls, double tol)
+    : d_(std::make_unique<Data>()) {
+  using namespace solid_overlap_detail;
+  Data& D = *d_;
+  const auto& I = *solid.impl_;
+  D.solid = &I;
+  const double L3 = I.L * I.L * I.L;
+  D.per_use = tol / L3;
+  for (const Sphere& s : balls) D.balls.push_back({(s.centre - I.mid) / I.L, s.radius / I.L});
+  D.sphere.assign(D.balls.size(), {});
+  D.planar.assign(I.tris.size(), {0.0, 0.0});
+  D.near.assign(I.tris.size(), {});
+  if (!D.balls.empty()) {
+    const OuterSurface surface = union_surface(normalised_particle(D.balls));
+    boundary_sums(I.tris, *I.grid, surface, std::vector<char>(D.balls.size(), 1), D.per_use, D.sphere);
+    Visit visit = I.grid->visit();
+    for (std::uint32_t k = 0; k < D.balls.size(); ++k) {
+      const Eigen::Vector3d rr = Eigen::Vector3d::Constant(D.balls[k].radius);
+      I.grid->in_box(visit, D.balls[k].centre - rr, D.balls[k].centre + rr, [&](std::uint32_t t) { D.near[t].push_back(k); });
     }
-    const double area = whole ? 0.5 * (T.b - T.a).cross(T.c - T.a).norm() : triangle_area_inside_balls(T.a, T.b, T.c, near);
-    planar += T.nu.dot(T.a) * area / 3;
-    planar_err += 64 * std::numeric_limits<double>::epsilon() * std::abs(T.nu.dot(T.a)) * (T.hi - T.lo).squaredNorm();
+    std::vector<Sphere> near;
+    for (std::size_t t = 0; t < I.tris.size(); ++t) {
+      if (D.near[t].empty()) continue;
+      near.clear();
+      for (std::uint32_t k : D.near[t]) near.push_back(D.balls[k]);
+      D.planar[t] = planar_term(I.tris[t], near);
+    }
   }
-  out.common = (curved.sum[0] + planar) * L3;
-  out.union_only = out.union_volume - out.common;
-  out.solid_only = out.solid_volume - out.common;
-  out.symmetric_difference = out.union_only + out.solid_only;
-  out.error = (whole.err[0] + curved.err[0] + planar_err) * L3 + I.volume_error;
+  D.now = D.total(D.sphere, D.planar);
+}
+
+SolidOverlapState::~SolidOverlapState() = default;
+
+const UnionSolidOverlap& SolidOverlapState::current() const { return d_->now; }
+
+std::vector<Sphere> SolidOverlapState::balls() const {
+  const Data& D = *d_;
+  std::vector<Sphere> out;
+  for (const Sphere& s : D.balls) out.push_back({D.solid->mid + D.solid->L * s.centre, D.solid->L * s.radius});
   return out;
+}
+
+UnionSolidOverlap SolidOverlapState::propose(std::size_t k, const Sphere& b) {
+  using namespace solid_overlap_detail;
+  Data& D = *d_;
+  const auto& I = *D.solid;
+  require(k < D.balls.size(), "SolidOverlapState", "k", "no such ball");
+  const Sphere old = D.balls[k], now{(b.centre - I.mid) / I.L, b.radius / I.L};
+  std::vector<Sphere> balls = D.balls;
+  balls[k] = now;
+  // The spheres whose boundary can change: k and every ball meeting k before or after.
+  std::vector<char> affected(balls.size(), 0);
+  affected[k] = 1;
+  for (std::size_t j = 0; j < balls.size(); ++j)
+    if (j != k && (balls_meet(balls[j], old) || balls_meet(balls[j], now))) affected[j] = 1;
+  // Their union with every ball meeting one of them: all that shapes their patches.
+  std::vector<char> local = affected;
+  for (std::size_t j = 0; j < balls.size(); ++j) {
+    if (local[j]) continue;
+    for (std::size_t a = 0; a < balls.size() && !local[j]; ++a)
+      if (affected[a] && balls_meet(balls[j], balls[a])) local[j] = 1;
+  }
+  std::vector<std::uint32_t> ids;  // local index → ball
+  std::vector<Sphere> part;
+  std::vector<char> want;
+  for (std::uint32_t j = 0; j < balls.size(); ++j)
+    if (local[j]) ids.push_back(j), part.push_back(balls[j]), want.push_back(affected[j]);
+  std::vector<SphereSums> sums;
+  boundary_sums(I.tris, *I.grid, union_surface(normalised_particle(part)), want, D.per_use, sums);
+  D.trial_sphere = D.sphere;
+  D.trial_spheres.clear();
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    if (want[i]) D.trial_sphere[ids[i]] = sums[i], D.trial_spheres.push_back(ids[i]);
+  // The triangles near the old or the new ball: their near lists and planar terms.
+  D.trial_planar = D.planar;
+  D.trial_tris.clear();
+  D.trial_near.clear();
+  Visit visit = I.grid->visit();
+  const auto touch = [&](const Sphere& s) {
+    const Eigen::Vector3d rr = Eigen::Vector3d::Constant(s.radius);
+    I.grid->in_box(visit, s.centre - rr, s.centre + rr, [&](std::uint32_t t) { D.trial_tris.push_back(t); });
+  };
+  touch(old);
+  touch(now);  // (a separate visit: a triangle near both comes twice; kept once, in order)
+  std::sort(D.trial_tris.begin(), D.trial_tris.end());
+  D.trial_tris.erase(std::unique(D.trial_tris.begin(), D.trial_tris.end()), D.trial_tris.end());
+  std::vector<Sphere> near;
+  for (std::uint32_t t : D.trial_tris) {
+    std::vector<std::uint32_t> list;
+    for (std::uint32_t j : D.near[t])
+      if (j != k) list.push_back(j);
+    if (ball_box_meets(now, I.tris[t])) list.insert(std::lower_bound(list.begin(), list.end(), std::uint32_t(k)), std::uint32_t(k));
+    near.clear();
+    for (std::uint32_t j : list) near.push_back(balls[j]);
+    D.trial_planar[t] = planar_term(I.tris[t], near);
+    D.trial_near.push_back(std::move(list));
+  }
+  D.trial_k = k;
+  D.trial_ball = now;
+  D.has_trial = true;
+  D.trial = D.total(D.trial_sphere, D.trial_planar);
+  return D.trial;
+}
+
+void SolidOverlapState::accept() {
+  Data& D = *d_;
+  require(D.has_trial, "SolidOverlapState", "accept", "no proposal to accept");
+  D.balls[D.trial_k] = D.trial_ball;
+  for (std::uint32_t j : D.trial_spheres) D.sphere[j] = D.trial_sphere[j];
+  for (std::size_t i = 0; i < D.trial_tris.size(); ++i) {
+    D.planar[D.trial_tris[i]] = D.trial_planar[D.trial_tris[i]];
+    D.near[D.trial_tris[i]] = std::move(D.trial_near[i]);
+  }
+  D.now = D.trial;
+  D.has_trial = false;
+}
+
+UnionSolidOverlap SolidOverlapper::operator()(std::span<const Sphere> balls, double tol) const {
+  // The budget per boundary arc: the total over a generous count of arcs (each sphere's crease
+  // arcs and its crossings of the triangles near it are rarely more than a few hundred).
+  const double arcs = 256.0 * double(std::max<std::size_t>(1, balls.size()));
+  return SolidOverlapState(*this, balls, tol / (2 * arcs)).current();
 }
 
 }  // namespace qsphere

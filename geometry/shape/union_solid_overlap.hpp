@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <span>
+#include <vector>
 
 #include "geometry/model/particle.hpp"
 #include "geometry/shape/solid_mesh.hpp"
@@ -31,6 +32,8 @@ struct UnionSolidOverlap {
 /// per circle where a sphere crosses a face.
 UnionSolidOverlap union_solid_overlap(std::span<const Sphere> balls, const SolidMesh& m, double tol = 1e-10);
 
+class SolidOverlapState;
+
 /// The same for many unions against one solid (an optimiser's goal): the solid's frame,
 /// triangles, their grid and its volume prepared once. Thread-safety: the calls are const and
 /// may run concurrently (each brings its own scratch).
@@ -50,8 +53,35 @@ class SolidOverlapper {
   double distance_to_surface(const Eigen::Vector3d& p) const;
 
  private:
+  friend class SolidOverlapState;
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+/// The overlap of a union that changes one ball at a time (an optimiser's trial moves), kept as
+/// per-sphere and per-triangle terms: a move of ball k recomputes only the spheres whose balls
+/// meet ball k before or after it (from the union of them and the balls meeting them, all that
+/// shapes their boundary) and the triangles near either position, then adds the terms in index
+/// order. So a move costs what ball k's neighbourhood costs, not the whole union, and the value
+/// equals a fresh evaluation of the same balls up to rounding (tested). `tol` is the integrator's
+/// budget per boundary arc (unit³). Thread-safety: one state per thread; `solid` must outlive it.
+class SolidOverlapState {
+ public:
+  SolidOverlapState(const SolidOverlapper& solid, std::span<const Sphere> balls, double tol = 1e-14);
+  ~SolidOverlapState();
+  SolidOverlapState(const SolidOverlapState&) = delete;
+  SolidOverlapState& operator=(const SolidOverlapState&) = delete;
+  const UnionSolidOverlap& current() const;
+  std::vector<Sphere> balls() const;  ///< the current balls (unit, the mesh's frame)
+  /// The overlap with ball k replaced by `b`; nothing changes until accept(). InputError for k
+  /// out of range.
+  UnionSolidOverlap propose(std::size_t k, const Sphere& b);
+  /// Makes the last proposal current (InputError when there is none).
+  void accept();
+
+ private:
+  struct Data;
+  std::unique_ptr<Data> d_;
 };
 
 }  // namespace qsphere

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "geometry/base/error.hpp"
 #include "geometry/shape/solid_mesh.hpp"
 #include "geometry/shape/union_solid_overlap.hpp"
 #include "test_meshes.hpp"
@@ -163,4 +164,61 @@ TEST(UnionSolidOverlap, InscribedBallsMeetingOnASymmetryAxisCountOnce) {
     EXPECT_NEAR(o.union_only, 0.0, kTol) << "level " << level;
     EXPECT_GT(o.union_volume, 0.1) << "level " << level;  // the four balls' union: 0.1084
   }
+}
+
+// The incremental state against fresh evaluations: 400 moves of one ball of a 12-ball clump on
+// a subdivided octahedron (512 triangles), half of them accepted, some jumping far (out of M,
+// onto another ball's centre, inside another ball, swallowing neighbours). Each term is the same
+// function of the same local geometry, so the values agree to rounding of the sums (1e-12 of |M|
+// is ~10³ times that); and with SolidOverlapper's evaluation to the integration budget (1e-9).
+TEST(SolidOverlapState, OneBallMovesMatchFreshEvaluations) {
+  const SolidMesh oct = subdivided_octahedron(3);
+  const SolidOverlapper solid(oct);
+  std::vector<Sphere> balls;
+  const std::uint64_t seed = 7;
+  for (std::uint64_t k = 0; k < 12; ++k)
+    balls.push_back({0.7 * test::random_direction(seed, k) * std::cbrt(counter_uniform(seed, 1, k)),
+                     0.15 + 0.25 * counter_uniform(seed, 2, k)});
+  SolidOverlapState state(solid, balls);
+  const double V = solid.solid_volume();
+  int accepted = 0;
+  for (std::uint64_t m = 0; m < 400; ++m) {
+    const std::size_t k = std::size_t(counter_uniform(seed, 3, m) * double(balls.size())) % balls.size();
+    Sphere b = balls[k];
+    const double kind = counter_uniform(seed, 4, m);
+    if (kind < 0.6) {  // a small step
+      b.centre += 0.05 * test::random_direction(seed, 100 + m);
+      b.radius = std::max(0.02, b.radius * (0.9 + 0.2 * counter_uniform(seed, 5, m)));
+    } else if (kind < 0.75) {  // anywhere, possibly out of M
+      b.centre = 1.3 * test::random_direction(seed, 200 + m) * counter_uniform(seed, 6, m);
+    } else if (kind < 0.85) {  // onto another ball: coincident, or concentric inside it
+      const Sphere& o = balls[(k + 1) % balls.size()];
+      b.centre = o.centre;
+      b.radius = kind < 0.8 ? o.radius : 0.5 * o.radius;
+    } else {  // large: swallows its neighbours
+      b.radius = 0.6 + 0.3 * counter_uniform(seed, 7, m);
+    }
+    const UnionSolidOverlap inc = state.propose(k, b);
+    std::vector<Sphere> trial = balls;
+    trial[k] = b;
+    const UnionSolidOverlap fresh = SolidOverlapState(solid, trial).current();
+    ASSERT_NEAR(inc.common, fresh.common, 1e-12 * V) << "move " << m;
+    ASSERT_NEAR(inc.union_volume, fresh.union_volume, 1e-12 * V) << "move " << m;
+    ASSERT_NEAR(inc.symmetric_difference, fresh.symmetric_difference, 2e-12 * V) << "move " << m;
+    if (m % 40 == 0) {
+      ASSERT_NEAR(inc.common, solid(trial).common, 1e-9) << "move " << m;
+    }
+    if (counter_uniform(seed, 8, m) < 0.5) {
+      state.accept();
+      balls = trial;
+      ++accepted;
+    }
+  }
+  EXPECT_GT(accepted, 150);
+  const std::vector<Sphere> now = state.balls();
+  for (std::size_t k = 0; k < balls.size(); ++k) {
+    EXPECT_NEAR((now[k].centre - balls[k].centre).norm(), 0.0, 1e-14);
+    EXPECT_NEAR(now[k].radius, balls[k].radius, 1e-14);
+  }
+  EXPECT_THROW(state.propose(balls.size(), balls[0]), InputError);
 }
