@@ -24,29 +24,80 @@ namespace qsphere {
 // Named, not anonymous: SolidOverlapper::Impl holds these types (GCC's -Wsubobject-linkage).
 namespace solid_overlap_detail {
 
-// The volume alone, (1/3) ∫ x·n dA over a patch, in closed form along each meridian
-// (smooth_terms::mass_meridian's volume slot): one component to integrate and to converge on,
-// instead of the mass properties' ten. A whole carrier adds 4/3 π r³ (the field's flux through
-// the full sphere; the X-dependent part integrates to 0).
-struct VolumeIntegrand {
-  static constexpr bool kSplitsArcs = false;
-  struct Data {};
-  std::size_t width() const { return 1; }
-  Data prepare(const patch::Frame&, std::uint32_t) const { return {}; }
-  void meridian(const Data&, const patch::Frame& F, const patch::ArcPoint& a, double* g) const {
-    const double r = F.r, th = a.theta, C = std::cos(th), h = std::sin(0.5 * th), omc = 2 * h * h;
-    const double XP = F.X.dot(F.pole), XA = F.X.dot(a.cphi * F.b1 + a.sphi * F.b2);
-    g[0] = r * r / 3 * (r * omc + XP * omc * (1 + C) / 2 + XA * (th - std::sin(th) * C) / 2);
-  }
-  void cuts(const Data&, const patch::Frame&, const PatchArc&, std::vector<double>&) const {}
-  void finish(const Data&, const patch::Frame& F, const Patch& P, double* sum, double*) const {
-    if (P.antipole) sum[0] += 4.0 / 3.0 * std::numbers::pi * F.r * F.r * F.r;
-  }
-};
-
 struct Tri {
   Eigen::Vector3d a, b, c, nu, lo, hi;
 };
+
+// The volume term (1/3) ∫_P x·n dA of a patch P on carrier (X, r), in closed form:
+//     (r²/3) (r Ω_P + X·N_P),  Ω_P = Σ_arcs ∫ p·(u × du) / (1 + p·u) + [−p ∈ P] 4π,  N_P = ½ Σ_arcs ∫ u × du,
+// u the unit normal along the boundary (walked with P on the left), p the patch's pole: the
+// solid angle by the azimuth form (1 − cos θ) dφ about p, the vector area by Stokes. On a circle
+// arc u(t) = m + ρ(cos t e1 + sin t e2) both are elementary: u × du = (ρ m × c'(t) + ρ² e1 × e2) dt,
+// and the solid angle's integrand is (A0 + A1 cos t + A2 sin t) / (D0 + D1 cos t + D2 sin t),
+// D > 0 since −p is off the arc (robust_pole keeps it 0.05 rad away). Where the circle is nearly
+// centred on p's axis (R = |(D1, D2)| small), the closed form's split cancels: that arc is
+// integrated by Gauss–Kronrod on the same rational integrand (smooth there: D ≈ D0).
+struct ArcVolume {
+  double omega = 0, err = 0;
+  Eigen::Vector3d N = Eigen::Vector3d::Zero();
+};
+
+ArcVolume arc_volume_terms(const Eigen::Vector3d& X, double r, const Eigen::Vector3d& p, const Circle3& C, double t0,
+                           double t1, double budget) {
+  ArcVolume out;
+  const Eigen::Vector3d m = (C.centre - X) / r, e3 = C.e1.cross(C.e2);
+  const double rho = C.radius / r, dt = t1 - t0;
+  const Eigen::Vector3d c0 = std::cos(t0) * C.e1 + std::sin(t0) * C.e2, c1 = std::cos(t1) * C.e1 + std::sin(t1) * C.e2;
+  out.N = 0.5 * (rho * m.cross(c1 - c0) + rho * rho * dt * e3);
+  const Eigen::Vector3d w = p.cross(m);
+  const double A0 = rho * rho * p.dot(e3), A1 = rho * C.e2.dot(w), A2 = -rho * C.e1.dot(w);
+  const double D0 = 1 + p.dot(m), D1 = rho * p.dot(C.e1), D2 = rho * p.dot(C.e2);
+  const double R2 = D1 * D1 + D2 * D2, R = std::sqrt(R2);
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  if (R > 1e-3 * D0 && D0 > R) {
+    const double lambda = (A1 * D1 + A2 * D2) / R2, mu = (A1 * D2 - A2 * D1) / R2;
+    const double beta = std::atan2(D2, D1), k = std::sqrt((D0 - R) * (D0 + R)), q = std::sqrt((D0 - R) / (D0 + R));
+    // ∫ ds / (D0 + R cos s) = (2/k) (atan(q tan(s/2)) + π ⌊(s + π)/(2π)⌋), continuous across s = π.
+    const auto F = [&](double t) {
+      const double sh = t - beta;
+      return (2 / k) * (std::atan(q * std::tan(0.5 * sh)) + std::numbers::pi * std::floor((sh + std::numbers::pi) / (2 * std::numbers::pi)));
+    };
+    const double Dt0 = D0 + D1 * std::cos(t0) + D2 * std::sin(t0), Dt1 = D0 + D1 * std::cos(t1) + D2 * std::sin(t1);
+    const double J = F(t1) - F(t0), lg = std::log(Dt1 / Dt0), a = lambda * dt, b = mu * lg, c = (A0 - lambda * D0) * J;
+    out.omega = a + b + c;
+    out.err = 64 * eps * (std::abs(a) + std::abs(b) + std::abs(c) + std::abs(A0 - lambda * D0) * 2 * std::numbers::pi / k);
+    return out;
+  }
+  auto f = [&](double t, double* v) { v[0] = (A0 + A1 * std::cos(t) + A2 * std::sin(t)) / (D0 + D1 * std::cos(t) + D2 * std::sin(t)); };
+  double sum = 0, err = 0, work[4];
+  patch::adaptive_gk(f, t0, t1, budget, 0, 1, &sum, &err, work);
+  out.omega = sum;
+  out.err = err;
+  return out;
+}
+
+// Every integrable patch's volume term and error (patches in parallel, each on its own).
+void patch_volumes(const PatchArrangement& A, double per_use, std::vector<double>& value, std::vector<double>& error) {
+  value.assign(A.patches.size(), 0.0);
+  error.assign(A.patches.size(), 0.0);
+  tbb::parallel_for(std::size_t(0), A.patches.size(), [&](std::size_t k) {
+    if (!A.integrable(std::uint32_t(k))) return;
+    const Patch& P = A.patches[k];
+    double omega = P.antipole ? 4 * std::numbers::pi : 0.0, err = 0;
+    Eigen::Vector3d N = Eigen::Vector3d::Zero();
+    for (std::uint32_t ai : P.arcs) {
+      const PatchArc& arc = A.arcs[ai];
+      const double sign = arc.left == k ? 1.0 : -1.0;
+      const ArcVolume t = arc_volume_terms(P.centre, P.radius, P.pole, arc.circle, arc.t0, arc.t1, per_use);
+      omega += sign * t.omega;
+      N += sign * t.N;
+      err += t.err;
+    }
+    const double r = P.radius, r2 = r * r;
+    value[k] = r2 / 3 * (r * omega + P.centre.dot(N));
+    error[k] = r2 / 3 * (r * err + 64 * std::numeric_limits<double>::epsilon() * P.centre.norm() * (N.norm() + 1) * double(P.arcs.size() + 1));
+  });
+}
 
 bool boxes_overlap(const Eigen::Vector3d& lo0, const Eigen::Vector3d& hi0, const Eigen::Vector3d& lo1, const Eigen::Vector3d& hi1) {
   return !((hi0.array() < lo1.array()).any() || (lo0.array() > hi1.array()).any());
@@ -264,28 +315,15 @@ struct SphereSums {
   double whole = 0, whole_err = 0, curved = 0, curved_err = 0;
 };
 
-// The patch–arc uses integrate_patches shares its budget among: with tol = per_use × uses, each
-// patch's arcs get `per_use` whatever else the arrangement holds, so a sphere's sums depend on
-// its own patch alone (a local union gives the global one's values).
-std::size_t budget_uses(const PatchArrangement& s) {
-  std::size_t uses = 0;
-  for (std::uint32_t k = 0; k < s.patches.size(); ++k)
-    uses += s.integrable(k) ? std::max<std::size_t>(1, s.patches[k].arcs.size()) : 0;
-  return std::max<std::size_t>(1, uses);
-}
-
 // The sums of the spheres with want[k] of the union `surface` against the triangles (their grid).
 void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const OuterSurface& surface,
                    const std::vector<char>& want, double per_use, std::vector<SphereSums>& out) {
   const auto& sp = surface.particle.spheres;  // as the builder kept them (near-duplicates merged)
   out.assign(sp.size(), {});
-  const VolumeIntegrand vol;
-  {
-    std::vector<patch::PatchSums> per;
-    patch::integrate_patches(surface, vol, per_use * double(budget_uses(surface)), &per);
-    for (std::size_t k = 0; k < sp.size(); ++k)
-      if (want[k] && !per[k].sum.empty()) out[k].whole = per[k].sum[0], out[k].whole_err = per[k].err[0];
-  }
+  std::vector<double> value, error;
+  patch_volumes(surface, per_use, value, error);
+  for (std::size_t k = 0; k < sp.size(); ++k)
+    if (want[k]) out[k].whole = value[k], out[k].whole_err = error[k];
   // The cut arrangement: ∂U on each wanted sphere, reduced to its part inside M. One patch per
   // sphere (its whole exposed part, however many faces), not union_faces' faces: each patch gets
   // a new pole below, and a face's arcs alone need not close where the builder left a
@@ -380,10 +418,9 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
   };
   decide_antipoles(A, [&](std::uint32_t k, const Eigen::Vector3d& p) { return exposed(k, p) && grid.inside(p); });
   // (decide_antipoles runs its tests in parallel: grid.inside keeps no stamps.)
-  std::vector<patch::PatchSums> per;
-  patch::integrate_patches(A, vol, per_use * double(budget_uses(A)), &per);
+  patch_volumes(A, per_use, value, error);
   for (std::size_t k = 0; k < sp.size(); ++k)
-    if (want[k] && !per[k].sum.empty()) out[k].curved = per[k].sum[0], out[k].curved_err = per[k].err[0];
+    if (want[k]) out[k].curved = value[k], out[k].curved_err = error[k];
 }
 
 // ∂M inside U on one triangle: (1/3) ∫ x·ν dA = (1/3)(ν·a) |T ∩ U|, `near` the balls whose boxes
