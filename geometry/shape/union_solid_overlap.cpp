@@ -57,10 +57,13 @@ ArcVolume arc_volume_terms(const Eigen::Vector3d& X, double r, const Eigen::Vect
   if (R > 1e-3 * D0 && D0 > R) {
     const double lambda = (A1 * D1 + A2 * D2) / R2, mu = (A1 * D2 - A2 * D1) / R2;
     const double beta = std::atan2(D2, D1), k = std::sqrt((D0 - R) * (D0 + R)), q = std::sqrt((D0 - R) / (D0 + R));
-    // ∫ ds / (D0 + R cos s) = (2/k) (atan(q tan(s/2)) + π ⌊(s + π)/(2π)⌋), continuous across s = π.
+    // ∫ ds / (D0 + R cos s) = (2/k) (atan(q tan(s/2)) + π m) with s = s' + 2π m, s' ∈ [−π, π):
+    // continuous across s = π. The atan of the tangent as atan2 of the half angle's sine and
+    // cosine, so an end at s ≈ π (the circle's point nearest −p) rounds to the same value on
+    // either side of the period's seam instead of jumping by π there.
     const auto F = [&](double t) {
-      const double sh = t - beta;
-      return (2 / k) * (std::atan(q * std::tan(0.5 * sh)) + std::numbers::pi * std::floor((sh + std::numbers::pi) / (2 * std::numbers::pi)));
+      const double sh = t - beta, m = std::floor((sh + std::numbers::pi) / (2 * std::numbers::pi)), s1 = sh - 2 * std::numbers::pi * m;
+      return (2 / k) * (std::atan2(q * std::sin(0.5 * s1), std::cos(0.5 * s1)) + std::numbers::pi * m);
     };
     const double Dt0 = D0 + D1 * std::cos(t0) + D2 * std::sin(t0), Dt1 = D0 + D1 * std::cos(t1) + D2 * std::sin(t1);
     const double J = F(t1) - F(t0), lg = std::log(Dt1 / Dt0), a = lambda * dt, b = mu * lg, c = (A0 - lambda * D0) * J;
@@ -76,10 +79,16 @@ ArcVolume arc_volume_terms(const Eigen::Vector3d& X, double r, const Eigen::Vect
   return out;
 }
 
-// Every integrable patch's volume term and error (patches in parallel, each on its own).
-void patch_volumes(const PatchArrangement& A, double per_use, std::vector<double>& value, std::vector<double>& error) {
-  value.assign(A.patches.size(), 0.0);
-  error.assign(A.patches.size(), 0.0);
+// Every integrable patch's volume term and error, and its solid angle and vector area on the
+// unit sphere (Ω_P, N_P: the area r² Ω_P and ∫ n dA = r² N_P, for the gradient). Patches in
+// parallel, each on its own.
+struct PatchVolume {
+  double value = 0, error = 0, omega = 0;
+  Eigen::Vector3d N = Eigen::Vector3d::Zero();
+};
+
+void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchVolume>& out) {
+  out.assign(A.patches.size(), {});
   tbb::parallel_for(std::size_t(0), A.patches.size(), [&](std::size_t k) {
     if (!A.integrable(std::uint32_t(k))) return;
     const Patch& P = A.patches[k];
@@ -94,8 +103,10 @@ void patch_volumes(const PatchArrangement& A, double per_use, std::vector<double
       err += t.err;
     }
     const double r = P.radius, r2 = r * r;
-    value[k] = r2 / 3 * (r * omega + P.centre.dot(N));
-    error[k] = r2 / 3 * (r * err + 64 * std::numeric_limits<double>::epsilon() * P.centre.norm() * (N.norm() + 1) * double(P.arcs.size() + 1));
+    out[k].value = r2 / 3 * (r * omega + P.centre.dot(N));
+    out[k].error = r2 / 3 * (r * err + 64 * std::numeric_limits<double>::epsilon() * P.centre.norm() * (N.norm() + 1) * double(P.arcs.size() + 1));
+    out[k].omega = omega;
+    out[k].N = N;
   });
 }
 
@@ -313,6 +324,8 @@ namespace solid_overlap_detail {
 // volume term (for |U|) and the part of it inside M (for |U ∩ M|), with error estimates.
 struct SphereSums {
   double whole = 0, whole_err = 0, curved = 0, curved_err = 0;
+  double omega_all = 0, omega_in = 0;  // solid angles of the exposed patch and of its part in M
+  Eigen::Vector3d n_all = Eigen::Vector3d::Zero(), n_in = Eigen::Vector3d::Zero();  // their vector areas
 };
 
 // The sums of the spheres with want[k] of the union `surface` against the triangles (their grid).
@@ -320,10 +333,10 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
                    const std::vector<char>& want, double per_use, std::vector<SphereSums>& out) {
   const auto& sp = surface.particle.spheres;  // as the builder kept them (near-duplicates merged)
   out.assign(sp.size(), {});
-  std::vector<double> value, error;
-  patch_volumes(surface, per_use, value, error);
+  std::vector<PatchVolume> pv;
+  patch_volumes(surface, per_use, pv);
   for (std::size_t k = 0; k < sp.size(); ++k)
-    if (want[k]) out[k].whole = value[k], out[k].whole_err = error[k];
+    if (want[k]) out[k].whole = pv[k].value, out[k].whole_err = pv[k].error, out[k].omega_all = pv[k].omega, out[k].n_all = pv[k].N;
   // The cut arrangement: ∂U on each wanted sphere, reduced to its part inside M. One patch per
   // sphere (its whole exposed part, however many faces), not union_faces' faces: each patch gets
   // a new pole below, and a face's arcs alone need not close where the builder left a
@@ -418,9 +431,9 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
   };
   decide_antipoles(A, [&](std::uint32_t k, const Eigen::Vector3d& p) { return exposed(k, p) && grid.inside(p); });
   // (decide_antipoles runs its tests in parallel: grid.inside keeps no stamps.)
-  patch_volumes(A, per_use, value, error);
+  patch_volumes(A, per_use, pv);
   for (std::size_t k = 0; k < sp.size(); ++k)
-    if (want[k]) out[k].curved = value[k], out[k].curved_err = error[k];
+    if (want[k]) out[k].curved = pv[k].value, out[k].curved_err = pv[k].error, out[k].omega_in = pv[k].omega, out[k].n_in = pv[k].N;
 }
 
 // ∂M inside U on one triangle: (1/3) ∫ x·ν dA = (1/3)(ν·a) |T ∩ U|, `near` the balls whose boxes
@@ -603,6 +616,17 @@ UnionSolidOverlap SolidOverlapState::propose(std::size_t k, const Sphere& b) {
   D.has_trial = true;
   D.trial = D.total(D.trial_sphere, D.trial_planar);
   return D.trial;
+}
+
+Eigen::Vector4d SolidOverlapState::gradient(std::size_t k) const {
+  const Data& D = *d_;
+  require(k < D.balls.size(), "SolidOverlapState", "k", "no such ball");
+  // Moving ball k's surface by v_n = δc·n + δr changes |U \ M| by ∫ v_n over its exposed part
+  // outside M and |M \ U| by −∫ v_n over the part inside: d|U △ M| = ∫_out v_n − ∫_in v_n.
+  const solid_overlap_detail::SphereSums& s = D.sphere[k];
+  const double L2 = D.solid->L * D.solid->L, r2 = D.balls[k].radius * D.balls[k].radius;
+  const Eigen::Vector3d dc = L2 * r2 * (s.n_all - 2 * s.n_in);
+  return {dc.x(), dc.y(), dc.z(), L2 * r2 * (s.omega_all - 2 * s.omega_in)};
 }
 
 void SolidOverlapState::accept() {

@@ -78,6 +78,10 @@ class SolidOverlapState {
   UnionSolidOverlap propose(std::size_t k, const Sphere& b);
   /// Makes the last proposal current (InputError when there is none).
   void accept();
+  /// The derivative of the current |U △ M| (unit³) with respect to ball k's centre (x, y, z) and
+  /// radius (unit²): ∫ (n, 1) dA over its exposed surface outside M less that inside M. Exact
+  /// where that surface crosses ∂M transversally (the one-sided derivatives differ at tangency).
+  Eigen::Vector4d gradient(std::size_t k) const;
 
  private:
   struct Data;

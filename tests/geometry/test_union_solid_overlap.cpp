@@ -222,3 +222,40 @@ TEST(SolidOverlapState, OneBallMovesMatchFreshEvaluations) {
   }
   EXPECT_THROW(state.propose(balls.size(), balls[0]), InputError);
 }
+
+// A sphere through a vertex where four faces meet, the vertex at the circles' points nearest the
+// integration pole's antipole: the solid-angle antiderivative's seam fell on an arc's end there
+// and added half the ball (0.1266 for 0.0700). |U ∩ M| is continuous in r: the value at r = 0.3
+// lies between those at 0.3 ∓ 1e-5 (they differ by ~9e-6; rounding is 1e-15).
+TEST(UnionSolidOverlap, ASphereThroughAVertexIsContinuousInItsRadius) {
+  const SolidMesh oct = octahedron(1.0);
+  const auto common = [&](double r) { return union_solid_overlap(std::vector<Sphere>{{{0, 0, -0.7}, r}}, oct).common; };
+  const double below = common(0.3 - 1e-5), at = common(0.3), above = common(0.3 + 1e-5);
+  EXPECT_LT(below, at);
+  EXPECT_LT(at, above);
+  EXPECT_NEAR(at, 0.5 * (below + above), 1e-9);
+}
+
+// The gradient against central differences of the exact value (h = 1e-5: the difference's
+// truncation error h²·f''' ~ 1e-10 and its rounding 1e-16/h ~ 1e-11, so 1e-6 of the gradient's
+// scale, the balls' surface area ~0.1–1, is 10⁴ times both), on a clump crossing a subdivided
+// octahedron's faces and edges.
+TEST(SolidOverlapState, GradientMatchesCentralDifferences) {
+  const SolidMesh oct = subdivided_octahedron(2);
+  const SolidOverlapper solid(oct);
+  const std::vector<Sphere> balls = {{{0.6, 0.1, 0.05}, 0.45}, {{0.1, 0.5, -0.2}, 0.4}, {{-0.3, -0.2, 0.3}, 0.55},
+                                     {{0.0, 0.0, -0.7}, 0.3}};
+  SolidOverlapState state(solid, balls);
+  const double h = 1e-5;
+  for (std::size_t k = 0; k < balls.size(); ++k) {
+    const Eigen::Vector4d g = state.gradient(k);
+    for (int c = 0; c < 4; ++c) {
+      Sphere up = balls[k], down = balls[k];
+      if (c < 3) up.centre[c] += h, down.centre[c] -= h;
+      else up.radius += h, down.radius -= h;
+      const double fd = (state.propose(k, up).symmetric_difference - state.propose(k, down).symmetric_difference) / (2 * h);
+      EXPECT_NEAR(g[c], fd, 1e-6) << "ball " << k << " component " << c;
+    }
+    EXPECT_GT(g.norm(), 1e-3) << "ball " << k;  // every ball crosses ∂M: a real test
+  }
+}
