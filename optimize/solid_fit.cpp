@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -61,6 +62,7 @@ class FitProblem final : public BlockProblem {
     return true;
   }
   const std::vector<Sphere>& balls() const { return balls_; }
+  Eigen::Vector4d gradient(std::size_t k) const { return state_->gradient(k) / volume_; }
 
  private:
   void reset(const std::vector<Sphere>& b) {
@@ -78,6 +80,92 @@ class FitProblem final : public BlockProblem {
   std::vector<std::vector<std::size_t>> blocks_;
   std::vector<double> lo_, hi_;
 };
+
+// Block gradient descent on the exact goal: ball after ball, a step of length h_k along the
+// negative gradient of its (x, y, z, r), kept when the goal drops (h_k × 1.5), else undone
+// (h_k × 0.5); a ball whose step falls below 1e-7 of the box rests until a neighbour's move
+// changes its gradient (every ball wakes when any accepted move has happened in a sweep). One
+// evaluation per step; deterministic. Returns the evaluations used; stops at the budget, the
+// deadline, `stop`, the target, or when every ball rests.
+struct DescentResult {
+  std::uint64_t evals = 0;
+  bool interrupted = false, reached = false;
+};
+
+DescentResult descend(FitProblem& p, std::uint64_t budget, double seconds, double target, double scale,
+                      const std::atomic<bool>* stop) {
+  DescentResult out;
+  const std::size_t n = p.blocks();
+  std::vector<double> h(n);
+  const auto& b0 = p.balls();
+  for (std::size_t k = 0; k < n; ++k) h[k] = 0.1 * b0[k].radius;
+  const double h_min = 1e-7 * scale;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    bool moved = false, active = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (out.evals >= budget) return out;
+      if (seconds > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= seconds) return out;
+      if (stop && stop->load()) {
+        out.interrupted = true;
+        return out;
+      }
+      if (p.value() <= target) {
+        out.reached = true;
+        return out;
+      }
+      if (h[k] < h_min) continue;
+      active = true;
+      const Eigen::Vector4d g = p.gradient(k);
+      const double gn = g.norm();
+      if (!(gn > 0)) {
+        h[k] = 0;
+        continue;
+      }
+      const Sphere& s = p.balls()[k];
+      double v[4] = {s.centre.x(), s.centre.y(), s.centre.z(), s.radius};
+      for (int c = 0; c < 4; ++c) v[c] = std::clamp(v[c] - h[k] * g[c] / gn, p.lower(4 * k + c), p.upper(4 * k + c));
+      const double before = p.value();
+      const std::optional<double> f = p.propose(k, v);
+      ++out.evals;
+      if (f && *f < before) {
+        p.accept();
+        h[k] *= 1.5;
+        moved = true;
+      } else {
+        h[k] *= 0.5;
+      }
+    }
+    if (!active) return out;
+    if (moved)
+      for (double& x : h) x = std::max(x, 4 * h_min);  // a neighbour moved: the resting balls look again
+  }
+}
+
+// A candidate ball grown to a maximal inscribed ball: its centre climbs the distance to the
+// surface (central differences, step halving at the medial ridge, where the distance stops
+// rising) until it sits on the medial axis; at most 40 steps, each ~7 distance queries. A grid
+// point seldom lies on the medial axis (the ring of a torus, the axis of an ellipsoid), and the
+// ball there is what the refinement would otherwise have to find.
+Sphere grow_inscribed(const SolidOverlapper& solid, Sphere b) {
+  double eta = 0.5 * b.radius;
+  for (int it = 0; it < 40 && eta > 1e-4 * b.radius; ++it) {
+    const double h = 1e-3 * b.radius;
+    Eigen::Vector3d g;
+    for (int c = 0; c < 3; ++c) {
+      Eigen::Vector3d up = b.centre, down = b.centre;
+      up[c] += h;
+      down[c] -= h;
+      g[c] = (solid.distance_to_surface(up) - solid.distance_to_surface(down)) / (2 * h);
+    }
+    if (!(g.norm() > 1e-6)) break;  // on the ridge
+    const Eigen::Vector3d x = b.centre + eta * g.normalized();
+    const double d = solid.contains(x) ? solid.distance_to_surface(x) : 0.0;
+    if (d > b.radius) b = {x, d};
+    else eta *= 0.5;
+  }
+  return b;
+}
 
 // Interior candidates: grid points inside M with their inscribed radius.
 struct Candidates {
@@ -201,22 +289,45 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
     while (picks.size() < n) {
       const std::optional<Sphere> s = greedy.next();
       if (!s) break;
-      picks.push_back(*s);
+      // Grown to the medial axis, unless that lands on an earlier pick (two grid points beside
+      // one ridge point): then the pick as it was.
+      const Sphere grown = grow_inscribed(overlap, *s);
+      const bool lands_on_earlier = std::any_of(picks.begin(), picks.end(), [&](const Sphere& q) {
+        return (q.centre - grown.centre).norm() < 0.25 * std::min(q.radius, grown.radius);
+      });
+      picks.push_back(lands_on_earlier ? *s : grown);
     }
     balls.assign(picks.begin(), picks.begin() + std::ptrdiff_t(std::min(n, picks.size())));
     // More balls than distinct greedy picks (every candidate covered): copies of the picks, which
     // the refinement then moves apart.
     for (std::size_t k = 0; balls.size() < n; ++k) balls.push_back(picks[k % picks.size()]);
     FitProblem problem(overlap, balls, lo - pad, hi + pad, r_min, r_max);
+    // Gradient descent first (most of the gain per evaluation), then the random search on what is
+    // left of the budget, from where the descent stopped (it explores where the gradient cannot:
+    // across tangencies and out of local minima).
+    const auto t_count = std::chrono::steady_clock::now();
+    const std::uint64_t budget = o.evals_per_n ? o.evals_per_n : std::numeric_limits<std::uint64_t>::max();
+    const double target = o.n > 0 && o.target > 0 ? o.target : -INFINITY;
+    const DescentResult dr = descend(problem, o.evals_per_n ? (budget * 3) / 4 : budget, o.seconds_per_n * 0.75, target,
+                                     (hi - lo).norm(), o.stop);
     HroOptions ho;
     ho.seed = o.seed + 1000003 * n;
-    ho.max_evals = o.evals_per_n ? o.evals_per_n : std::numeric_limits<std::uint64_t>::max();
-    ho.max_seconds = o.seconds_per_n;
+    ho.max_evals = budget - std::min(budget, dr.evals);
+    ho.max_seconds = o.seconds_per_n > 0
+                         ? std::max(1e-3, o.seconds_per_n - std::chrono::duration<double>(std::chrono::steady_clock::now() - t_count).count())
+                         : 0;
     ho.initial_step = 0.02;
     ho.shared_step_period = 0;
     ho.target = o.n > 0 && o.target > 0 ? o.target : -INFINITY;
     ho.stop = o.stop;
-    const HroResult r = heuristic_random_optimize(problem, ho);
+    HroResult r;
+    if (dr.interrupted || dr.reached || ho.max_evals == 0) {
+      r.state.goal = problem.value();
+      r.stop_reason = dr.interrupted ? "interrupted" : dr.reached ? "target" : "evaluations";
+    } else {
+      r = heuristic_random_optimize(problem, ho);
+    }
+    r.state.evals += dr.evals;
     balls = problem.balls();
     out.curve.push_back({n, r.state.goal, r.state.evals});
     if (o.on_count) o.on_count(out.curve.back());

@@ -34,76 +34,67 @@ SphereAdjacency sphere_adjacency(const std::vector<Sphere>& s, const std::string
   out.neighbours.resize(n);
   // Weights r²: the power of x is |x − X|² − r², and the cell of ball k holds exactly the points
   // of its sphere outside every other ball. A hidden ball (empty cell) is covered by the union
-  // and its removal leaves every other cell as it is.
-  std::vector<std::pair<Kernel::Weighted_point_3, std::uint32_t>> pts;
-  pts.reserve(n);
-  for (std::uint32_t k = 0; k < n; ++k)
-    pts.emplace_back(Kernel::Weighted_point_3(Kernel::Point_3(s[k].centre.x(), s[k].centre.y(), s[k].centre.z()),
-                                              s[k].radius * s[k].radius),
-                     k);
-  const PowerTriangulation rt(pts.begin(), pts.end());
-  std::vector<bool> present(n, false);
-  for (auto v : rt.finite_vertex_handles()) present[v->info()] = true;
-  for (std::uint32_t k = 0; k < n; ++k) out.buried[k] = !present[k];
-  // Overlapping power neighbours: on sphere k, the part outside every other ball is the part
-  // outside these (the cell's facets are its only constraints there).
+  // and its removal leaves every other cell as it is. A ball inside another (or a near-duplicate)
+  // may still have a cell, and that cell can stand between two balls whose creases it does not
+  // cut (it covers no point of its container's sphere): their facet, and the balls bounding it,
+  // are those of the diagram without it. So the buried balls are taken out and the diagram is
+  // built again, until a build buries no vertex (burial is monotone: at most a few rounds).
+  std::vector<std::uint32_t> alive(n);
+  for (std::uint32_t k = 0; k < n; ++k) alive[k] = k;
   std::vector<std::vector<std::uint32_t>> cand(n);
-  std::vector<std::uint32_t> container(n, kNoContainer);
-  for (auto e : rt.finite_edges()) {
-    const std::uint32_t i = e.first->vertex(e.second)->info(), j = e.first->vertex(e.third)->info();
-    const double d = (s[i].centre - s[j].centre).norm();
-    if (!(d < s[i].radius + s[j].radius)) continue;  // apart or externally tangent: no common surface
-    if (++out.power_edges > kMaxOverlappingPairs)
-      throw pair_bound_error(source, n, "overlap as power neighbours",
-                             "the exact arrangement and the deepest point (8 bytes a pair)",
-                             "rho along given directions still works");
-    cand[i].push_back(j);
-    cand[j].push_back(i);
-    if (near_duplicate_balls(s[i], s[j], d)) {  // merged into the lower index
-      const std::uint32_t later = std::max(i, j);
-      out.buried[later] = out.merged[later] = true;
-      container[later] = std::min(i, j);
-      continue;
-    }
-    if (ball_inside(s[i], s[j], d)) out.buried[i] = true, container[i] = j;
-    if (ball_inside(s[j], s[i], d)) out.buried[j] = true, container[j] = i;
-  }
-  // A buried ball still bounds its neighbours' cells: it is replaced, in their lists, by the
-  // ball that contains it (its container's, for a chain), which covers at least as much. That
-  // container may contain the neighbour in turn, which is then buried too: repeated until stable.
-  auto root = [&](std::uint32_t k) {
-    for (std::size_t steps = 0; out.buried[k] && container[k] != kNoContainer && steps < n; ++steps) k = container[k];
-    return k;
-  };
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (std::uint32_t k = 0; k < n; ++k) {
-      if (out.buried[k]) continue;
-      for (std::uint32_t& l : cand[k]) {
-        l = root(l);
-        if (l == k) continue;
-        const double d = (s[k].centre - s[l].centre).norm();
-        if (!out.buried[l] && ball_inside(s[k], s[l], d)) {
-          out.buried[k] = changed = true;
-          container[k] = l;
-          break;
-        }
+  for (;;) {
+    std::vector<std::pair<Kernel::Weighted_point_3, std::uint32_t>> pts;
+    pts.reserve(alive.size());
+    for (std::uint32_t k : alive)
+      pts.emplace_back(Kernel::Weighted_point_3(Kernel::Point_3(s[k].centre.x(), s[k].centre.y(), s[k].centre.z()),
+                                                s[k].radius * s[k].radius),
+                       k);
+    const PowerTriangulation rt(pts.begin(), pts.end());
+    std::vector<bool> present(n, false);
+    for (auto v : rt.finite_vertex_handles()) present[v->info()] = true;
+    for (std::uint32_t k : alive) out.buried[k] = !present[k];
+    // Overlapping power neighbours: on sphere k, the part outside every other ball is the part
+    // outside these (the cell's facets are its only constraints there).
+    for (auto& c : cand) c.clear();
+    out.power_edges = 0;
+    bool buried_vertex = false;
+    for (auto e : rt.finite_edges()) {
+      const std::uint32_t i = e.first->vertex(e.second)->info(), j = e.first->vertex(e.third)->info();
+      const double d = (s[i].centre - s[j].centre).norm();
+      if (!(d < s[i].radius + s[j].radius)) continue;  // apart or externally tangent: no common surface
+      if (++out.power_edges > kMaxOverlappingPairs)
+        throw pair_bound_error(source, n, "overlap as power neighbours",
+                               "the exact arrangement and the deepest point (8 bytes a pair)",
+                               "rho along given directions still works");
+      cand[i].push_back(j);
+      cand[j].push_back(i);
+      if (near_duplicate_balls(s[i], s[j], d)) {  // merged into the lower index
+        const std::uint32_t later = std::max(i, j);
+        buried_vertex = buried_vertex || !out.buried[later];
+        out.buried[later] = out.merged[later] = true;
+        continue;
       }
+      for (const auto& [in, outer] : {std::pair{i, j}, std::pair{j, i}})
+        if (!out.buried[in] && !out.buried[outer] && ball_inside(s[in], s[outer], d)) out.buried[in] = buried_vertex = true;
     }
+    if (!buried_vertex) break;
+    std::vector<std::uint32_t> next;
+    for (std::uint32_t k : alive)
+      if (!out.buried[k]) next.push_back(k);
+    alive.swap(next);
   }
   for (std::uint32_t k = 0; k < n; ++k) {
     if (out.buried[k]) continue;
     auto& a = out.neighbours[k];
-    for (std::uint32_t l0 : cand[k]) {
-      const std::uint32_t l = root(l0);
-      if (l == k || out.buried[l]) continue;
+    for (std::uint32_t l : cand[k]) {
+      if (out.buried[l]) continue;
       const double d = (s[k].centre - s[l].centre).norm();
       if (surfaces_cross(s[k], s[l], d)) a.push_back(l);
     }
     std::sort(a.begin(), a.end());
     a.erase(std::unique(a.begin(), a.end()), a.end());
   }
-  // Crossing is symmetric but the substitutions need not be: make the lists so.
+  // Crossing is symmetric but rounding of the two tests need not be: make the lists so.
   // (An extra ball in a list clips only points inside the union: the lists stay exact.)
   std::vector<std::pair<std::uint32_t, std::uint32_t>> missing;
   for (std::uint32_t k = 0; k < n; ++k)

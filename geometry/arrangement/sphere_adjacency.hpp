@@ -62,14 +62,15 @@ inline GeometryError pair_bound_error(const std::string& source, std::size_t n, 
 /// O(N log N) for well-spread balls, however many pairs overlap.
 struct SphereAdjacency {
   /// Contributes nothing to the boundary: an empty power cell (covered by the union), inside (or
-  /// internally tangent to) a ball it neighbours or that contains a ball it neighbours, or an
-  /// exact or near-duplicate (within kNearDuplicate) of a lower-indexed one. A ball inside
-  /// another that it does not neighbour may stay unburied: the arrangement finds it covered.
+  /// internally tangent to) a ball it neighbours (in the diagram of the balls left after the
+  /// buried ones are taken out: rebuilt until none is buried), or an exact or near-duplicate
+  /// (within kNearDuplicate) of a lower-indexed one. A ball inside another that it does not
+  /// neighbour may stay unburied: the arrangement finds it covered.
   std::vector<bool> buried;
   std::vector<bool> merged;  ///< buried as a near-duplicate (a subset of buried)
   /// Per unburied subsphere, ascending: unburied subspheres whose surfaces cross its own
-  /// (|R_i − R_j| < d < R_i + R_j) among its power neighbours, a buried neighbour replaced by
-  /// the ball containing it; symmetric. Empty for buried ones.
+  /// (|R_i − R_j| < d < R_i + R_j) among its power neighbours in the diagram of the unburied
+  /// balls; symmetric. Empty for buried ones.
   std::vector<std::vector<std::uint32_t>> neighbours;
   std::size_t power_edges = 0;  ///< edges of the triangulation between overlapping balls
 };

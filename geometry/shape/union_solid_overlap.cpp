@@ -26,7 +26,16 @@ namespace solid_overlap_detail {
 
 struct Tri {
   Eigen::Vector3d a, b, c, nu, lo, hi;
+  Eigen::Vector3d mid;  // the vertices' mean, and `reach` the farthest vertex from it: a
+  double reach = 0;     // bounding ball that rejects the balls not reaching the triangle
 };
+
+// Whether ball s cannot reach triangle T (their bounding balls are apart, with a margin of
+// 1e-12 of the sizes so a touching ball is still examined exactly).
+bool out_of_reach(const Sphere& s, const Tri& T) {
+  const double d = s.radius + T.reach;
+  return (s.centre - T.mid).squaredNorm() > d * d * (1 + 1e-12);
+}
 
 // The volume term (1/3) ∫_P x·n dA of a patch P on carrier (X, r), in closed form:
 //     (r²/3) (r Ω_P + X·N_P),  Ω_P = Σ_arcs ∫ p·(u × du) / (1 + p·u) + [−p ∈ P] 4π,  N_P = ½ Σ_arcs ∫ u × du,
@@ -286,10 +295,12 @@ SolidOverlapper::SolidOverlapper(const SolidMesh& m) : impl_(std::make_unique<Im
   I.mesh = m;
   for (auto& v : I.mesh.vertices) v = (v - I.mid) / I.L;
   for (const auto& t : I.mesh.triangles) {
-    Tri r{I.mesh.vertices[t[0]], I.mesh.vertices[t[1]], I.mesh.vertices[t[2]], {}, {}, {}};
+    Tri r{I.mesh.vertices[t[0]], I.mesh.vertices[t[1]], I.mesh.vertices[t[2]], {}, {}, {}, {}, 0.0};
     r.nu = (r.b - r.a).cross(r.c - r.a).normalized();
     r.lo = r.a.cwiseMin(r.b).cwiseMin(r.c);
     r.hi = r.a.cwiseMax(r.b).cwiseMax(r.c);
+    r.mid = (r.a + r.b + r.c) / 3;
+    r.reach = std::sqrt(std::max({(r.a - r.mid).squaredNorm(), (r.b - r.mid).squaredNorm(), (r.c - r.mid).squaredNorm()}));
     I.tris.push_back(r);
   }
   I.grid = std::make_unique<TriangleGrid>(I.tris, I.mesh);
@@ -389,6 +400,7 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
     const Eigen::Vector3d rr = Eigen::Vector3d::Constant(S.radius);
     grid.in_box(visit, S.centre - rr, S.centre + rr, [&](std::uint32_t ti) {
       const Tri& T = tris[ti];
+      if (out_of_reach(S, T)) return;
       const double h = T.nu.dot(S.centre - T.a);
       const double rho2 = S.radius * S.radius - h * h;
       if (!(rho2 > 0)) return;
@@ -438,14 +450,18 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
 
 // ∂M inside U on one triangle: (1/3) ∫ x·ν dA = (1/3)(ν·a) |T ∩ U|, `near` the balls whose boxes
 // meet the triangle's; and its rounding bound.
-std::pair<double, double> planar_term(const Tri& T, std::span<const Sphere> near) {
-  if (near.empty()) return {0.0, 0.0};
+std::pair<double, double> planar_term(const Tri& T, std::span<const Sphere> all_near) {
+  thread_local std::vector<Sphere> near;
+  near.clear();
   bool whole = false;  // inside one closed ball: the whole triangle (the ball is convex)
-  for (const Sphere& S : near) {
+  for (const Sphere& S : all_near) {
+    if (out_of_reach(S, T)) continue;
+    near.push_back(S);
     const double r2 = S.radius * S.radius;
     whole = whole || ((T.a - S.centre).squaredNorm() <= r2 && (T.b - S.centre).squaredNorm() <= r2 &&
                       (T.c - S.centre).squaredNorm() <= r2);
   }
+  if (near.empty()) return {0.0, 0.0};
   const double area = whole ? 0.5 * (T.b - T.a).cross(T.c - T.a).norm() : triangle_area_inside_balls(T.a, T.b, T.c, near);
   return {T.nu.dot(T.a) * area / 3,
           64 * std::numeric_limits<double>::epsilon() * std::abs(T.nu.dot(T.a)) * (T.hi - T.lo).squaredNorm()};

@@ -302,6 +302,29 @@ TEST(UnionMass, ClumpsWithTripleOverlapsAgreeWithMonteCarlo) {
   }
 }
 
+// Eight balls from a fit of CLUMP's femur (mm), the last one inside the second: its power cell
+// stood between the second and the seventh, so their crease was clipped only by the balls
+// neighbouring both in the diagram with it, and kept arcs that lie inside the first and third
+// balls (props of the ten balls of the fit's minimal failing set gave 18468 with a phantom
+// cavity of 4647 and two pieces for 12056). The buried ball is now taken out of the diagram
+// before the neighbours are read; the Monte Carlo check is the independent one.
+TEST(UnionMass, ABallInsideAnotherDoesNotHideItsContainersNeighbours) {
+  Particle p;
+  p.spheres = {
+      {{0.75261624891675183, 1.8137136149919684, -0.66317059457722394}, 11.707872710894449},
+      {{0.82143003215546173, 1.9479373781943821, -4.5344339333074686}, 12.012300017203037},
+      {{-2.9178505193640945, 1.8916248819855355, 5.6798464637159043}, 11.066698736644186},
+      {{-0.96700763089239672, -1.1769212392103157, -4.3983341355912273}, 10.569644168575953},
+      {{-5.6484363291585282, 1.8685336963458212, -0.74149817905691862}, 7.5500014089071223},
+      {{1.0973169243523273, 12.083833254200272, -3.9338647176546147}, 5.2619281808256515},
+      {{-5.4592114333647714, 1.8420326359241415, 2.5506513426992967}, 7.9111639249336125},
+      {{-5.4079375000000027, 5.0074999999999932, -7.0488717948717863}, 4.5591434522248919}};
+  const Particle q = with_envelope(p);
+  const MassProperties u = union_mass_properties(q);
+  EXPECT_NEAR(u.volume / 11733.1730364656, 1.0, 1e-9);  // pinned: the Monte Carlo below is its check
+  expect_within_monte_carlo(q, u, 4'000'000);
+}
+
 TEST(UnionMass, DoesNotDependOnWhereTheClumpIs) {
   // The reference (a cavity) and a random clump of 60 in pieces, moved by t: the same volume and
   // inertia, the centroid moved by t. The arrangements differ only in rounding (the integrals run

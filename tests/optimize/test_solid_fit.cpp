@@ -75,9 +75,13 @@ TEST(SolidFit, TheSameOptionsGiveTheSameBalls) {
     EXPECT_EQ(a.spheres[k].centre, b.spheres[k].centre);
     EXPECT_EQ(a.spheres[k].radius, b.spheres[k].radius);
   }
+  // The seed drives the random search that follows the (deterministic) gradient descent.
   o.seed = 2;
   const auto c = optimize::fit_solid(m, o);
-  EXPECT_NE(c.spheres[0].centre, a.spheres[0].centre) << "the seed is used";
+  bool differs = false;
+  for (std::size_t k = 0; k < a.spheres.size(); ++k)
+    differs = differs || c.spheres[k].centre != a.spheres[k].centre || c.spheres[k].radius != a.spheres[k].radius;
+  EXPECT_TRUE(differs) << "the seed is used";
 }
 
 TEST(SolidFit, OptionsThatCannotRunAreRefused) {
