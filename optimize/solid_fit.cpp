@@ -49,7 +49,10 @@ class FitProblem final : public BlockProblem {
   std::optional<double> propose(std::size_t b, std::span<const double> v) override {
     trial_k_ = b;
     trial_ = {Eigen::Vector3d(v[0], v[1], v[2]), v[3]};
-    return state_->propose(b, trial_).symmetric_difference / volume_;
+    const UnionSolidOverlap o = state_->propose(b, trial_);
+    // An arrangement the check refused (an infinite bound): the trial is not taken.
+    if (!std::isfinite(o.error)) return std::nullopt;
+    return o.symmetric_difference / volume_;
   }
   void accept() override {
     state_->accept();
@@ -149,18 +152,19 @@ DescentResult descend(FitProblem& p, std::uint64_t budget, double seconds, doubl
 // ball there is what the refinement would otherwise have to find.
 Sphere grow_inscribed(const SolidOverlapper& solid, Sphere b) {
   double eta = 0.5 * b.radius;
-  for (int it = 0; it < 40 && eta > 1e-4 * b.radius; ++it) {
+  for (int it = 0; it < 40 && eta > 1e-3 * b.radius; ++it) {
     const double h = 1e-3 * b.radius;
     Eigen::Vector3d g;
     for (int c = 0; c < 3; ++c) {
       Eigen::Vector3d up = b.centre, down = b.centre;
       up[c] += h;
       down[c] -= h;
-      g[c] = (solid.distance_to_surface(up) - solid.distance_to_surface(down)) / (2 * h);
+      // (within b.radius + h of the surface: the distance is 1-Lipschitz)
+      g[c] = (solid.distance_to_surface(up, b.radius + h) - solid.distance_to_surface(down, b.radius + h)) / (2 * h);
     }
     if (!(g.norm() > 1e-6)) break;  // on the ridge
     const Eigen::Vector3d x = b.centre + eta * g.normalized();
-    const double d = solid.contains(x) ? solid.distance_to_surface(x) : 0.0;
+    const double d = solid.contains(x) ? solid.distance_to_surface(x, b.radius + eta) : 0.0;
     if (d > b.radius) b = {x, d};
     else eta *= 0.5;
   }

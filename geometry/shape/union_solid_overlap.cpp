@@ -102,7 +102,7 @@ void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchV
     if (!A.integrable(std::uint32_t(k))) return;
     const Patch& P = A.patches[k];
     double omega = P.antipole ? 4 * std::numbers::pi : 0.0, err = 0;
-    Eigen::Vector3d N = Eigen::Vector3d::Zero();
+    Eigen::Vector3d N = Eigen::Vector3d::Zero(), gap = Eigen::Vector3d::Zero();
     for (std::uint32_t ai : P.arcs) {
       const PatchArc& arc = A.arcs[ai];
       const double sign = arc.left == k ? 1.0 : -1.0;
@@ -110,7 +110,14 @@ void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchV
       omega += sign * t.omega;
       N += sign * t.N;
       err += t.err;
+      gap += sign * (arc.circle.at(arc.t1) - arc.circle.at(arc.t0));
     }
+    // A check of the arrangement, not of the integrals: closed loops return to their start
+    // (Σ ± (end − start) = 0 over the arcs) and a solid angle lies in [0, 4π]. An open boundary
+    // (a builder's failure) makes Green's sum depend on the pole: no bound holds, and the error
+    // says so (infinite) rather than a plausible value passing as exact.
+    const double tol = 1e-7 * double(P.arcs.size() + 1);
+    if (gap.norm() > tol * P.radius || omega < -tol || omega > 4 * std::numbers::pi + tol) err = INFINITY;
     const double r = P.radius, r2 = r * r;
     out[k].value = r2 / 3 * (r * omega + P.centre.dot(N));
     out[k].error = r2 / 3 * (r * err + 64 * std::numeric_limits<double>::epsilon() * P.centre.norm() * (N.norm() + 1) * double(P.arcs.size() + 1));
@@ -221,8 +228,8 @@ bool in_triangle(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen
 }
 
 // The integration pole of a patch whose arcs are `arcs`: the first direction whose pole and
-// antipole both clear every arc's circle by kClear rad (angular distance on the carrier) and the
-// mesh's surface by kClear of the radius, trying the builder's own pole, then 8 off-lattice and
+// antipole both clear every arc's circle by kClear rad (angular distance on the carrier, as its
+// sine) and the mesh's surface by sin(kClear) of the radius, trying the builder's own pole, then 8 off-lattice and
 // 26 lattice directions; if none clears, the one that clears most. So no arc passes through
 // either and their inside tests are not taken on the surface: meshes and clumps built on axes
 // put arcs (and mesh vertices) at the builder's ±z otherwise.
@@ -247,26 +254,39 @@ constexpr double kClear = 0.05;  // rad from every arc, and 0.05 of the radius f
 
 Eigen::Vector3d robust_pole(const Patch& P, const std::vector<PatchArc>& all, const std::vector<std::uint32_t>& arcs,
                             const TriangleGrid& grid, Visit& visit) {
+  // Each circle as its axis and angular radius α about it (cos α, sin α): the angular distance
+  // of a direction at angle θ from the axis is |θ − α|, scored by |sin(θ − α)| where cos(θ − α)
+  // > 0 (else it is more than a right angle away), without an acos per circle and candidate.
+  struct Ring {
+    Eigen::Vector3d axis;
+    double ca, sa;
+  };
+  thread_local std::vector<Ring> rings;
+  rings.clear();
+  for (std::uint32_t ai : arcs) {
+    const Circle3& C = all[ai].circle;
+    const double along = (C.centre - P.centre).dot(C.axis), h = std::hypot(C.radius, along);
+    if (h > 0) rings.push_back({C.axis, along / h, C.radius / h});
+  }
   std::vector<Eigen::Vector3d> cand{P.pole};
   cand.insert(cand.end(), pole_candidates().begin(), pole_candidates().end());
   Eigen::Vector3d best = P.pole;
   double best_score = -1;
+  const double clear = std::sin(kClear);
   for (const Eigen::Vector3d& d : cand) {
-    double score = INFINITY;
+    double score = 1;
+    for (const Ring& g : rings)
+      for (const double c : {d.dot(g.axis), -d.dot(g.axis)}) {
+        const double sn = std::sqrt(std::max(0.0, 1 - c * c));
+        if (c * g.ca + sn * g.sa > 0) score = std::min(score, std::abs(sn * g.ca - c * g.sa));
+      }
+    if (score <= best_score + 1e-12) continue;  // the surface distance cannot raise it
     for (const double sgn : {1.0, -1.0}) {
       const double reach = 0.25 * P.radius;
       score = std::min(score, grid.distance_within(visit, P.centre + sgn * P.radius * d, reach) / P.radius);
     }
-    for (std::uint32_t ai : arcs) {
-      const Circle3& C = all[ai].circle;
-      const Eigen::Vector3d w = C.centre - P.centre;
-      const double along = w.dot(C.axis);
-      const double alpha = std::atan2(C.radius, along);  // angular radius about the axis C.axis
-      for (const double c : {d.dot(C.axis), -d.dot(C.axis)})
-        score = std::min(score, std::abs(std::acos(std::clamp(c, -1.0, 1.0)) - alpha));
-    }
     if (score > best_score + 1e-12) best_score = score, best = d;
-    if (best_score >= kClear) break;
+    if (best_score >= clear) break;
   }
   return best;
 }
@@ -312,13 +332,14 @@ double SolidOverlapper::solid_volume() const { return impl_->volume; }
 
 bool SolidOverlapper::contains(const Eigen::Vector3d& p) const { return impl_->grid->inside((p - impl_->mid) / impl_->L); }
 
-double SolidOverlapper::distance_to_surface(const Eigen::Vector3d& p) const {
+double SolidOverlapper::distance_to_surface(const Eigen::Vector3d& p, double guess) const {
   const Impl& I = *impl_;
   const Eigen::Vector3d q = (p - I.mid) / I.L;
-  solid_overlap_detail::Visit visit = I.grid->visit();
+  thread_local solid_overlap_detail::Visit visit;
+  if (visit.stamp.size() != I.tris.size()) visit = I.grid->visit();
   // The nearest triangle lies within the first reach that finds one nearer than the reach; the
   // mesh fits in a ball of radius 1 about the origin, so a reach of |q| + 2 holds every triangle.
-  for (double reach = 0.05;; reach *= 2) {
+  for (double reach = guess > 0 ? 1.02 * guess / I.L + 1e-12 : 0.05;; reach *= 2) {
     const double far = q.norm() + 2;
     const double d = I.grid->distance_within(visit, q, std::min(reach, far));
     if (d < reach || reach >= far) return d * I.L;
@@ -586,11 +607,17 @@ UnionSolidOverlap SolidOverlapState::propose(std::size_t k, const Sphere& b) {
   for (std::size_t j = 0; j < balls.size(); ++j)
     if (j != k && (balls_meet(balls[j], old) || balls_meet(balls[j], now))) affected[j] = 1;
   // Their union with every ball meeting one of them: all that shapes their patches.
+  std::vector<std::uint32_t> affected_list;
+  for (std::uint32_t j = 0; j < balls.size(); ++j)
+    if (affected[j]) affected_list.push_back(j);
   std::vector<char> local = affected;
   for (std::size_t j = 0; j < balls.size(); ++j) {
     if (local[j]) continue;
-    for (std::size_t a = 0; a < balls.size() && !local[j]; ++a)
-      if (affected[a] && balls_meet(balls[j], balls[a])) local[j] = 1;
+    for (std::uint32_t a : affected_list)
+      if (balls_meet(balls[j], balls[a])) {
+        local[j] = 1;
+        break;
+      }
   }
   std::vector<std::uint32_t> ids;  // local index → ball
   std::vector<Sphere> part;

@@ -21,7 +21,9 @@ struct UnionSolidOverlap {
   double symmetric_difference = 0;            ///< |U △ M| = |U \ M| + |M \ U|
   /// Bound on the error of `common` (and so of the others, twice for the symmetric difference):
   /// the integrator's estimate within `tol`, the mesh volume's rounding bound, and rounding of
-  /// the planar part (a few ε of each triangle's area times its plane's offset).
+  /// the planar part (a few ε of each triangle's area times its plane's offset). Infinite when
+  /// the arrangement fails its check (a sphere's boundary arcs not closing, a solid angle outside
+  /// [0, 4π]): the values are then not to be trusted.
   double error = 0;
 };
 
@@ -48,9 +50,10 @@ class SolidOverlapper {
   /// Whether p (unit, the mesh's frame) is inside the solid: ray parity on the triangles' grid,
   /// the exact winding number where the ray grazes an edge. Concurrent calls are safe.
   bool contains(const Eigen::Vector3d& p) const;
-  /// The distance (unit) from p to the mesh's surface, searching the grid outwards from p.
+  /// The distance (unit) from p to the mesh's surface, searching the grid outwards from p,
+  /// first within `guess` (unit; 0: none) when the caller knows about how far it is.
   /// Concurrent calls are safe.
-  double distance_to_surface(const Eigen::Vector3d& p) const;
+  double distance_to_surface(const Eigen::Vector3d& p, double guess = 0) const;
 
  private:
   friend class SolidOverlapState;

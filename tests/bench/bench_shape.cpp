@@ -42,8 +42,26 @@ void BM_OverlapperEllipsoid(benchmark::State& state) {
   state.counters["triangles"] = double(m.triangles.size());
 }
 
+// One ball's move through SolidOverlapState (what the fit's refinement pays per evaluation): the
+// middle ball nudged back and forth, each proposal the incremental update of its neighbourhood.
+void BM_OneBallMoveEllipsoid(benchmark::State& state) {
+  const qsphere::SolidMesh m = ellipsoid(int(state.range(0)));
+  const qsphere::SolidOverlapper overlap(m);
+  const auto balls = string_of_balls(int(state.range(1)));
+  qsphere::SolidOverlapState st(overlap, balls);
+  const std::size_t k = balls.size() / 2;
+  int i = 0;
+  for (auto _ : state) {
+    qsphere::Sphere b = balls[k];
+    b.centre.y() += 1e-3 * ((i++ % 2) ? 1 : -1);
+    benchmark::DoNotOptimize(st.propose(k, b).symmetric_difference);
+  }
+  state.counters["triangles"] = double(m.triangles.size());
+}
+
 }  // namespace
 
+BENCHMARK(BM_OneBallMoveEllipsoid)->ArgsProduct({{3, 4, 5}, {10, 40, 160}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OverlapEllipsoid)->ArgsProduct({{3, 4, 5}, {10, 40, 160}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OverlapperEllipsoid)->ArgsProduct({{3, 4, 5}, {10, 40, 160}})->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

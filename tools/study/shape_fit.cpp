@@ -30,6 +30,11 @@ ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o)
   const SolidMesh mesh = read_solid_mesh(path);
   const SolidMassProperties mp = solid_mass_properties(mesh);
   const SolidFitResult r = fit_solid(mesh, o);
+  // The refinement never keeps an arrangement that fails its check, but the start can: then no
+  // error stated in the record would hold, and none is written (exit 1, not a plausible value).
+  if (!std::isfinite(r.overlap.error))
+    throw Error(path + ": the union of the fitted balls failed the overlap's consistency check (a boundary that does "
+                       "not close), so its errors cannot be certified; try another --seed or --candidates");
   ShapeFitReport out;
   out.interrupted = r.stop_reason == "interrupted";
   // The particle: O at the solid's centroid (the DEM body's centre), R its balls' reach from there.
