@@ -96,12 +96,18 @@ struct PatchVolume {
   Eigen::Vector3d N = Eigen::Vector3d::Zero();
 };
 
-void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchVolume>& out) {
+// With `inside` (the patch's membership test), each patch's antipole flag is decided here, from
+// the same closed forms: the winding ∮dφ = ½ Σ (ω_p − ω_−p) over the arcs (1/(1 − x²) split into
+// 1/(1 + x) and 1/(1 − x): the solid-angle integrands about p and about −p) equals
+// 2π([p ∈ P] − [−p ∈ P]), and [p ∈ P] is the one point test (a patch without arcs tests −p).
+// Without it, the flags already set are used.
+void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchVolume>& out,
+                   const PatchMembership* inside = nullptr) {
   out.assign(A.patches.size(), {});
   tbb::parallel_for(std::size_t(0), A.patches.size(), [&](std::size_t k) {
     if (!A.integrable(std::uint32_t(k))) return;
     const Patch& P = A.patches[k];
-    double omega = P.antipole ? 4 * std::numbers::pi : 0.0, err = 0;
+    double omega = 0, omega_anti = 0, err = 0;
     Eigen::Vector3d N = Eigen::Vector3d::Zero(), gap = Eigen::Vector3d::Zero();
     for (std::uint32_t ai : P.arcs) {
       const PatchArc& arc = A.arcs[ai];
@@ -111,7 +117,15 @@ void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchV
       N += sign * t.N;
       err += t.err;
       gap += sign * (arc.circle.at(arc.t1) - arc.circle.at(arc.t0));
+      if (inside) omega_anti += sign * arc_volume_terms(P.centre, P.radius, -P.pole, arc.circle, arc.t0, arc.t1, per_use).omega;
     }
+    bool antipole = P.antipole;
+    if (inside) {
+      const Eigen::Vector3d top = P.centre + P.radius * P.pole, bottom = P.centre - P.radius * P.pole;
+      if (P.arcs.empty()) antipole = (*inside)(std::uint32_t(k), bottom);
+      else antipole = std::lround(((*inside)(std::uint32_t(k), top) ? 1.0 : 0.0) - 0.5 * (omega - omega_anti) / (2 * std::numbers::pi)) == 1;
+    }
+    if (antipole) omega += 4 * std::numbers::pi;
     // A check of the arrangement, not of the integrals: closed loops return to their start
     // (Σ ± (end − start) = 0 over the arcs) and a solid angle lies in [0, 4π]. An open boundary
     // (a builder's failure) makes Green's sum depend on the pole: no bound holds, and the error
@@ -162,6 +176,14 @@ class TriangleGrid {
     if (!boxes_overlap(lo, hi, lo_, hi_)) return;
     const std::uint64_t epoch = ++v.epoch;
     const auto a = index(lo), b = index(hi);
+    // A box over many cells (a large ball's: mostly the solid's empty inside) costs more in
+    // cells than a scan of the triangles' boxes in order, which reports each once as well.
+    const double cells = double(b[0] - a[0] + 1) * double(b[1] - a[1] + 1) * double(b[2] - a[2] + 1);
+    if (cells > 0.25 * double(tris_.size())) {
+      for (std::uint32_t t = 0; t < tris_.size(); ++t)
+        if (boxes_overlap(lo, hi, tris_[t].lo, tris_[t].hi)) f(t);
+      return;
+    }
     for (int i = a[0]; i <= b[0]; ++i)
       for (int j = a[1]; j <= b[1]; ++j)
         for (int k = a[2]; k <= b[2]; ++k)
@@ -178,40 +200,53 @@ class TriangleGrid {
     in_box(v, p - r, p + r, [&](std::uint32_t t) { d = std::min(d, point_triangle_distance(p, tris_[t].a, tris_[t].b, tris_[t].c)); });
     return d;
   }
-  /// Whether p is inside the solid: the parity of a +x ray's crossings, or, when the ray passes
-  /// within rounding of an edge or a vertex, or p lies on a face, the exact winding number.
+  /// Whether p is inside the solid: the parity of a ray's crossings along +x, else (when that ray
+  /// passes within rounding of an edge or a vertex, as it does in a mesh's symmetry planes) +y,
+  /// else +z, else the exact winding number (p on a face, or every axis grazing an edge).
   /// Without stamps (so callers may run it concurrently): a triangle listed in several cells
   /// along the ray counts only in the cell that holds its crossing point.
   bool inside(const Eigen::Vector3d& p) const {
     if ((p.array() < lo_.array()).any() || (p.array() > hi_.array()).any()) return false;
-    const auto a = index(p);
-    int crossings = 0;
-    for (int i = a[0]; i < n_[0]; ++i)
-      for (std::uint32_t t : cells_[flat(i, a[1], a[2])]) {
-        const Tri& T = tris_[t];
-        if (T.hi.x() < p.x() || T.lo.y() > p.y() || T.hi.y() < p.y() || T.lo.z() > p.z() || T.hi.z() < p.z()) continue;
-        // The ray's crossing of the triangle's plane, then the (y, z) barycentric signs.
-        const double w0 = orient_yz(T.b, T.c, p), w1 = orient_yz(T.c, T.a, p), w2 = orient_yz(T.a, T.b, p);
-        const double scale = 1e-12 * ((T.hi - T.lo).squaredNorm() + 1e-300);
-        if (std::abs(w0) < scale || std::abs(w1) < scale || std::abs(w2) < scale) return inside_solid(m_, p);
-        if ((w0 > 0) != (w1 > 0) || (w1 > 0) != (w2 > 0)) continue;
-        const double x = (w0 * T.a.x() + w1 * T.b.x() + w2 * T.c.x()) / (w0 + w1 + w2);
-        if (std::abs(x - p.x()) < 1e-12 * (std::abs(x) + std::abs(p.x()) + 1e-300)) return inside_solid(m_, p);
-        // Its cell, clamped to the cells the triangle is listed in (x may round past its box).
-        const int home = std::clamp(cell_x(x), std::max(a[0], cell_x(T.lo.x())), cell_x(T.hi.x()));
-        if (x > p.x() && home == i) ++crossings;
-      }
-    return crossings % 2 == 1;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int parity = ray_parity(p, axis);
+      if (parity >= 0) return parity == 1;
+    }
+    return inside_solid(m_, p);
   }
 
  private:
-  static double orient_yz(const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& p) {
-    return (u.y() - p.y()) * (v.z() - p.z()) - (u.z() - p.z()) * (v.y() - p.y());
+  // The parity (0 or 1) of the crossings of the ray from p along +axis, or −1 when the ray passes
+  // within rounding of an edge or a vertex or p lies on a face (then another ray decides).
+  int ray_parity(const Eigen::Vector3d& p, int axis) const {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    const auto start = index(p);
+    std::array<int, 3> c = start;
+    int crossings = 0;
+    for (int i = start[axis]; i < n_[axis]; ++i) {
+      c[axis] = i;
+      for (std::uint32_t t : cells_[flat(c[0], c[1], c[2])]) {
+        const Tri& T = tris_[t];
+        if (T.hi[axis] < p[axis] || T.lo[u] > p[u] || T.hi[u] < p[u] || T.lo[v] > p[v] || T.hi[v] < p[v]) continue;
+        // The (u, v) barycentric signs, then the crossing's coordinate along the axis.
+        const double w0 = orient(T.b, T.c, p, u, v), w1 = orient(T.c, T.a, p, u, v), w2 = orient(T.a, T.b, p, u, v);
+        const double scale = 1e-12 * ((T.hi - T.lo).squaredNorm() + 1e-300);
+        if (std::abs(w0) < scale || std::abs(w1) < scale || std::abs(w2) < scale) return -1;
+        if ((w0 > 0) != (w1 > 0) || (w1 > 0) != (w2 > 0)) continue;
+        const double x = (w0 * T.a[axis] + w1 * T.b[axis] + w2 * T.c[axis]) / (w0 + w1 + w2);
+        if (std::abs(x - p[axis]) < 1e-12 * (std::abs(x) + std::abs(p[axis]) + 1e-300)) return -1;
+        // Its cell, clamped to the cells the triangle is listed in (x may round past its box).
+        const int home = std::clamp(cell(axis, x), std::max(start[axis], cell(axis, T.lo[axis])), cell(axis, T.hi[axis]));
+        if (x > p[axis] && home == i) ++crossings;
+      }
+    }
+    return crossings % 2;
+  }
+  static double orient(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p, int u, int v) {
+    return (a[u] - p[u]) * (b[v] - p[v]) - (a[v] - p[v]) * (b[u] - p[u]);
   }
   int cell(int a, double x) const {
     return int(std::clamp(std::floor((x - lo_[a]) / (hi_[a] - lo_[a] + 1e-300) * n_[a]), 0.0, double(n_[a] - 1)));
   }
-  int cell_x(double x) const { return cell(0, x); }
   std::array<int, 3> index(const Eigen::Vector3d& x) const { return {cell(0, x[0]), cell(1, x[1]), cell(2, x[2])}; }
   std::size_t flat(int i, int j, int k) const { return (std::size_t(i) * n_[1] + j) * n_[2] + k; }
   const std::vector<Tri>& tris_;
@@ -429,6 +464,9 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
       // sphere at most in vertices: no arc. Most triangles near a large ball are such.
       const double r2 = S.radius * S.radius;
       if ((T.a - S.centre).squaredNorm() <= r2 && (T.b - S.centre).squaredNorm() <= r2 && (T.c - S.centre).squaredNorm() <= r2) return;
+      // Nor does a triangle wholly outside the closed ball (its nearest point beyond r, with a
+      // relative margin so a tangent one is still clipped exactly).
+      if (point_triangle_distance(S.centre, T.a, T.b, T.c) > S.radius * (1 + 1e-12)) return;
       const Circle3 C = make_circle(S.centre - h * T.nu, -T.nu, std::sqrt(rho2));
       cons.clear();
       const Eigen::Vector3d P[3] = {T.a, T.b, T.c};
@@ -462,9 +500,8 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
       if ((p - sp[j].centre).squaredNorm() < sp[j].radius * sp[j].radius) return false;
     return true;
   };
-  decide_antipoles(A, [&](std::uint32_t k, const Eigen::Vector3d& p) { return exposed(k, p) && grid.inside(p); });
-  // (decide_antipoles runs its tests in parallel: grid.inside keeps no stamps.)
-  patch_volumes(A, per_use, pv);
+  const PatchMembership in_patch = [&](std::uint32_t k, const Eigen::Vector3d& p) { return exposed(k, p) && grid.inside(p); };
+  patch_volumes(A, per_use, pv, &in_patch);  // (in parallel: grid.inside keeps no stamps)
   for (std::size_t k = 0; k < sp.size(); ++k)
     if (want[k]) out[k].curved = pv[k].value, out[k].curved_err = pv[k].error, out[k].omega_in = pv[k].omega, out[k].n_in = pv[k].N;
 }
@@ -476,7 +513,7 @@ std::pair<double, double> planar_term(const Tri& T, std::span<const Sphere> all_
   near.clear();
   bool whole = false;  // inside one closed ball: the whole triangle (the ball is convex)
   for (const Sphere& S : all_near) {
-    if (out_of_reach(S, T)) continue;
+    if (out_of_reach(S, T) || point_triangle_distance(S.centre, T.a, T.b, T.c) > S.radius * (1 + 1e-12)) continue;
     near.push_back(S);
     const double r2 = S.radius * S.radius;
     whole = whole || ((T.a - S.centre).squaredNorm() <= r2 && (T.b - S.centre).squaredNorm() <= r2 &&
@@ -520,17 +557,26 @@ struct SolidOverlapState::Data {
   std::size_t trial_k = 0;
   Sphere trial_ball;
   std::vector<std::uint32_t> trial_spheres, trial_tris;
+  // The trial's values where it recomputed them (stamped with its epoch), sized once.
   std::vector<solid_overlap_detail::SphereSums> trial_sphere;
   std::vector<std::pair<double, double>> trial_planar;
+  std::vector<std::uint64_t> sphere_stamp, tri_stamp;
+  std::uint64_t epoch = 0;
   std::vector<std::vector<std::uint32_t>> trial_near;
   bool has_trial = false;
 
-  UnionSolidOverlap total(const std::vector<solid_overlap_detail::SphereSums>& s,
-                          const std::vector<std::pair<double, double>>& pl) const {
+  // The sums in index order, the trial's values where stamped with `at` (0: the current state's).
+  UnionSolidOverlap total(std::uint64_t at) const {
     const double L3 = solid->L * solid->L * solid->L;
     double whole = 0, curved = 0, planar_sum = 0, err = 0;
-    for (const auto& x : s) whole += x.whole, curved += x.curved, err += x.whole_err + x.curved_err;
-    for (const auto& [v, e] : pl) planar_sum += v, err += e;
+    for (std::size_t k = 0; k < sphere.size(); ++k) {
+      const auto& x = at && sphere_stamp[k] == at ? trial_sphere[k] : sphere[k];
+      whole += x.whole, curved += x.curved, err += x.whole_err + x.curved_err;
+    }
+    for (std::size_t t = 0; t < planar.size(); ++t) {
+      const auto& [v, e] = at && tri_stamp[t] == at ? trial_planar[t] : planar[t];
+      planar_sum += v, err += e;
+    }
     UnionSolidOverlap out;
     out.solid_volume = solid->volume;
     out.union_volume = whole * L3;
@@ -579,7 +625,11 @@ SolidOverlapState::SolidOverlapState(const SolidOverlapper& solid, std::span<con
       D.planar[t] = planar_term(I.tris[t], near);
     }
   }
-  D.now = D.total(D.sphere, D.planar);
+  D.trial_sphere.assign(D.balls.size(), {});
+  D.trial_planar.assign(I.tris.size(), {0.0, 0.0});
+  D.sphere_stamp.assign(D.balls.size(), 0);
+  D.tri_stamp.assign(I.tris.size(), 0);
+  D.now = D.total(0);
 }
 
 SolidOverlapState::~SolidOverlapState() = default;
@@ -626,12 +676,11 @@ UnionSolidOverlap SolidOverlapState::propose(std::size_t k, const Sphere& b) {
     if (local[j]) ids.push_back(j), part.push_back(balls[j]), want.push_back(affected[j]);
   std::vector<SphereSums> sums;
   boundary_sums(I.tris, *I.grid, union_surface(normalised_particle(part)), want, D.per_use, sums);
-  D.trial_sphere = D.sphere;
+  const std::uint64_t epoch = ++D.epoch;
   D.trial_spheres.clear();
   for (std::size_t i = 0; i < ids.size(); ++i)
-    if (want[i]) D.trial_sphere[ids[i]] = sums[i], D.trial_spheres.push_back(ids[i]);
+    if (want[i]) D.trial_sphere[ids[i]] = sums[i], D.sphere_stamp[ids[i]] = epoch, D.trial_spheres.push_back(ids[i]);
   // The triangles near the old or the new ball: their near lists and planar terms.
-  D.trial_planar = D.planar;
   D.trial_tris.clear();
   D.trial_near.clear();
   Visit visit = I.grid->visit();
@@ -652,12 +701,13 @@ UnionSolidOverlap SolidOverlapState::propose(std::size_t k, const Sphere& b) {
     near.clear();
     for (std::uint32_t j : list) near.push_back(balls[j]);
     D.trial_planar[t] = planar_term(I.tris[t], near);
+    D.tri_stamp[t] = epoch;
     D.trial_near.push_back(std::move(list));
   }
   D.trial_k = k;
   D.trial_ball = now;
   D.has_trial = true;
-  D.trial = D.total(D.trial_sphere, D.trial_planar);
+  D.trial = D.total(epoch);
   return D.trial;
 }
 
