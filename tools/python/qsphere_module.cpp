@@ -42,6 +42,8 @@
 #include "geometry/mesh/mesh_file.hpp"
 #include "geometry/base/version.hpp"
 #include "tools/study/particle_optimize.hpp"
+#include "tools/study/shape_fit.hpp"
+#include "geometry/shape/solid_mesh.hpp"
 #include "tools/study/scene_impact.hpp"
 #include "tools/study/support_report.hpp"
 #include "geometry/base/files.hpp"
@@ -573,6 +575,58 @@ ParticlePtr optimize_particle(const py::object& reference, std::size_t n, std::u
   return std::make_shared<PyParticle>(r.particle, "<optimize>");
 }
 
+
+// ---------------------------------------------------------------------------------------------
+// Fitting balls to a real shape (`qsphere fit`).
+
+py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n, double target, std::size_t max_n,
+                 std::uint64_t evals_per_n, double seconds_per_n, std::uint64_t seed, std::size_t candidates,
+                 const py::object& progress, int threads) {
+  optimize::SolidFitOptions o;
+  o.n = n;
+  o.target = target;
+  o.max_n = max_n;
+  o.evals_per_n = evals_per_n;
+  o.seconds_per_n = seconds_per_n;
+  o.seed = seed;
+  o.candidates = candidates;
+  // A file, or vertices (V × 3, the mesh's unit) with faces (F × k vertex indices, polygons fanned).
+  std::optional<SolidMesh> mesh;
+  std::string source;
+  if (faces.is_none()) {
+    source = as_path(shape);
+  } else {
+    const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(shape);
+    const auto f = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(faces);
+    if (!v || v.ndim() != 2 || v.shape(1) != 3) throw InputError("fit", "vertices", "must be an array of shape (V, 3)");
+    if (!f || f.ndim() != 2 || f.shape(1) < 3) throw InputError("fit", "faces", "must be an array of shape (F, k), k ≥ 3");
+    PolygonSoup soup;
+    for (py::ssize_t i = 0; i < v.shape(0); ++i) soup.vertices.push_back({v.at(i, 0), v.at(i, 1), v.at(i, 2)});
+    for (py::ssize_t i = 0; i < f.shape(0); ++i) {
+      std::vector<std::uint32_t> face;
+      for (py::ssize_t j = 0; j < f.shape(1); ++j) {
+        const std::int64_t x = f.at(i, j);
+        if (x < 0 || x >= v.shape(0))
+          throw InputError("fit", "faces", "face " + std::to_string(i) + " names vertex " + std::to_string(x) + " of " +
+                                               std::to_string(v.shape(0)));
+        face.push_back(std::uint32_t(x));
+      }
+      soup.faces.push_back(std::move(face));
+    }
+    source = "<arrays>";
+    mesh = make_solid_mesh(soup, source);
+  }
+  Control control;
+  o.stop = &control.stop;
+  const optimize::ShapeFitReport r = run_interruptible(threads, control, progress, [&] {
+    auto rep = mesh ? optimize::fit_shape(*mesh, source, o) : optimize::fit_shape_file(source, o);
+    if (rep.interrupted) control.stopped_early = true;
+    return rep;
+  });
+  if (r.interrupted) throw Interrupted("fit: interrupted");
+  return py::make_tuple(std::make_shared<PyParticle>(r.particle, "<fit>"), to_python(r.record));
+}
+
 }  // namespace
 
 }  // namespace qsphere::python
@@ -744,6 +798,15 @@ PYBIND11_MODULE(qsphere, m) {
         "contact radius, the single-contact impacts the scene predicts, N and s). rays > 0 samples that many "
         "directions instead of the exact integrals. Former keywords: normals (now rays), tol (now tolerance).");
 
+  m.def("fit", &fit_py, "shape"_a, "faces"_a = py::none(), "n"_a = 0, "target"_a = 0.0,
+        "max_n"_a = optimize::SolidFitOptions{}.max_n, "evals_per_n"_a = optimize::SolidFitOptions{}.evals_per_n,
+        "seconds_per_n"_a = 0.0, "seed"_a = optimize::SolidFitOptions{}.seed,
+        "candidates"_a = optimize::SolidFitOptions{}.candidates, "progress"_a = py::none(), "threads"_a = 0,
+        "Balls fitted to a real shape on the exact symmetric difference (`qsphere fit`): `shape` a mesh file "
+        "(STL, OBJ, OFF, PLY) or, with `faces` (F x k vertex indices), vertices (V x 3) in the mesh's unit. "
+        "Give n (a count), target (|U △ M|/|M|) or both, and evals_per_n or seconds_per_n. Returns "
+        "(particle, record): the particle with O at the solid's centroid (meta.file_origin places it in the "
+        "mesh's frame) and the qsphere-fit/1 record as a dict.");
   m.def("optimize", &optimize_particle, "reference"_a, "n"_a = 160, "seed"_a = 1, "max_seconds"_a = 10.0,
         "max_evals"_a = 0, "progress"_a = py::none(), "threads"_a = 0,
         "A statistically similar N-subsphere particle (the paper's section 3), as `qsphere optimize`: keywords "

@@ -27,7 +27,10 @@ std::pair<Eigen::Vector3d, Eigen::Matrix3d> principal(const Eigen::Matrix3d& I) 
 }  // namespace
 
 ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o) {
-  const SolidMesh mesh = read_solid_mesh(path);
+  return fit_shape(read_solid_mesh(path), path, o);
+}
+
+ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const SolidFitOptions& o) {
   const SolidMassProperties mp = solid_mass_properties(mesh);
   const SolidFitResult r = fit_solid(mesh, o);
   // The refinement never keeps an arrangement that fails its check, but the start can: then no

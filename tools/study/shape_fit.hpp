@@ -24,4 +24,8 @@ struct ShapeFitReport {
 /// relative to |M| with their bound.
 ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o);
 
+/// The same for a mesh already made a solid (make_solid_mesh), `source` naming it in the record
+/// and in messages (Python's arrays: "<arrays>").
+ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& source, const SolidFitOptions& o);
+
 }  // namespace qsphere::optimize

@@ -1,0 +1,60 @@
+# qsphere.fit against `qsphere fit` on the same mesh (a file, and the same mesh as arrays): the
+# same balls and record, bit for bit (the evaluation budget makes the fit machine-independent).
+import json
+
+import numpy as np
+import pytest
+
+import qsphere
+from conftest import cli, same
+
+
+def octahedron():
+    v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+    f = []
+    for x in (0, 1):
+        for y in (2, 3):
+            for z in (4, 5):
+                s = (1 if x == 0 else -1) * (1 if y == 2 else -1) * (1 if z == 4 else -1)
+                f.append([x, y, z] if s > 0 else [x, z, y])
+    return v, np.array(f)
+
+
+def write_off(path, v, f):
+    with open(path, "w") as o:
+        o.write(f"OFF\n{len(v)} {len(f)} 0\n")
+        for p in v:
+            o.write(" ".join(f"{c:.17g}" for c in p) + "\n")
+        for t in f:
+            o.write("3 " + " ".join(map(str, t)) + "\n")
+
+
+def test_fit_from_a_file_and_from_arrays_matches_the_cli(tmp_path):
+    v, f = octahedron()
+    write_off(tmp_path / "oct.off", v, f)
+    cli("fit", tmp_path / "oct.off", "-o", tmp_path / "p.json", "--n", "3", "--evals-per-n", "60",
+        "--record", tmp_path / "r.json")
+    theirs = json.load(open(tmp_path / "r.json"))
+    balls = np.array(json.load(open(tmp_path / "p.json"))["spheres"])
+    for shape, faces in ((tmp_path / "oct.off", None), (v, f)):
+        p, rec = qsphere.fit(shape, faces=faces, n=3, evals_per_n=60)
+        assert np.array_equal(p.spheres, balls)
+        same(rec["errors"], theirs["errors"])
+        same(rec["union"], theirs["union"])
+        assert rec["format"] == "qsphere-fit/1" and rec["n"] == 3
+    # Exact errors: |U △ M| = |U \ M| + |M \ U| and the volume difference, each over |M|.
+    e = theirs["errors"]
+    assert e["symmetric_difference"] == pytest.approx(e["union_only"] + e["solid_only"], abs=1e-12)
+    assert 0 < e["symmetric_difference"] < 0.5
+
+
+def test_fit_refuses_bad_arrays_naming_the_rule():
+    v, f = octahedron()
+    with pytest.raises(ValueError, match=r"vertices.*shape \(V, 3\)"):
+        qsphere.fit(v[:, :2], faces=f, n=2)
+    with pytest.raises(ValueError, match=r"face 0 names vertex 9 of 6"):
+        qsphere.fit(v, faces=np.array([[0, 2, 9]]), n=2)
+    with pytest.raises(ValueError, match=r"open|edge"):
+        qsphere.fit(v, faces=f[:-1], n=2)  # one face missing: not closed
+    with pytest.raises(ValueError, match=r"count or a target"):
+        qsphere.fit(v, faces=f)
