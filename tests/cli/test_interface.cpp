@@ -463,7 +463,7 @@ TEST_F(Interface, SharedOptionsAreTheVocabularyTable) {
   ASSERT_GT(v.commands.size(), 20u);
   const std::vector<std::string> subcommands = {"generate regular", "rho", "profile", "props", "mesh", "export", "bench accuracy",
                                                 "bench dem", "optimize", "table1", "impact", "support", "render", "reproduce",
-                                                "pareto", "compare"};
+                                                "pareto", "compare", "fit"};
   // Every subcommand is in the table's output row, so the list above misses none.
   EXPECT_EQ(v.commands.at("--output").size(), subcommands.size());
   std::map<std::string, std::set<std::string>> used;  // option → subcommands whose --help shows it
