@@ -618,6 +618,8 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
   }
   Control control;
   o.stop = &control.stop;
+  // Progress: a count's refinement done (of one with `n`, of max_n when growing to a target).
+  o.on_count = [&](const optimize::SolidFitStep& st) { control.fraction = o.n ? 1.0 : double(st.n) / double(o.max_n); };
   const optimize::ShapeFitReport r = run_interruptible(threads, control, progress, [&] {
     auto rep = mesh ? optimize::fit_shape(*mesh, source, o) : optimize::fit_shape_file(source, o);
     if (rep.interrupted) control.stopped_early = true;
