@@ -44,7 +44,12 @@ class FitProblem final : public BlockProblem {
     for (const Sphere& s : balls_) x.insert(x.end(), {s.centre.x(), s.centre.y(), s.centre.z(), s.radius});
     return x;
   }
-  double value() const override { return state_->current().symmetric_difference / volume_; }
+  // A state whose arrangement failed its check (an infinite bound) counts as worse than any
+  // checked one, so the search leaves it: a move that recomputes the failing spheres is taken.
+  double value() const override {
+    const UnionSolidOverlap& o = state_->current();
+    return std::isfinite(o.error) ? o.symmetric_difference / volume_ : INFINITY;
+  }
   // One ball's move: the incremental overlap recomputes its neighbourhood only.
   std::optional<double> propose(std::size_t b, std::span<const double> v) override {
     trial_k_ = b;
@@ -52,6 +57,7 @@ class FitProblem final : public BlockProblem {
     const UnionSolidOverlap o = state_->propose(b, trial_);
     // An arrangement the check refused (an infinite bound): the trial is not taken.
     if (!std::isfinite(o.error)) return std::nullopt;
+    // (A finite trial from a failing state is better than it, whatever its value says.)
     return o.symmetric_difference / volume_;
   }
   void accept() override {
@@ -312,7 +318,7 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
     const auto t_count = std::chrono::steady_clock::now();
     const std::uint64_t budget = o.evals_per_n ? o.evals_per_n : std::numeric_limits<std::uint64_t>::max();
     const double target = o.n > 0 && o.target > 0 ? o.target : -INFINITY;
-    const DescentResult dr = descend(problem, o.evals_per_n ? (budget * 3) / 4 : budget, o.seconds_per_n * 0.75, target,
+    const DescentResult dr = descend(problem, o.evals_per_n ? budget - budget / 4 : budget, o.seconds_per_n * 0.75, target,
                                      (hi - lo).norm(), o.stop);
     HroOptions ho;
     ho.seed = o.seed + 1000003 * n;

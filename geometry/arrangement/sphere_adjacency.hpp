@@ -15,9 +15,6 @@
 
 namespace qsphere {
 
-/// Index value for "no containing ball".
-inline constexpr std::uint32_t kNoContainer = 0xffffffffu;
-
 /// Relative distance below which two subspheres count as the same one.
 inline constexpr double kNearDuplicate = 1e-8;
 

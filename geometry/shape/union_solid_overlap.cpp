@@ -116,7 +116,9 @@ void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchV
       omega += sign * t.omega;
       N += sign * t.N;
       err += t.err;
-      gap += sign * (arc.circle.at(arc.t1) - arc.circle.at(arc.t0));
+      // (end − start from the circle's own frame: no rounding of a far centre in the sum)
+      gap += sign * arc.circle.radius * ((std::cos(arc.t1) - std::cos(arc.t0)) * arc.circle.e1 +
+                                         (std::sin(arc.t1) - std::sin(arc.t0)) * arc.circle.e2);
       if (inside) omega_anti += sign * arc_volume_terms(P.centre, P.radius, -P.pole, arc.circle, arc.t0, arc.t1, per_use).omega;
     }
     bool antipole = P.antipole;
@@ -131,7 +133,7 @@ void patch_volumes(const PatchArrangement& A, double per_use, std::vector<PatchV
     // (a builder's failure) makes Green's sum depend on the pole: no bound holds, and the error
     // says so (infinite) rather than a plausible value passing as exact.
     const double tol = 1e-7 * double(P.arcs.size() + 1);
-    if (gap.norm() > tol * P.radius || omega < -tol || omega > 4 * std::numbers::pi + tol) err = INFINITY;
+    if (!(gap.norm() <= tol * P.radius) || !(omega >= -tol && omega <= 4 * std::numbers::pi + tol)) err = INFINITY;  // NaN fails too
     const double r = P.radius, r2 = r * r;
     out[k].value = r2 / 3 * (r * omega + P.centre.dot(N));
     out[k].error = r2 / 3 * (r * err + 64 * std::numeric_limits<double>::epsilon() * P.centre.norm() * (N.norm() + 1) * double(P.arcs.size() + 1));
@@ -647,6 +649,7 @@ UnionSolidOverlap SolidOverlapState::propose(std::size_t k, const Sphere& b) {
   using namespace solid_overlap_detail;
   Data& D = *d_;
   const auto& I = *D.solid;
+  D.has_trial = false;  // until this proposal is complete (a throw below leaves nothing to accept)
   require(k < D.balls.size(), "SolidOverlapState", "k", "no such ball");
   const Sphere old = D.balls[k], now{(b.centre - I.mid) / I.L, b.radius / I.L};
   std::vector<Sphere> balls = D.balls;

@@ -58,3 +58,11 @@ def test_fit_refuses_bad_arrays_naming_the_rule():
         qsphere.fit(v, faces=f[:-1], n=2)  # one face missing: not closed
     with pytest.raises(ValueError, match=r"count or a target"):
         qsphere.fit(v, faces=f)
+
+
+def test_fit_with_a_time_budget_has_no_evaluation_cap():
+    # As `qsphere fit --seconds-per-n`: the time budget replaces the evaluation budget.
+    v, f = octahedron()
+    p, rec = qsphere.fit(v, faces=f, n=2, seconds_per_n=0.3)
+    assert rec["options"]["evals_per_n"] == 0 and rec["options"]["seconds_per_n"] == 0.3
+    assert len(p.spheres) == 2

@@ -588,6 +588,7 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
   o.max_n = max_n;
   o.evals_per_n = evals_per_n;
   o.seconds_per_n = seconds_per_n;
+  if (seconds_per_n > 0) o.evals_per_n = 0;  // a time budget instead, as `qsphere fit --seconds-per-n`
   o.seed = seed;
   o.candidates = candidates;
   // A file, or vertices (V × 3, the mesh's unit) with faces (F × k vertex indices, polygons fanned).
