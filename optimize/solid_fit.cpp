@@ -261,12 +261,6 @@ class GreedyCover {
 
 }  // namespace
 
-double distance_to_surface(const SolidMesh& m, const Eigen::Vector3d& p) {
-  double d = std::numeric_limits<double>::infinity();
-  for (const auto& t : m.triangles) d = std::min(d, point_triangle_distance(p, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]));
-  return d;
-}
-
 SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
   require(o.n > 0 || o.target > 0, "SolidFitOptions", "n", "give a sphere count or a target");
   require(o.target >= 0 && o.target < 2, "SolidFitOptions", "target", "must be in [0, 2) (|U △ M| / |M|)");

@@ -52,7 +52,4 @@ struct SolidFitResult {
 /// "SolidFitOptions") for options that cannot run: n = 0 without a target, no budget.
 SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o);
 
-/// Distance from p to the nearest point of the mesh's surface; O(triangles).
-double distance_to_surface(const SolidMesh& m, const Eigen::Vector3d& p);
-
 }  // namespace qsphere::optimize

@@ -74,8 +74,9 @@ SphereAdjacency sphere_adjacency(const std::vector<Sphere>& s, const std::string
         out.buried[later] = out.merged[later] = true;
         continue;
       }
+      // Inside a ball, buried or not (containment is transitive): a nested chain goes in one round.
       for (const auto& [in, outer] : {std::pair{i, j}, std::pair{j, i}})
-        if (!out.buried[in] && !out.buried[outer] && ball_inside(s[in], s[outer], d)) out.buried[in] = buried_vertex = true;
+        if (!out.buried[in] && ball_inside(s[in], s[outer], d)) out.buried[in] = buried_vertex = true;
     }
     if (!buried_vertex) break;
     std::vector<std::uint32_t> next;

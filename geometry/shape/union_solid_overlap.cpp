@@ -172,6 +172,14 @@ class TriangleGrid {
     }
   }
   Visit visit() const { return {std::vector<std::uint64_t>(tris_.size(), 0), 0}; }
+  /// This thread's stamps, reused from call to call instead of a triangle-sized allocation per
+  /// evaluation: epochs only grow, so stamps an earlier query (of any grid) left never match.
+  /// Not for a query nested in an in_box callback (none is).
+  Visit& scratch() const {
+    thread_local Visit v;
+    if (v.stamp.size() < tris_.size()) v = visit();
+    return v;
+  }
   /// Calls f(t) once for each triangle whose box overlaps [lo, hi]. Not reentrant (a stamp).
   template <class F>
   void in_box(Visit& v, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& f) const {
@@ -372,8 +380,7 @@ bool SolidOverlapper::contains(const Eigen::Vector3d& p) const { return impl_->g
 double SolidOverlapper::distance_to_surface(const Eigen::Vector3d& p, double guess) const {
   const Impl& I = *impl_;
   const Eigen::Vector3d q = (p - I.mid) / I.L;
-  thread_local solid_overlap_detail::Visit visit;
-  if (visit.stamp.size() != I.tris.size()) visit = I.grid->visit();
+  solid_overlap_detail::Visit& visit = I.grid->scratch();
   // The nearest triangle lies within the first reach that finds one nearer than the reach; the
   // mesh fits in a ball of radius 1 about the origin, so a reach of |q| + 2 holds every triangle.
   for (double reach = guess > 0 ? 1.02 * guess / I.L + 1e-12 : 0.05;; reach *= 2) {
@@ -418,7 +425,7 @@ void boundary_sums(const std::vector<Tri>& tris, const TriangleGrid& grid, const
     if (!want[k] && A.integrable(k)) A.patches[k].state = PatchState::Covered;  // not integrated here
   }
   std::vector<double> cuts;
-  Visit visit = grid.visit();
+  Visit& visit = grid.scratch();
   // ∂U's crease arcs, cut where they cross a triangle; the pieces inside M kept.
   for (const PatchArc& arc : surface.arcs) {
     const bool to_left = arc.left != kNoPatch && want[arc.left], to_right = arc.right != kNoPatch && want[arc.right];
@@ -614,7 +621,7 @@ SolidOverlapState::SolidOverlapState(const SolidOverlapper& solid, std::span<con
   if (!D.balls.empty()) {
     const OuterSurface surface = union_surface(normalised_particle(D.balls));
     boundary_sums(I.tris, *I.grid, surface, std::vector<char>(D.balls.size(), 1), D.per_use, D.sphere);
-    Visit visit = I.grid->visit();
+    Visit& visit = I.grid->scratch();
     for (std::uint32_t k = 0; k < D.balls.size(); ++k) {
       const Eigen::Vector3d rr = Eigen::Vector3d::Constant(D.balls[k].radius);
       I.grid->in_box(visit, D.balls[k].centre - rr, D.balls[k].centre + rr, [&](std::uint32_t t) { D.near[t].push_back(k); });
@@ -686,7 +693,7 @@ UnionSolidOverlap SolidOverlapState::propose(std::size_t k, const Sphere& b) {
   // The triangles near the old or the new ball: their near lists and planar terms.
   D.trial_tris.clear();
   D.trial_near.clear();
-  Visit visit = I.grid->visit();
+  Visit& visit = I.grid->scratch();
   const auto touch = [&](const Sphere& s) {
     const Eigen::Vector3d rr = Eigen::Vector3d::Constant(s.radius);
     I.grid->in_box(visit, s.centre - rr, s.centre + rr, [&](std::uint32_t t) { D.trial_tris.push_back(t); });
