@@ -268,7 +268,7 @@ SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o) {
   // The greedy cover lists, per candidate, the candidates its ball holds: O(candidates²).
   require(o.candidates >= 8 && o.candidates <= 10000, "SolidFitOptions", "candidates", "must be from 8 to 10000");
   require(o.max_n >= 1 && o.max_n <= 10000, "SolidFitOptions", "max_n", "must be from 1 to 10000");
-  require(o.n <= 10000, "SolidFitOptions", "n", "must be at most 10000 (each evaluation is the whole exact overlap)");
+  require(o.n <= 10000, "SolidFitOptions", "n", "must be at most 10000 (the start draws on at most 10^4 inscribed candidates)");
   const SolidMassProperties mp = solid_mass_properties(m);
   Eigen::Vector3d lo = m.vertices[0], hi = m.vertices[0];
   for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);

@@ -1,6 +1,7 @@
 // Multi-sphere particles fitted to a real shape's solid: N balls whose union's symmetric
 // difference with the solid, |U △ M| / |M|, is minimised exactly (union_solid_overlap), from
-// inscribed balls chosen greedily, refined by heuristic random optimisation one ball at a time;
+// inscribed balls chosen greedily and grown to the medial axis, refined one ball at a time by
+// gradient descent on the exact gradient, then heuristic random optimisation;
 // or one count after another until a target is reached (the error-against-N curve).
 // Lengths in the mesh's unit and frame. Thread-safety: one fit per call, no global state.
 #pragma once
@@ -45,9 +46,10 @@ struct SolidFitResult {
 
 /// Fits balls to the solid `m`. The start: `candidates` points of a grid inside M, each the
 /// centre of the largest ball inside M there (its distance to the surface); balls are taken
-/// greedily by how many still-uncovered candidates they cover (lazy greedy). Each count is then
-/// refined by heuristic_random_optimize with one block (x, y, z, r) per ball on the exact
-/// |U △ M| / |M|; growing fits each count afresh from the first n greedy balls (the curve is the
+/// greedily by how many still-uncovered candidates they cover (lazy greedy), each grown to a
+/// maximal inscribed ball. Each count is then refined on the exact |U △ M| / |M| with one block
+/// (x, y, z, r) per ball: block gradient descent (SolidOverlapState::gradient) for three quarters
+/// of the budget or until every ball rests, then heuristic_random_optimize for the rest; growing fits each count afresh from the first n greedy balls (the curve is the
 /// error of an n-ball fit at each n). InputError (named
 /// "SolidFitOptions") for options that cannot run: n = 0 without a target, no budget.
 SolidFitResult fit_solid(const SolidMesh& m, const SolidFitOptions& o);

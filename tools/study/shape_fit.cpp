@@ -81,8 +81,9 @@ ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const S
       {"version", kVersion},
       {"shape", path},
       {"mesh", {{"vertices", mesh.vertices.size()}, {"triangles", mesh.triangles.size()}, {"pieces", mesh.components}, {"repairs", repairs}}},
-      {"method", "inscribed balls on a grid of interior points, taken greedily by the points they cover, then each count "
-                 "refined by heuristic random optimisation, one ball (x, y, z, r) per step, on the exact |U △ M| / |M|"},
+      {"method", "inscribed balls on a grid of interior points, taken greedily by the points they cover and grown to the "
+                 "medial axis, then each count refined by gradient descent and heuristic random optimisation, one ball "
+                 "(x, y, z, r) per step, on the exact |U △ M| / |M|"},
       {"options",
        {{"n", o.n}, {"target", o.target}, {"max_n", o.max_n}, {"evals_per_n", o.evals_per_n}, {"seconds_per_n", o.seconds_per_n},
         {"seed", o.seed}, {"candidates", o.candidates}}},
