@@ -41,10 +41,11 @@ qsphere_room(mesh OPT -O1 SOURCES surface_mesh.cpp sphere_hull.cpp mesh_check.cp
   PUBLIC qsphere_statistics PRIVATE CGAL::CGAL ZLIB::ZLIB)
 qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_properties.cpp support.cpp support_statistics.cpp statistics_json.cpp
   PUBLIC qsphere_union GSL::gsl)
-# Real shapes (the solids `fit` starts from: other tools' mesh files, the exact overlap of a union
+# Real shapes (the solids `fit` starts from: other tools' mesh files and voxel images, the exact overlap of a union
 # with them). Defined third: a 10 s unit started last leaves a core idle.
-qsphere_room(shape OPT -O3 SOURCES solid_mesh.cpp mesh_reader.cpp triangle_union_area.cpp union_solid_overlap.cpp
-  PUBLIC qsphere_mesh)
+qsphere_room(shape OPT -O3 SOURCES solid_mesh.cpp mesh_reader.cpp voxel_image.cpp triangle_union_area.cpp
+  union_solid_overlap.cpp
+  PUBLIC qsphere_mesh PRIVATE ZLIB::ZLIB)
 qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
   PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)
 qsphere_room(arrangement SOURCES sphere_intersection.cpp circle_constraints.cpp sphere_neighbours.cpp

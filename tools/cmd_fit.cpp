@@ -1,8 +1,10 @@
-// `qsphere fit SHAPE -o particle.json`: balls fitted to a closed triangle mesh on the exact
+// `qsphere fit SHAPE -o particle.json`: balls fitted to a closed triangle mesh or a voxel image on the exact
 // symmetric difference, the particle in the mesh's frame and unit, the qsphere-fit/1 record and
 // the error-against-N curve. Thread-safety: single-threaded CLI.
 #include <cstdio>
 #include <memory>
+#include <optional>
+#include <vector>
 
 #include "geometry/base/error.hpp"
 #include "geometry/base/json_text.hpp"
@@ -13,11 +15,14 @@
 namespace qsphere::cli {
 
 void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
-  auto* cmd = app.add_subcommand("fit", "fit a multi-sphere particle to a closed triangle mesh, on the exact symmetric difference");
+  auto* cmd = app.add_subcommand("fit", "fit a multi-sphere particle to a closed triangle mesh or a voxel image, on the exact symmetric difference");
   cmd->footer(
       "Reads a closed triangle mesh (STL ASCII or binary, OBJ, OFF, PLY ASCII or binary; it must\n"
       "bound a solid: closed, 2-manifold, one orientation, no crossing faces, no nested shells;\n"
-      "repairs applied are listed) and fits N balls whose union U minimises |U △ M| / |M|, computed\n"
+      "repairs applied are listed) or a binary voxel image (NRRD .nrrd/.nhdr, MetaImage .mha/.mhd,\n"
+      "numpy .npy; a voxel is solid where its value is not 0, the solid is the voxel boxes' union,\n"
+      "its boundary taken exactly; the voxel sides from the file or --voxel-size, needed for .npy,\n"
+      "whose array index (i, j, k) is (x, y, z)) and fits N balls whose union U minimises |U △ M| / |M|, computed\n"
       "exactly (the divergence theorem over the parts of both boundaries inside the other, not a\n"
       "sampling). Start: inscribed balls on a grid of --candidates interior points, taken greedily\n"
       "by the points they cover and grown to the medial axis; each count is then refined by\n"
@@ -34,10 +39,14 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
       "Not yet reported: the Hausdorff distances and the surface fraction within a tolerance.");
   struct Args {
     std::string shape, output, record, curve;
+    std::vector<double> voxel_size;
     optimize::SolidFitOptions o;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("shape", a->shape, "closed triangle mesh (.stl, .obj, .off, .ply)")->required();
+  cmd->add_option("shape", a->shape, "closed triangle mesh (.stl, .obj, .off, .ply) or voxel image (.nrrd, .nhdr, .mha, .mhd, .npy)")
+      ->required();
+  cmd->add_option("--voxel-size", a->voxel_size, "voxel side(s) in the length unit wanted: one number, or x y z (a voxel image; 1: voxel units)")
+      ->expected(1, 3);
   cmd->add_option("-o,--output", a->output, "particle file to write (qsphere JSON)")->required();
   cmd->add_option("--n", a->o.n, "number of spheres (0: grow until --target; at most 10000)")->capture_default_str()->check(CLI::Range(0, 10000));
   cmd->add_option("--target", a->o.target, "stop at |U △ M| / |M| <= this (e.g. 0.02)")->capture_default_str()->check(CLI::Range(0.0, 1.9));
@@ -67,7 +76,11 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
           std::fprintf(stderr, "fit: N = %zu, |U △ M| / |M| = %.4f %% (%llu evaluations)\n", s.n, 100 * s.symmetric_difference,
                        (unsigned long long)s.evaluations);
       };
-      const optimize::ShapeFitReport r = optimize::fit_shape_file(a->shape, a->o);
+      std::optional<Eigen::Vector3d> voxel_size;
+      if (a->voxel_size.size() == 1) voxel_size = Eigen::Vector3d::Constant(a->voxel_size[0]);
+      else if (a->voxel_size.size() == 3) voxel_size = Eigen::Vector3d(a->voxel_size[0], a->voxel_size[1], a->voxel_size[2]);
+      else if (!a->voxel_size.empty()) throw InputError("--voxel-size", "", "give one side or three (x y z), not 2");
+      const optimize::ShapeFitReport r = optimize::fit_shape_file(a->shape, a->o, voxel_size);
       write_file_atomic(a->output, particle_to_json(r.particle));
       if (!a->curve.empty()) write_file_atomic(a->curve, r.curve_csv);
       const std::string record = json_text(r.record, 2) + "\n";

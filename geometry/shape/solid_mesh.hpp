@@ -20,12 +20,16 @@ struct PolygonSoup {
   std::vector<std::string> face_entry;
 };
 
-/// A closed, oriented, 2-manifold triangle mesh without self-intersections: the boundary of a
-/// solid, triangles counter-clockwise seen from outside.
+/// The boundary of a solid as triangles counter-clockwise seen from outside: from a mesh file a
+/// closed, oriented 2-manifold without self-intersections (make_solid_mesh); from a voxel image
+/// a closed oriented surface with T-junctions and edges where voxels touch (voxel_solid_mesh).
+/// Both are what the overlap, the mass properties and the inside tests need: every point off
+/// the surface is enclosed 0 or 1 times.
 struct SolidMesh {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::size_t components = 0;        ///< connected pieces of the boundary (each a closed surface)
+  std::size_t components = 0;        ///< connected pieces (of the boundary; of a voxel solid, its pieces)
+  std::size_t cavities = 0;          ///< enclosed empty pieces (a voxel solid's pores; a mesh has none)
   std::vector<std::string> repairs;  ///< each repair that was applied, worded for the user
 };
 

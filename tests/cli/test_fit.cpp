@@ -106,6 +106,66 @@ TEST_F(FitCli, RefusesWhatCannotBeASolidAndWritesNothing) {
   EXPECT_NE(r.err.find("--n: give a number of spheres (--n) or a target (--target)"), std::string::npos) << r.err;
   r = run("fit cube.3ds -o p.json --n 2");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("not a mesh file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cube.3ds: not a shape file"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "p.json"));
+  r = run("fit cube.off -o p.json --n 2 --voxel-size 0.1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--voxel-size: is for voxel images"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "p.json"));
+}
+
+namespace {
+
+// A NRRD file (raw bytes) of an nx × ny × nz block of solid voxels inside one empty voxel each
+// side, with the sides `h` and the first voxel's centre at `origin` (the header's words).
+void write_block_nrrd(const fs::path& p, int nx, int ny, int nz, const std::string& extra, bool truncate = false) {
+  std::ofstream o(p, std::ios::binary);
+  o << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: " << nx + 2 << ' ' << ny + 2 << ' ' << nz + 2 << "\nencoding: raw\n" << extra << "\n";
+  std::string data;
+  for (int k = 0; k < nz + 2; ++k)
+    for (int j = 0; j < ny + 2; ++j)
+      for (int i = 0; i < nx + 2; ++i) data += char(i >= 1 && i <= nx && j >= 1 && j <= ny && k >= 1 && k <= nz ? 1 : 0);
+  if (truncate) data.pop_back();
+  o << data;
+}
+
+}  // namespace
+
+TEST_F(FitCli, FitsAVoxelImageInItsFramesAndUnits) {
+  // A 6 × 4 × 2 block of voxels 0.5 × 0.5 × 1 mm: the solid is the box [1.25, 4.25] × [−2.25, −0.25]
+  // × [10.5, 12.5] (the first voxel's centre at the space origin (1, −2.5, 10)), volume 12 exactly.
+  write_block_nrrd(dir_ / "block.nrrd", 6, 4, 2, "spacings: 0.5 0.5 1\nspace origin: (1,-2.5,10)\nspace units: \"mm\" \"mm\" \"mm\"\n");
+  ok("fit block.nrrd -o p.json --n 2 --evals-per-n 100 --candidates 200 --record r.json");
+  const auto p = nlohmann::json::parse(slurp(dir_ / "p.json"));
+  const auto r = nlohmann::json::parse(slurp(dir_ / "r.json"));
+  EXPECT_NEAR(r["solid"]["volume"].get<double>(), 12, 1e-12);
+  EXPECT_NEAR(r["solid"]["centroid"][0].get<double>(), 2.75, 1e-12);
+  EXPECT_NEAR(r["solid"]["centroid"][1].get<double>(), -1.25, 1e-12);
+  EXPECT_NEAR(r["solid"]["centroid"][2].get<double>(), 11.5, 1e-12);
+  EXPECT_EQ(r["voxels"]["solid_voxels"], 48);
+  EXPECT_EQ(r["voxels"]["unit"], "mm");
+  EXPECT_EQ(r["voxels"]["spacing_from"], "file");
+  EXPECT_NEAR(p["meta"]["file_origin"][2].get<double>(), 11.5, 1e-12);
+  // Two balls in a 3 × 2 × 2 box: less than a third of it is missed, and the parts add up.
+  const auto& e = r["errors"];
+  EXPECT_LT(e["symmetric_difference"].get<double>(), 0.5);
+  EXPECT_NEAR(e["common"].get<double>() + e["solid_only"].get<double>(), 1.0, 1e-12);
+  // The same file with its voxel size given again (agreeing) gives the same bytes; a
+  // contradicting size, a .npy without one, and a truncated file are refused, nothing written.
+  ok("fit block.nrrd -o q.json --n 2 --evals-per-n 100 --candidates 200 --voxel-size 0.5 0.5 1");
+  EXPECT_EQ(slurp(dir_ / "p.json"), slurp(dir_ / "q.json"));
+  Outcome bad = run("fit block.nrrd -o x.json --n 2 --voxel-size 0.5");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("block.nrrd: spacing: the file states voxel sides 0.5 0.5 1; --voxel-size 0.5 0.5 0.5 contradicts them"),
+            std::string::npos)
+      << bad.err;
+  write_block_nrrd(dir_ / "cut.nrrd", 6, 4, 2, "spacings: 1 1 1\n", true);
+  bad = run("fit cut.nrrd -o x.json --n 2");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("cut.nrrd: the data has 191 bytes where the sizes and type need 192"), std::string::npos) << bad.err;
+  write_block_nrrd(dir_ / "bare.nrrd", 6, 4, 2, "");
+  bad = run("fit bare.nrrd -o x.json --n 2");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("bare.nrrd: spacing: the file states no voxel size: give --voxel-size"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
 }

@@ -8,6 +8,7 @@
 
 #include "geometry/base/error.hpp"
 #include "geometry/shape/union_solid_overlap.hpp"
+#include "geometry/shape/voxel_image.hpp"
 #include "optimize/solid_fit.hpp"
 #include "test_meshes.hpp"
 
@@ -39,6 +40,36 @@ TEST(SolidFit, OneBallFitsASpheresMeshAtLeastAsWellAsTheSphere) {
   EXPECT_NEAR(r.spheres[0].radius, 0.98, 0.03);
   EXPECT_EQ(r.stop_reason, "n");
   EXPECT_NEAR(r.curve.back().symmetric_difference, err, 1e-8) << "the curve's last point is the result";
+}
+
+TEST(SolidFit, OneBallFitsAVoxelisedBallToTheVoxelSize) {
+  // The voxels whose centres lie in a ball of radius 6.2 (h = 0.5 m, anisotropy none): the solid
+  // differs from the ball only within half a voxel diagonal of its sphere, so the true ball's
+  // error is below the shell's relative volume 3 √3 h / r (a bound); the fitted ball must do at
+  // least as well as the true ball and lie within a voxel of it.
+  const double h = 0.5, r = 6.2;
+  const Eigen::Vector3d c(8.1, 7.7, 8.3);
+  VoxelImage im;
+  im.size = {33, 32, 34};
+  im.spacing = Eigen::Vector3d::Constant(h);
+  im.solid.resize(33 * 32 * 34);
+  for (std::size_t k = 0; k < 34; ++k)
+    for (std::size_t j = 0; j < 32; ++j)
+      for (std::size_t i = 0; i < 33; ++i) im.solid[i + 33 * (j + 32 * k)] = (h * Eigen::Vector3d(i, j, k) - c).norm() <= r;
+  const SolidMesh m = voxel_solid_mesh(im, "voxel ball");
+  const double V = solid_mass_properties(m).volume;
+  const double true_error = union_solid_overlap(std::vector<Sphere>{{c, r}}, m).symmetric_difference / V;
+  EXPECT_LT(true_error, 3 * std::sqrt(3.0) * h / r);
+  optimize::SolidFitOptions o;
+  o.n = 1;
+  o.evals_per_n = 300;
+  o.candidates = 500;
+  const optimize::SolidFitResult fit = optimize::fit_solid(m, o);
+  ASSERT_EQ(fit.spheres.size(), 1u);
+  EXPECT_LE(fit.overlap.symmetric_difference / V, true_error * (1 + 1e-9));
+  EXPECT_LT((fit.spheres[0].centre - c).norm(), h);
+  EXPECT_NEAR(fit.spheres[0].radius, r, h);
+  EXPECT_TRUE(std::isfinite(fit.overlap.error));
 }
 
 TEST(SolidFit, GrowingStopsAtTheFirstCountThatReachesTheTarget) {

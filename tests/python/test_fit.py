@@ -66,3 +66,24 @@ def test_fit_with_a_time_budget_has_no_evaluation_cap():
     p, rec = qsphere.fit(v, faces=f, n=2, seconds_per_n=0.3)
     assert rec["options"]["evals_per_n"] == 0 and rec["options"]["seconds_per_n"] == 0.3
     assert len(p.spheres) == 2
+
+
+def test_fit_of_a_boolean_volume_matches_the_cli_on_its_npy_file(tmp_path):
+    # A voxelised ball, index (i, j, k) the voxel (x, y, z), written as numpy writes it.
+    i, j, k = np.meshgrid(np.arange(12), np.arange(12), np.arange(12), indexing="ij")
+    vol = (i - 5.4) ** 2 + (j - 5.7) ** 2 + (k - 5.2) ** 2 <= 4.3 ** 2
+    np.save(tmp_path / "ball.npy", vol)
+    cli("fit", tmp_path / "ball.npy", "--voxel-size", "0.5", "-o", tmp_path / "p.json", "--n", "1",
+        "--evals-per-n", "80", "--record", tmp_path / "r.json")
+    theirs = json.load(open(tmp_path / "r.json"))
+    balls = np.array(json.load(open(tmp_path / "p.json"))["spheres"])
+    p, rec = qsphere.fit(vol, n=1, evals_per_n=80, voxel_size=0.5)
+    assert np.array_equal(p.spheres, balls)
+    same(rec["errors"], theirs["errors"])
+    assert rec["voxels"]["solid_voxels"] == int(vol.sum()) == theirs["voxels"]["solid_voxels"]
+    # the solid is the voxel boxes' union: |M| = count × side³, exactly
+    assert rec["solid"]["volume"] == pytest.approx(vol.sum() * 0.125, rel=1e-13)
+    with pytest.raises(ValueError, match="voxel_size"):
+        qsphere.fit(vol, n=1)
+    with pytest.raises(ValueError, match="is NaN"):
+        qsphere.fit(np.where(vol, np.nan, 0.0), n=1, voxel_size=1)

@@ -44,6 +44,7 @@
 #include "tools/study/particle_optimize.hpp"
 #include "tools/study/shape_fit.hpp"
 #include "geometry/shape/solid_mesh.hpp"
+#include "geometry/shape/voxel_image.hpp"
 #include "tools/study/scene_impact.hpp"
 #include "tools/study/support_report.hpp"
 #include "geometry/base/files.hpp"
@@ -581,7 +582,7 @@ ParticlePtr optimize_particle(const py::object& reference, std::size_t n, std::u
 
 py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n, double target, std::size_t max_n,
                  std::uint64_t evals_per_n, double seconds_per_n, std::uint64_t seed, std::size_t candidates,
-                 const py::object& progress, int threads) {
+                 const py::object& progress, int threads, const py::object& voxel_size_py) {
   optimize::SolidFitOptions o;
   o.n = n;
   o.target = target;
@@ -591,12 +592,50 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
   if (seconds_per_n > 0) o.evals_per_n = 0;  // a time budget instead, as `qsphere fit --seconds-per-n`
   o.seed = seed;
   o.candidates = candidates;
-  // A file, or vertices (V × 3, the mesh's unit) with faces (F × k vertex indices, polygons fanned).
+  // A file, vertices (V × 3, the mesh's unit) with faces (F × k vertex indices, polygons fanned),
+  // or a 3-D array (index (i, j, k) the voxel (x, y, z); solid where not 0) with voxel_size.
+  std::optional<Eigen::Vector3d> voxel_size;
+  if (!voxel_size_py.is_none()) {
+    if (py::isinstance<py::float_>(voxel_size_py) || py::isinstance<py::int_>(voxel_size_py))
+      voxel_size = Eigen::Vector3d::Constant(voxel_size_py.cast<double>());
+    else {
+      const auto h = voxel_size_py.cast<std::vector<double>>();
+      if (h.size() != 3) throw InputError("fit", "voxel_size", "give one side or three (x, y, z)");
+      voxel_size = Eigen::Vector3d(h[0], h[1], h[2]);
+    }
+  }
   std::optional<SolidMesh> mesh;
+  std::optional<VoxelImage> volume;
   std::string source;
-  if (faces.is_none()) {
+  const bool is_array = py::isinstance<py::array>(shape);
+  if (faces.is_none() && is_array && shape.cast<py::array>().ndim() == 3) {
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(shape);
+    if (!a) throw InputError("fit", "volume", "must be a numeric or boolean 3-D array");
+    VoxelImage im;
+    im.format = "array";
+    std::size_t total = 1;
+    for (int d = 0; d < 3; ++d) {
+      im.size[d] = std::size_t(a.shape(d));
+      if (im.size[d] == 0) throw InputError("fit", "volume", "every axis must have at least one voxel");
+      total *= im.size[d];
+    }
+    im.solid.resize(total);
+    const auto r = a.unchecked<3>();
+    for (std::size_t i = 0; i < im.size[0]; ++i)
+      for (std::size_t j = 0; j < im.size[1]; ++j)
+        for (std::size_t k = 0; k < im.size[2]; ++k) {
+          const double x = r(py::ssize_t(i), py::ssize_t(j), py::ssize_t(k));
+          if (std::isnan(x)) throw InputError("fit", "volume", "voxel (" + std::to_string(i) + ", " + std::to_string(j) + ", " + std::to_string(k) + ") is NaN");
+          im.solid[i + im.size[0] * (j + im.size[1] * k)] = x != 0;
+        }
+    source = "<volume>";
+    if (!voxel_size) throw InputError("fit", "voxel_size", "a volume needs voxel_size (the voxel's side in the length unit wanted)");
+    set_voxel_size(im, voxel_size, source);
+    volume = std::move(im);
+  } else if (faces.is_none()) {
     source = as_path(shape);
   } else {
+    if (voxel_size) throw InputError("fit", "voxel_size", "is for a volume or a voxel image, not vertices and faces");
     const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(shape);
     const auto f = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(faces);
     if (!v || v.ndim() != 2 || v.shape(1) != 3) throw InputError("fit", "vertices", "must be an array of shape (V, 3)");
@@ -622,7 +661,9 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
   // Progress: a count's refinement done (of one with `n`, of max_n when growing to a target).
   o.on_count = [&](const optimize::SolidFitStep& st) { control.fraction = o.n ? 1.0 : double(st.n) / double(o.max_n); };
   const optimize::ShapeFitReport r = run_interruptible(threads, control, progress, [&] {
-    auto rep = mesh ? optimize::fit_shape(*mesh, source, o) : optimize::fit_shape_file(source, o);
+    auto rep = volume ? optimize::fit_voxel_image(*volume, source, o)
+               : mesh ? optimize::fit_shape(*mesh, source, o)
+                      : optimize::fit_shape_file(source, o, voxel_size);
     if (rep.interrupted) control.stopped_early = true;
     return rep;
   });
@@ -805,8 +846,11 @@ PYBIND11_MODULE(qsphere, m) {
         "max_n"_a = optimize::SolidFitOptions{}.max_n, "evals_per_n"_a = optimize::SolidFitOptions{}.evals_per_n,
         "seconds_per_n"_a = 0.0, "seed"_a = optimize::SolidFitOptions{}.seed,
         "candidates"_a = optimize::SolidFitOptions{}.candidates, "progress"_a = py::none(), "threads"_a = 0,
+        "voxel_size"_a = py::none(),
         "Balls fitted to a real shape on the exact symmetric difference (`qsphere fit`): `shape` a mesh file "
-        "(STL, OBJ, OFF, PLY) or, with `faces` (F x k vertex indices), vertices (V x 3) in the mesh's unit. "
+        "(STL, OBJ, OFF, PLY) or voxel image (NRRD, MetaImage, .npy), or, with `faces` (F x k vertex indices), "
+        "vertices (V x 3) in the mesh's unit, or a 3-D array (index (i, j, k) the voxel (x, y, z), solid where not "
+        "0) with voxel_size (one side or three). "
         "Give n (a count), target (|U △ M|/|M|) or both, and evals_per_n or seconds_per_n. Returns "
         "(particle, record): the particle with O at the solid's centroid (meta.file_origin places it in the "
         "mesh's frame) and the qsphere-fit/1 record as a dict.");

@@ -4,11 +4,14 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <numbers>
 
 #include "geometry/base/version.hpp"
 #include "geometry/model/particle.hpp"
+#include "geometry/base/error.hpp"
+#include "geometry/shape/mesh_reader.hpp"
 #include "geometry/shape/solid_mesh.hpp"
 #include "geometry/statistics/mass_properties.hpp"
 
@@ -26,8 +29,36 @@ std::pair<Eigen::Vector3d, Eigen::Matrix3d> principal(const Eigen::Matrix3d& I) 
 
 }  // namespace
 
-ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o) {
+ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o, const std::optional<Eigen::Vector3d>& voxel_size) {
+  const std::size_t dot = path.find_last_of('.');
+  std::string ext = dot == std::string::npos || path.find('/', dot) != std::string::npos ? "" : path.substr(dot);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (is_voxel_extension(ext)) {
+    VoxelImage image = read_voxel_image(path);
+    set_voxel_size(image, voxel_size, path);
+    return fit_voxel_image(image, path, o);
+  }
+  if (!is_mesh_extension(ext))
+    throw InputError(path, "", "not a shape file: the extension must be .stl, .obj, .off or .ply (a mesh) or .nrrd, .nhdr, "
+                               ".mha, .mhd or .npy (a voxel image)");
+  if (voxel_size) throw InputError("--voxel-size", "", "is for voxel images (.nrrd, .nhdr, .mha, .mhd, .npy); " + path + " is a mesh");
   return fit_shape(read_solid_mesh(path), path, o);
+}
+
+ShapeFitReport fit_voxel_image(const VoxelImage& image, const std::string& source, const SolidFitOptions& o) {
+  const SolidMesh mesh = voxel_solid_mesh(image, source);
+  ShapeFitReport r = fit_shape(mesh, source, o);
+  const std::size_t solid = std::size_t(std::count(image.solid.begin(), image.solid.end(), std::uint8_t(1)));
+  r.record["voxels"] = {{"format", image.format},
+                        {"sizes", {image.size[0], image.size[1], image.size[2]}},
+                        {"spacing", vec(image.spacing)},
+                        {"spacing_from", image.spacing_read ? "file" : "given"},
+                        {"origin", vec(image.origin)},
+                        {"unit", image.unit},
+                        {"solid_voxels", solid},
+                        {"rule", "a voxel is solid where its value is not 0; voxel (i, j, k) is the box centred at origin + "
+                                 "(i, j, k) * spacing"}};
+  return r;
 }
 
 ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const SolidFitOptions& o) {
@@ -80,7 +111,9 @@ ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const S
       {"format", "qsphere-fit/1"},
       {"version", kVersion},
       {"shape", path},
-      {"mesh", {{"vertices", mesh.vertices.size()}, {"triangles", mesh.triangles.size()}, {"pieces", mesh.components}, {"repairs", repairs}}},
+      {"mesh",
+       {{"vertices", mesh.vertices.size()}, {"triangles", mesh.triangles.size()}, {"pieces", mesh.components},
+        {"cavities", mesh.cavities}, {"repairs", repairs}}},
       {"method", "inscribed balls on a grid of interior points, taken greedily by the points they cover and grown to the "
                  "medial axis, then each count refined by gradient descent and heuristic random optimisation, one ball "
                  "(x, y, z, r) per step, on the exact |U △ M| / |M|"},

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "geometry/model/particle_io.hpp"
+#include "geometry/shape/voxel_image.hpp"
 #include "optimize/solid_fit.hpp"
 
 namespace qsphere::optimize {
@@ -18,11 +20,17 @@ struct ShapeFitReport {
   bool interrupted = false;
 };
 
-/// Reads the mesh at `path` (read_solid_mesh: InputError naming the file and the rule), fits it
-/// under `o` and reports: the union's volume, centroid and principal moments against the solid's
+/// Reads the shape at `path`, a mesh (read_solid_mesh) or a voxel image (read_voxel_image, its
+/// sides from the file or `voxel_size`: set_voxel_size; then voxel_solid_mesh), InputError naming
+/// the file and the rule; fits it under `o` and reports: the union's volume, centroid and principal moments against the solid's
 /// (exact both), the angle between their principal frames, |U △ M|, |U ∩ M|, |U \ M|, |M \ U|
 /// relative to |M| with their bound.
-ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o);
+ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o,
+                              const std::optional<Eigen::Vector3d>& voxel_size = std::nullopt);
+
+/// The same for a voxel image already read (Python's boolean arrays: `source` "<volume>"), its
+/// sides set; the record gains a `voxels` block (sizes, sides, origin, solid voxels, unit).
+ShapeFitReport fit_voxel_image(const VoxelImage& image, const std::string& source, const SolidFitOptions& o);
 
 /// The same for a mesh already made a solid (make_solid_mesh), `source` naming it in the record
 /// and in messages (Python's arrays: "<arrays>").
