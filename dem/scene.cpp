@@ -45,7 +45,8 @@ struct Names<Rotation> {
 template <>
 struct Names<MassModel> {
   static constexpr std::pair<const char*, MassModel> table[] = {
-      {"enveloping-sphere", MassModel::enveloping_sphere}, {"solid", MassModel::solid}, {"given", MassModel::given}};
+      {"enveloping-sphere", MassModel::enveloping_sphere}, {"solid", MassModel::solid}, {"given", MassModel::given},
+      {"shape", MassModel::shape}};
 };
 template <>
 struct Names<OrientationSampling> {
@@ -537,7 +538,10 @@ ImpactOptions impact_options(const Scene& s, std::span<const Subsphere> spheres,
       o.mass.inertia = Eigen::Matrix3d::Identity() * 0.4 * o.mass.mass * R * R;
       break;
     case MassModel::solid:
-      if (!solid) throw InputError(s.source, s.where("particle.mass"), "mass = \"solid\" needs the solid's mass properties");
+    case MassModel::shape:
+      if (!solid)
+        throw InputError(s.source, s.where("particle.mass"), std::string("mass = \"") + name(s.mass_model) + "\" needs the " +
+                                                                 (s.mass_model == MassModel::solid ? "solid's" : "fitted shape's") + " mass properties");
       o.mass.mass = s.particle.density * solid->volume * R * R * R;
       o.mass.inertia = s.particle.density * std::pow(R, 5) * solid->inertia;
       centre = solid->centroid * R;
@@ -650,7 +654,7 @@ void apply_overrides(Scene& s, const SceneOverrides& o, const std::string& prefi
   if (!o.mass.empty()) {
     const std::string flag = prefix + "mass";
     const auto v = from_name<MassModel>(o.mass);
-    if (!v || *v == MassModel::given) throw unknown(flag, o.mass, "enveloping-sphere or solid");
+    if (!v || *v == MassModel::given) throw unknown(flag, o.mass, "enveloping-sphere, solid or shape");
     if (s.mass_model == MassModel::given) throw InputError(flag, "", "the scene gives its own mass properties");
     s.mass_model = *v;
     s.override_by("particle.mass", flag);

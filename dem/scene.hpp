@@ -23,6 +23,8 @@ enum class MassModel {
   enveloping_sphere,  ///< those of the solid sphere of radius R (the paper's choice), centre O
   solid,              ///< those of the union of subspheres (exact geometry), about its centroid
   given,              ///< mass, inertia and centre of mass from the scene
+  shape,              ///< those the particle file carries for the real shape it was fitted to
+                      ///< (meta.shape_mass, written by qsphere fit), about their centroid
 };
 
 struct Scene {
@@ -99,7 +101,8 @@ std::string scene_value(std::string_view text, const std::string& source, const 
 std::vector<std::string> scene_keys(std::string_view text, const std::string& source);
 
 /// The particle solid's mass properties per unit density in units of R, about O in the particle
-/// frame (geometry's mass_properties of the normalised particle): what mass = "solid" needs.
+/// frame (geometry's mass_properties of the normalised particle): what mass = "solid" needs; or
+/// the fitted shape's that the particle file carries, for mass = "shape".
 struct UnitSolid {
   double volume = 0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();

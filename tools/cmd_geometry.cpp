@@ -97,6 +97,7 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
         nlohmann::json j = props_json(cp, e, a->scale, a->density);
         j["particle"] = a->in.path;
         if (!c.id.empty()) j["clump"] = c.id;
+        add_shape_mass(j, c.file.meta, a->in.name(c), a->scale, a->density);
         if (c.file.meta.contains("file_origin")) {
           // Computed about the clump's bounding-box centre O, reported in the file's frame.
           props_in_file_frame(j, file_origin(c.file) * a->scale);
@@ -112,19 +113,23 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
           << m.graph.summary() << ")\n";
         o << "solid: " << (cp.solid_is_radial ? "the region under the outer surface" : "the union with its cavities filled")
           << "\n";
-        o << "                      particle solid           union of subspheres      enveloping sphere\n";
-        auto row = [&](const char* name, double x, double u, double y) {
-          std::snprintf(buf, sizeof buf, "%-20s  %-23.15g  %-23.15g  %-23.15g\n", name, x, u, y);
+        // The fitted shape's own values (meta.shape_mass, from `fit`), a fourth column when carried.
+        const bool shape = j.contains("shape");
+        const nlohmann::json& sh = shape ? j["shape"] : env;
+        o << "                      particle solid           union of subspheres      enveloping sphere"
+          << (shape ? "        fitted shape (mesh or voxels)" : "") << "\n";
+        auto row = [&](const char* name, const char* key, int i) {
+          const auto v = [&](const nlohmann::json& x) { return double(i < 0 ? x[key] : x[key][i]); };
+          std::snprintf(buf, sizeof buf, "%-20s  %-23.15g  %-23.15g  %-23.15g", name, v(solid), v(uni), v(env));
           o << buf;
+          if (shape) std::snprintf(buf, sizeof buf, "  %-23.15g", v(sh)), o << buf;
+          o << "\n";
         };
-        row("volume", solid["volume"], uni["volume"], env["volume"]);
-        row("area", solid["area"], uni["area"], env["area"]);
-        row("mass", solid["mass"], uni["mass"], env["mass"]);
-        for (int i = 0; i < 3; ++i)
-          row((std::string("centroid ") + "xyz"[i]).c_str(), solid["centroid"][i], uni["centroid"][i], env["centroid"][i]);
-        for (int i = 0; i < 3; ++i)
-          row((std::string("principal moment ") + char('1' + i)).c_str(), solid["principal_moments"][i],
-              uni["principal_moments"][i], env["principal_moments"][i]);
+        row("volume", "volume", -1);
+        row("area", "area", -1);
+        row("mass", "mass", -1);
+        for (int i = 0; i < 3; ++i) row((std::string("centroid ") + "xyz"[i]).c_str(), "centroid", i);
+        for (int i = 0; i < 3; ++i) row((std::string("principal moment ") + char('1' + i)).c_str(), "principal_moments", i);
         std::snprintf(buf, sizeof buf, "pieces %zu, cavities %zu (volume %.15g)\n", cp.union_body.pieces,
                       cp.union_body.cavities, double(j["cavity_volume"]));
         o << buf;
@@ -136,7 +141,7 @@ void add_props(CLI::App& app, const GlobalOptions&, Action& action) {
         }
         if (j.contains("file_origin")) {
           std::snprintf(buf, sizeof buf,
-                        "centroids in the file's frame; O (the bounding box's centre, about which rho is measured): %.17g %.17g %.17g\n",
+                        "centroids in the file's frame; O (about which rho is measured) in it: %.17g %.17g %.17g\n",
                         double(j["file_origin"][0]), double(j["file_origin"][1]), double(j["file_origin"][2]));
           o << buf;
         }
@@ -241,8 +246,9 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
       "inertia in the header); deme (Chrono DEM-Engine clump CSV x,y,z,r in the principal frame about\n"
       "the centroid, plus FILE.props.txt with mass and principal moments for LoadClumpType); vtp\n"
       "(VTK PolyData of the centres with a radius array, for ParaView's sphere glyphs). The solid's\n"
-      "mass properties are exact for any clump (props: its cavities filled). The input is any clump\n"
-      "file props reads, so this converts between the codes' formats.\n"
+      "mass properties are exact for any clump (props: its cavities filled); --mass shape writes\n"
+      "instead the fitted shape's own (the mesh or voxel solid's, which fit carries in the particle).\n"
+      "The input is any clump file props reads, so this converts between the codes' formats.\n"
       "--scale multiplies lengths (e.g. 0.0025 for R = 2.5 mm in metres); --density gives masses. Beside\n"
       "the file, a ready command or script (unless --no-snippet): LIGGGHTS FILE.in (fix\n"
       "particletemplate/multisphere with the exact mass and inertia_tensor), Yade FILE.py (the clump\n"
@@ -253,6 +259,7 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
     ClumpInput in;
     std::string output, format = "xyzr";
     ExportOptions o;
+    std::string mass = "solid";
     bool no_snippet = false;
   };
   auto a = std::make_shared<Args>();
@@ -264,6 +271,9 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
   auto* scale = cmd->add_option("--scale", a->o.scale, "output length per particle length unit")->capture_default_str()->check(at_least_zero(false));
   auto* density = cmd->add_option("--density", a->o.density, "mass density in output units (kg/m^3 with --scale in m; 1: per unit density)")
                       ->capture_default_str()->check(at_least_zero(false));
+  cmd->add_option("--mass", a->mass, "whose mass and inertia: solid (the clump's exact solid) or shape (the fitted shape's own, which `fit` writes)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"solid", "shape"}));
   cmd->add_flag("--no-snippet", a->no_snippet, "do not write the ready command or script beside the file");
   cmd->callback([a, scale, density, &action] {
     action = [a, scale, density] {
@@ -275,8 +285,18 @@ void add_export(CLI::App& app, const GlobalOptions&, Action& action) {
       o.file_name = std::filesystem::path(a->output).filename().string();
       o.snippets = !a->no_snippet;
       const bool needs_mass = export_needs_mass(o.format);
-      // The solid of any clump: the radial solid, or the union with its cavities filled.
-      const MassProperties m = needs_mass ? clump_properties(geometry).solid : MassProperties{};
+      // The solid of any clump (the radial solid, or the union with its cavities filled), or the
+      // shape's own that a fitted particle carries.
+      MassProperties m;
+      if (a->mass == "shape") {
+        const std::optional<MassProperties> s = carried_shape_mass(c.file.meta, a->in.name(c));
+        if (!s) throw InputError(a->in.name(c), "meta.shape_mass", "--mass shape needs the fitted shape's mass properties, which `qsphere fit` writes; this particle carries none");
+        if (!needs_mass) throw InputError("--mass", "", "the " + a->format + " format carries no mass");
+        m = *s;
+        o.mass_source = "the fitted shape's own";
+      } else if (needs_mass) {
+        m = clump_properties(geometry).solid;
+      }
       const auto files = export_clump(geometry.particle(), m, o);
       for (const auto& f : files) write_file_atomic(a->output + f.suffix, f.content);
       if (needs_mass && (scale->count() == 0 || density->count() == 0))

@@ -94,8 +94,8 @@ void add_impact(CLI::App& app, const GlobalOptions& g, Action& action) {
   auto* seed_opt = cmd->add_option("--seed", a->seed, "orientation seed (overrides impacts.seed)");
   cmd->add_option("--orientation", a->orientation, "uniform | paper-angles (overrides impacts.orientation)")
       ->check(CLI::IsMember({"uniform", "paper-angles"}));
-  cmd->add_option("--mass", a->mass, "enveloping-sphere | solid (overrides particle.mass)")
-      ->check(CLI::IsMember({"enveloping-sphere", "solid"}));
+  cmd->add_option("--mass", a->mass, "enveloping-sphere | solid | shape (a fitted particle's carried shape; overrides particle.mass)")
+      ->check(CLI::IsMember({"enveloping-sphere", "solid", "shape"}));
   cmd->add_option("--rotation", a->rotation, "none | isotropic | full (overrides effects.rotation)")
       ->check(CLI::IsMember({"none", "isotropic", "full"}));
   cmd->add_option("-o,--output", a->out, "output directory")->required();

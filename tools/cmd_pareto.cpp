@@ -69,7 +69,7 @@ void add_pareto(CLI::App& app, const GlobalOptions& g, Action& action) {
     action = [a, &g] {
       const fs::path out = a->out;
       const dem::Scene scene = dem::load_scene(a->scene);
-      if (scene.mass_model == dem::MassModel::solid)
+      if (scene.mass_model == dem::MassModel::solid || scene.mass_model == dem::MassModel::shape)
         throw InputError(a->scene, scene.where("particle.mass"),
                          "the contact goal needs a mass model that does not change with the shape (enveloping-sphere or given)");
       read_any_clump(a->reference);  // a bad reference is named before anything runs

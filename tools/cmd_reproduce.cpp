@@ -151,8 +151,9 @@ void add_reproduce(CLI::App& app, const GlobalOptions& g, Action& action) {
       // The study varies the orientation sampling (under --seed) and the mass model itself.
       if (!scene.orientation_file.empty())
         throw InputError(a->scene, "impacts.orientation_file", "reproduce samples orientations itself: give impacts.orientation");
-      if (scene.mass_model == dem::MassModel::given)
-        throw InputError(a->scene, "particle.mass", "reproduce runs five particles: \"given\" mass properties fit only one");
+      if (scene.mass_model == dem::MassModel::given || scene.mass_model == dem::MassModel::shape)
+        throw InputError(a->scene, "particle.mass", std::string("reproduce runs five particles: \"") + dem::name(scene.mass_model) +
+                                                        "\" mass properties fit only one");
       const std::vector<StudyVariant> variants = study_variants(scene);
       for (const char* d : {"particles", "profiles", "supports", "meshes", "clumps", "figures", "impacts"}) fs::create_directories(out / d);
       StudyPlan plan;

@@ -49,7 +49,7 @@ std::vector<ExportFile> export_clump(const Particle& p_about_O, const MassProper
     case ClumpFormat::Liggghts:  // "spheres file F": x y z r per sphere, no comments
       for (const auto& sp : p.spheres)
         s << f(sp.centre.x() * L) << " " << f(sp.centre.y() * L) << " " << f(sp.centre.z() * L) << " " << f(sp.radius * L) << "\n";
-      snippet << "# qsphere " << kVersion << ": the clump " << o.file_name << " as a LIGGGHTS template, with the exact solid's mass\n"
+      snippet << "# qsphere " << kVersion << ": the clump " << o.file_name << " as a LIGGGHTS template, with " << o.mass_source << " mass\n"
               << "# and inertia tensor about its centroid (" << f(com.x()) << " " << f(com.y()) << " " << f(com.z())
               << " in the spheres file's frame; LIGGGHTS\n# finds its own centre by Monte Carlo); " << units << ".\n"
               << "fix clump_template all particletemplate/multisphere 15485863 atom_type 1 density constant " << f(o.density)
@@ -63,7 +63,7 @@ std::vector<ExportFile> export_clump(const Particle& p_about_O, const MassProper
       s << "#format x_y_z_r_clumpId\n";
       for (const auto& sp : p.spheres)
         s << f(sp.centre.x() * L) << " " << f(sp.centre.y() * L) << " " << f(sp.centre.z() * L) << " " << f(sp.radius * L) << " 0\n";
-      snippet << "# qsphere " << kVersion << ": the clump " << o.file_name << " in Yade, with the exact solid's mass and principal\n"
+      snippet << "# qsphere " << kVersion << ": the clump " << o.file_name << " in Yade, with " << o.mass_source << " mass and principal\n"
               << "# moments; " << units << ". Run in Yade (yade " << o.file_name << ".py) or exec() it from a script\n"
               << "# after setting the material; the members are those of " << o.file_name << ".\n"
               << "from yade import Vector3\n"
@@ -120,11 +120,12 @@ std::vector<ExportFile> export_clump(const Particle& p_about_O, const MassProper
       mean /= double(p.spheres.size());
       const double box = 4 * reach;
       std::ostringstream body;
-      body << "# qsphere " << kVersion << ": the exact solid of " << o.file_name << " for fix rigid/small infile (ID mass xcm ycm zcm\n"
+      body << "# qsphere " << kVersion << ": " << (o.mass_source == "the exact solid's" ? std::string("the exact solid") : o.mass_source + " mass properties")
+           << " of " << o.file_name << " for fix rigid/small infile (ID mass xcm ycm zcm\n"
            << "# ixx iyy izz ixy ixz iyz vxcm vycm vzcm lx ly lz ixcm iycm izcm), placed as " << o.file_name << ".in places it\n"
            << "1\n1 " << f(mass) << " " << f(-mean.x()) << " " << f(-mean.y()) << " " << f(-mean.z()) << " " << f(moi.x()) << " "
            << f(moi.y()) << " " << f(moi.z()) << " 0 0 0 0 0 0 0 0 0 0 0 0\n";
-      snippet << "# qsphere " << kVersion << ": the clump " << o.file_name << " as one rigid body in LAMMPS, with the exact solid's mass,\n"
+      snippet << "# qsphere " << kVersion << ": the clump " << o.file_name << " as one rigid body in LAMMPS, with " << o.mass_source << " mass,\n"
               << "# centre of mass and inertia (" << o.file_name << ".body; without it LAMMPS would sum the overlapping atoms).\n"
               << "# The molecule is in the principal frame about the centroid (at " << f(com.x()) << " " << f(com.y()) << " "
               << f(com.z()) << "\n# in the input's frame); " << units << ".\n"
@@ -150,7 +151,7 @@ std::vector<ExportFile> export_clump(const Particle& p_about_O, const MassProper
       m << "# qsphere " << kVersion << ": mass and principal moments for DEMSolver::LoadClumpType(mass, MOI, csv)\n"
         << "mass " << f(mass) << "\nmoi " << f(moi.x()) << " " << f(moi.y()) << " " << f(moi.z()) << "\n";
       out.push_back({".props.txt", m.str()});
-      snippet << "// qsphere " << kVersion << ": the clump " << o.file_name << " in Chrono DEM-Engine, with the exact solid's mass and\n"
+      snippet << "// qsphere " << kVersion << ": the clump " << o.file_name << " in Chrono DEM-Engine, with " << o.mass_source << " mass and\n"
               << "// principal moments (the CSV is in the principal frame about the centroid, which is at " << f(com.x()) << " "
               << f(com.y()) << " " << f(com.z()) << "\n// in the input's frame); " << units << ".\n"
               << "auto clump_type = DEMSim.LoadClumpType(" << f(mass) << ", make_float3(" << f(moi.x()) << ", " << f(moi.y()) << ", "

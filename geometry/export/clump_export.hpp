@@ -29,6 +29,9 @@ struct ExportOptions {
   std::string file_name = "clump";
   /// Also write the ready command or script for the code (liggghts, yade, lammps, deme).
   bool snippets = true;
+  /// Whose mass properties `props` are, as the files' comments say it ("the exact solid's"; a
+  /// fitted particle's "the fitted shape's own").
+  std::string mass_source = "the exact solid's";
 };
 
 /// Whether `f` carries mass and inertia, in the file or in its snippet (all but xyzr and vtp):

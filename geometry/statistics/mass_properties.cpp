@@ -213,5 +213,47 @@ MassProperties enveloping_sphere_properties(double R) {
   return m;
 }
 
+std::optional<MassProperties> carried_shape_mass(const nlohmann::json& meta, const std::string& source) {
+  const auto it = meta.find("shape_mass");
+  if (it == meta.end()) return std::nullopt;
+  const nlohmann::json& j = *it;
+  const auto fail = [&](const std::string& entry, const std::string& rule) -> void {
+    throw InputError(source, "meta.shape_mass" + (entry.empty() ? "" : "." + entry), rule);
+  };
+  if (!j.is_object()) fail("", "must be an object (volume, area, centroid, inertia)");
+  for (const auto& [key, value] : j.items())
+    if (key != "volume" && key != "area" && key != "centroid" && key != "inertia" && key != "source")
+      fail(key, "unknown key (volume, area, centroid, inertia, source)");
+  const auto number = [&](const nlohmann::json& x, const std::string& entry) {
+    if (!x.is_number() || !std::isfinite(x.get<double>())) fail(entry, "must be a finite number");
+    return x.get<double>();
+  };
+  for (const char* k : {"volume", "area", "centroid", "inertia"})
+    if (!j.contains(k)) fail(k, "is missing");
+  MassProperties m;
+  m.volume = number(j["volume"], "volume");
+  m.area = number(j["area"], "area");
+  if (!(m.volume > 0)) fail("volume", "must be > 0");
+  if (!(m.area > 0)) fail("area", "must be > 0");
+  const nlohmann::json &c = j["centroid"], &I = j["inertia"];
+  if (!c.is_array() || c.size() != 3) fail("centroid", "must be [x, y, z]");
+  for (int a = 0; a < 3; ++a) m.centroid[a] = number(c[a], "centroid");
+  if (!I.is_array() || I.size() != 3) fail("inertia", "must be a 3 x 3 matrix (rows)");
+  for (int r = 0; r < 3; ++r) {
+    if (!I[r].is_array() || I[r].size() != 3) fail("inertia", "must be a 3 x 3 matrix (rows)");
+    for (int q = 0; q < 3; ++q) m.inertia(r, q) = number(I[r][q], "inertia");
+  }
+  const double scale = m.inertia.cwiseAbs().maxCoeff();
+  if (!((m.inertia - m.inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale)) fail("inertia", "must be symmetric");
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m.inertia);
+  m.principal_moments = eig.eigenvalues();
+  m.axes = eig.eigenvectors();
+  if (m.axes.determinant() < 0) m.axes.col(2) *= -1.0;
+  const Eigen::Vector3d& p = m.principal_moments;
+  if (!(p[0] > 0) || p[2] > (p[0] + p[1]) * (1 + 1e-12))
+    fail("inertia", "is not a solid's: its principal moments must be positive and each at most the sum of the other two");
+  return m;
+}
+
 }  // namespace qsphere
 

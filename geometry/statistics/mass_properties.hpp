@@ -6,6 +6,9 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "geometry/model/particle.hpp"
@@ -82,5 +85,15 @@ ClumpProperties clump_properties(const ParticleGeometry& g, double tol = 1e-12);
 
 /// The enveloping sphere's values the paper assumes: V = 4/3 πR³, A = 4πR², I = 2/5 V R² · 1.
 MassProperties enveloping_sphere_properties(double R);
+
+/// The mass properties a particle file carries for the real shape it was fitted to
+/// (meta.shape_mass, written by `qsphere fit`: the mesh or voxel solid's exact volume, area,
+/// centroid about O and inertia about that centroid, unit density, the particle's unit and
+/// frame), with its principal moments and axes; nullopt when the file carries none. InputError
+/// naming `source` and the entry for values that are not a solid's: missing or non-finite, a
+/// volume or area ≤ 0, an inertia not symmetric, or whose principal moments are not positive or
+/// break the triangle inequality (I1 ≤ I2 + I3). Lengths: the particle's, so a particle that is
+/// normalised divides them by R (volume R³, centroid R, inertia R⁵).
+std::optional<MassProperties> carried_shape_mass(const nlohmann::json& meta, const std::string& source);
 
 }  // namespace qsphere

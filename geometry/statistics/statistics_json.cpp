@@ -77,6 +77,15 @@ void props_in_file_frame(nlohmann::json& j, const Eigen::Vector3d& origin) {
   shift(j["union"]["centroid"]);
   shift(j["enveloping_sphere"]["centroid"]);
   for (auto& cv : j["cavities"]) shift(cv["centroid"]);
+  if (j.contains("shape")) shift(j["shape"]["centroid"]);
+}
+
+void add_shape_mass(nlohmann::json& j, const nlohmann::json& meta, const std::string& source, double scale, double density) {
+  const std::optional<MassProperties> m = carried_shape_mass(meta, source);
+  if (!m) return;
+  j["shape"] = mass_properties_json(*m, scale, density);
+  const auto src = meta["shape_mass"].find("source");
+  j["shape"]["source"] = src != meta["shape_mass"].end() && src->is_string() ? src->get<std::string>() : "";
 }
 
 nlohmann::json exact_profile_json(const ExactProfile& e, double tol) {

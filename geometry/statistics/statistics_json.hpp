@@ -34,4 +34,9 @@ nlohmann::json props_json(const ClumpProperties& c, const MassProperties& envelo
 /// (solid, union, enveloping sphere, cavities) moved by it.
 void props_in_file_frame(nlohmann::json& props, const Eigen::Vector3d& origin);
 
+/// Adds `shape` to a props record (mass_properties_json of carried_shape_mass, with its
+/// `source`) when the particle file's `meta` carries the fitted shape's own mass properties;
+/// nothing otherwise. InputError naming `source` for values that are not a solid's.
+void add_shape_mass(nlohmann::json& props, const nlohmann::json& meta, const std::string& source, double scale, double density);
+
 }  // namespace qsphere

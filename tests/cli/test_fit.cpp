@@ -169,3 +169,47 @@ TEST_F(FitCli, FitsAVoxelImageInItsFramesAndUnits) {
   EXPECT_NE(bad.err.find("bare.nrrd: spacing: the file states no voxel size: give --voxel-size"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir_ / "x.json"));
 }
+
+TEST_F(FitCli, CarriesTheShapesOwnMassIntoPropsAndTheExports) {
+  // The cube [9, 11] × [−6, −4] × [2, 4]: V = 8, area 24, I = V a²/6 · 1 about its centre (a = 2),
+  // exactly; two balls' union has other values. `export --mass shape` writes the cube's, scaled.
+  write_cube(dir_ / "cube.off");
+  ok("fit cube.off -o p.json --n 2 --evals-per-n 60 --candidates 200 --record r.json");
+  const auto props = nlohmann::json::parse(ok("props p.json --json --scale 0.01 --density 2000").out);
+  ASSERT_TRUE(props.contains("shape")) << props.dump();
+  const auto& s = props["shape"];
+  EXPECT_NEAR(s["volume"].get<double>(), 8e-6, 1e-18);
+  EXPECT_NEAR(s["area"].get<double>(), 24e-4, 1e-15);
+  EXPECT_NEAR(s["mass"].get<double>(), 0.016, 1e-15);
+  EXPECT_NEAR(s["centroid"][0].get<double>(), 0.10, 1e-15) << "in the mesh's frame";
+  EXPECT_NEAR(s["principal_moments"][2].get<double>(), 0.016 * 0.0004 / 6, 1e-18);
+  EXPECT_GT(std::abs(props["union"]["volume"].get<double>() - 8e-6), 1e-7) << "the union differs from the shape";
+  ok("export p.json --format liggghts --mass shape --scale 0.01 --density 2000 -o clump.txt");
+  const std::string in = slurp(dir_ / "clump.txt.in");
+  EXPECT_NE(in.find("with the fitted shape's own mass"), std::string::npos) << in;
+  EXPECT_NE(in.find("mass 0.016"), std::string::npos) << in;
+  EXPECT_NE(in.find("inertia_tensor 1.0666666666666"), std::string::npos) << in;  // 0.016 · 0.02² / 6
+  // A particle without them, a format without mass, and a hand-edited value that is no solid's.
+  Outcome bad = run("export " + std::string(QSPHERE_DATA_DIR) + "/particles/a.json --format liggghts --mass shape -o x.txt");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("meta.shape_mass: --mass shape needs the fitted shape's mass properties"), std::string::npos) << bad.err;
+  bad = run("export p.json --format xyzr --mass shape -o x.txt");
+  EXPECT_EQ(bad.code, 2);
+  auto p = nlohmann::json::parse(slurp(dir_ / "p.json"));
+  p["meta"]["shape_mass"]["inertia"][0][0] = 100.0;  // I1 > I2 + I3
+  std::ofstream(dir_ / "edited.json") << p.dump();
+  bad = run("props edited.json");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("edited.json: meta.shape_mass.inertia: is not a solid's"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.txt"));
+  // The impact with mass = "shape": m = ρ V (R_scene / R_particle)³, the cube's V = 8.
+  ok("impact " + std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml --particle p.json --mass shape --impacts 20 -o imp");
+  const auto summary = nlohmann::json::parse(slurp(dir_ / "imp" / "summary.json"));
+  const double R = p["enveloping_radius"].get<double>(), k = 2.5e-3 / R;
+  EXPECT_NEAR(summary["scene"]["mass_kg"].get<double>(), 2200 * 8 * k * k * k, 1e-12 * 2200 * 8 * k * k * k);
+  EXPECT_EQ(summary["scene"]["mass_model"], "shape");
+  bad = run("impact " + std::string(QSPHERE_DATA_DIR) + "/scenes/paper.toml --mass shape --impacts 20 -o imp2");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("reference.json: meta.shape_mass: mass = \"shape\""), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "imp2"));
+}

@@ -83,6 +83,10 @@ def test_fit_of_a_boolean_volume_matches_the_cli_on_its_npy_file(tmp_path):
     assert rec["voxels"]["solid_voxels"] == int(vol.sum()) == theirs["voxels"]["solid_voxels"]
     # the solid is the voxel boxes' union: |M| = count × side³, exactly
     assert rec["solid"]["volume"] == pytest.approx(vol.sum() * 0.125, rel=1e-13)
+    # and the particle carries it: props' `shape`, beside the union's
+    shape = qsphere.props(p)["shape"]
+    assert shape["volume"] == pytest.approx(vol.sum() * 0.125, rel=1e-13)
+    assert shape["centroid"] == pytest.approx(rec["solid"]["centroid"], abs=1e-12)
     with pytest.raises(ValueError, match="voxel_size"):
         qsphere.fit(vol, n=1)
     with pytest.raises(ValueError, match="is NaN"):

@@ -256,6 +256,7 @@ py::dict props(const py::object& particle, double density, double scale, int thr
     return props_json(clump_properties(g), enveloping_sphere_properties(g.enveloping_radius()), scale, density);
   });
   j["particle"] = p->source();
+  add_shape_mass(j, p->file().meta, p->source(), scale, density);
   // As `qsphere props`: computed about O, reported in the file's frame.
   if (p->file().meta.contains("file_origin")) props_in_file_frame(j, file_origin(p->file()) * scale);
   return to_python(j);
@@ -451,7 +452,7 @@ py::tuple impacts(const PyScene& ps, const py::object& particle, std::optional<s
   // the GIL too; the wall time is the ensemble's, as `qsphere impact` reports it.
   const Run run = run_interruptible(threads, control, progress, [&] {
     Run x;
-    x.options = p ? optimize::scene_impact_options(s, normalised(p->particle()), source)
+    x.options = p ? optimize::scene_impact_options(s, p->file(), source)
                   : optimize::scene_impact_options(s, std::string());
     x.engine.emplace(dem::make_engine(s, x.options, source));
     x.q = dem::impact_orientations(s, n, the_seed);

@@ -138,6 +138,19 @@ ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const S
   out.particle.particle = p;
   out.particle.meta = {{"generator", "fit"}, {"shape", path}, {"file_origin", vec(origin)}, {"seed", o.seed},
                        {"version", kVersion}, {"fit", {{"n", r.spheres.size()}, {"symmetric_difference", ov.symmetric_difference / V}}}};
+  // The shape's own exact mass properties (unit density, the particle's frame: about O, which is
+  // the solid's centroid), for props and for `export --mass shape` (LIGGGHTS' mass and
+  // inertia_tensor, LAMMPS' rigid-body infile) beside the union's.
+  double area = 0;
+  for (const auto& t : mesh.triangles)
+    area += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).norm();
+  const Eigen::Matrix3d& I = mp.inertia;
+  out.particle.meta["shape_mass"] = {
+      {"volume", V},
+      {"area", area},
+      {"centroid", vec(mp.centroid - origin)},
+      {"inertia", {vec(I.row(0).transpose()), vec(I.row(1).transpose()), vec(I.row(2).transpose())}},
+      {"source", "the exact solid of " + path}};
   if (out.interrupted) out.particle.meta["interrupted"] = true;
   return out;
 }
