@@ -44,7 +44,7 @@ qsphere_room(statistics SOURCES depth_profile.cpp exact_statistics.cpp mass_prop
 # Real shapes (the solids `fit` starts from: other tools' mesh files and voxel images, the exact overlap of a union
 # with them). Defined third: a 10 s unit started last leaves a core idle.
 qsphere_room(shape OPT -O3 SOURCES solid_mesh.cpp mesh_reader.cpp voxel_image.cpp triangle_union_area.cpp
-  union_solid_overlap.cpp
+  union_solid_overlap.cpp shape_distances.cpp
   PUBLIC qsphere_mesh PRIVATE ZLIB::ZLIB)
 qsphere_room(rays SOURCES radial_depth.cpp deepest_point.cpp
   PUBLIC qsphere_arrangement TBB::tbb PRIVATE embree)

@@ -26,6 +26,7 @@ struct SolidFitOptions {
   double seconds_per_n = 0;      ///< or a time budget of each count (0: none; the result then depends on the machine)
   std::uint64_t seed = 1;        ///< the refinement's generator
   std::size_t candidates = 4000; ///< interior grid points that seed the inscribed balls (8 to 10⁴)
+  double surface_tolerance = 0;  ///< the record's surface fraction within this of ∂U (unit; 0: 1 % of the solid's equal-volume radius)
   const std::atomic<bool>* stop = nullptr;  ///< set from outside: stop after the current evaluation
   std::function<void(const struct SolidFitStep&)> on_count;  ///< after each count's refinement (progress)
 };

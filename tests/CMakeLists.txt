@@ -25,7 +25,7 @@ qsphere_test_program(qsphere_geometry_tests unit
   geometry/test_exact_statistics.cpp geometry/test_surface_mesh.cpp geometry/test_clump_export.cpp
   geometry/test_support.cpp geometry/test_union_mass.cpp geometry/test_clump_io.cpp geometry/test_kernels.cpp geometry/test_mesh_file.cpp geometry/test_render.cpp
   geometry/test_patch_arrangement.cpp geometry/test_solid_mesh.cpp geometry/test_triangle_union_area.cpp
-  geometry/test_union_solid_overlap.cpp geometry/test_voxel_image.cpp)
+  geometry/test_union_solid_overlap.cpp geometry/test_voxel_image.cpp geometry/test_shape_distances.cpp)
 # test_mesh_file.cpp compares the mesh files with CGAL's own writers; test_solid_mesh.cpp reads
 # other tools' meshes (the shape room, not yet in qsphere::geometry).
 target_link_libraries(qsphere_geometry_tests PRIVATE CGAL::CGAL qsphere::shape)

@@ -35,8 +35,12 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
       "it in the mesh's frame, so props, mesh and export report in the mesh's frame) and prints the\n"
       "qsphere-fit/1 record (or writes it with --record): |U △ M|, |U ∩ M|, |U \\ M|, |M \\ U| over\n"
       "|M| with their bound, the union's volume, centroid offset (over the solid's equal-volume\n"
-      "radius) and principal moments against the solid's, the angle between their principal frames.\n"
-      "Not yet reported: the Hausdorff distances and the surface fraction within a tolerance.");
+      "radius r_eq) and principal moments against the solid's, the angle between their principal\n"
+      "frames, the two one-sided Hausdorff distances (sup over U of the distance to M, and over M to\n"
+      "U, over r_eq, each bracketed by a branch and bound to 1e-3 r_eq or 1 %) and the fraction of\n"
+      "∂M's area within --surface-tolerance of ∂U (bracketed: fraction, fraction + undecided).\n"
+      "The particle carries the shape's own exact mass properties (meta.shape_mass) for props,\n"
+      "export --mass shape and impact's mass = \"shape\".");
   struct Args {
     std::string shape, output, record, curve;
     std::vector<double> voxel_size;
@@ -61,6 +65,10 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
   cmd->add_option("--candidates", a->o.candidates, "interior grid points that seed the inscribed balls")
       ->capture_default_str()
       ->check(CLI::Range(8, 10000));
+  cmd->add_option("--surface-tolerance", a->o.surface_tolerance,
+                  "the record's surface fraction: ∂M within this of ∂U (mesh units; 0: 1 % of the solid's equal-volume radius)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e300));
   cmd->add_option("--record", a->record, "write the qsphere-fit/1 record here (atomically) instead of printing it");
   cmd->add_option("--curve", a->curve, "write the error-against-N curve here (CSV: n, symmetric_difference, evaluations)");
   cmd->callback([a, &g, &action, evals] {

@@ -46,20 +46,35 @@ TEST_F(FitCli, WritesAParticleInTheMeshsFrameWithErrorsASamplingConfirms) {
   // the error of ~√(boundary cells)·h³ ≈ 1e-4 of |M| = 8, so 2e-3 is ample and catches any
   // misplaced ball or frame).
   const double h = 4.0 / 120;
-  double sym = 0;
+  double sym = 0, out_of_m = 0, off_u = 0;  // sampled sup over U of d(·, M), over M of d(·, U)
   for (int i = 0; i < 120; ++i)
     for (int j = 0; j < 120; ++j)
       for (int k = 0; k < 120; ++k) {
         const double x = 8 + (i + 0.5) * h, y = -7 + (j + 0.5) * h, z = 1 + (k + 0.5) * h;
         const bool in_m = x > 9 && x < 11 && y > -6 && y < -4 && z > 2 && z < 4;
         bool in_u = false;
+        double reach = INFINITY;
         for (const auto& s : p["spheres"]) {
           const double dx = x - 10 - s[0].get<double>(), dy = y + 5 - s[1].get<double>(), dz = z - 3 - s[2].get<double>();
           in_u = in_u || dx * dx + dy * dy + dz * dz <= s[3].get<double>() * s[3].get<double>();
+          reach = std::min(reach, std::sqrt(dx * dx + dy * dy + dz * dz) - s[3].get<double>());
         }
         sym += in_m != in_u;
+        if (in_m) off_u = std::max(off_u, reach);
+        const double ox = std::max({9 - x, x - 11, 0.0}), oy = std::max({-6 - y, y + 4, 0.0}), oz = std::max({2 - z, z - 4, 0.0});
+        if (in_u) out_of_m = std::max(out_of_m, std::sqrt(ox * ox + oy * oy + oz * oz));
       }
   EXPECT_NEAR(sym * h * h * h / 8, e["symmetric_difference"].get<double>(), 2e-3);
+  // The Hausdorff brackets hold the sampled maxima (the sampling's own maxima lie below the
+  // suprema), and their lower values are attained: within a grid step of the sampled ones.
+  const auto& d = r["distances"];
+  EXPECT_LE(out_of_m, d["union_to_solid"]["upper"].get<double>());
+  EXPECT_LE(off_u, d["solid_to_union"]["upper"].get<double>());
+  EXPECT_NEAR(off_u, d["solid_to_union"]["lower"].get<double>(), std::sqrt(3.0) * h);
+  EXPECT_NEAR(out_of_m, d["union_to_solid"]["lower"].get<double>(), std::sqrt(3.0) * h);
+  const double r_eq = std::cbrt(3 * 8 / (4 * M_PI));
+  EXPECT_NEAR(e["hausdorff_solid_to_union"]["value"].get<double>() * r_eq, d["solid_to_union"]["lower"].get<double>(), 1e-12);
+  EXPECT_LE(e["surface_within"]["fraction"].get<double>() + e["surface_within"]["undecided"].get<double>(), 1 + 1e-12);
   // The curve, and the other commands read the particle (props in the mesh's frame).
   const auto rows = csv_rows(slurp(dir_ / "c.csv"));
   ASSERT_EQ(rows.size(), 2u);

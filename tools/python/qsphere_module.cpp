@@ -583,7 +583,7 @@ ParticlePtr optimize_particle(const py::object& reference, std::size_t n, std::u
 
 py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n, double target, std::size_t max_n,
                  std::uint64_t evals_per_n, double seconds_per_n, std::uint64_t seed, std::size_t candidates,
-                 const py::object& progress, int threads, const py::object& voxel_size_py) {
+                 const py::object& progress, int threads, const py::object& voxel_size_py, double surface_tolerance) {
   optimize::SolidFitOptions o;
   o.n = n;
   o.target = target;
@@ -593,6 +593,8 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
   if (seconds_per_n > 0) o.evals_per_n = 0;  // a time budget instead, as `qsphere fit --seconds-per-n`
   o.seed = seed;
   o.candidates = candidates;
+  if (!(surface_tolerance >= 0)) throw InputError("fit", "surface_tolerance", "must be >= 0");
+  o.surface_tolerance = surface_tolerance;
   // A file, vertices (V × 3, the mesh's unit) with faces (F × k vertex indices, polygons fanned),
   // or a 3-D array (index (i, j, k) the voxel (x, y, z); solid where not 0) with voxel_size.
   std::optional<Eigen::Vector3d> voxel_size;
@@ -847,7 +849,7 @@ PYBIND11_MODULE(qsphere, m) {
         "max_n"_a = optimize::SolidFitOptions{}.max_n, "evals_per_n"_a = optimize::SolidFitOptions{}.evals_per_n,
         "seconds_per_n"_a = 0.0, "seed"_a = optimize::SolidFitOptions{}.seed,
         "candidates"_a = optimize::SolidFitOptions{}.candidates, "progress"_a = py::none(), "threads"_a = 0,
-        "voxel_size"_a = py::none(),
+        "voxel_size"_a = py::none(), "surface_tolerance"_a = 0.0,
         "Balls fitted to a real shape on the exact symmetric difference (`qsphere fit`): `shape` a mesh file "
         "(STL, OBJ, OFF, PLY) or voxel image (NRRD, MetaImage, .npy), or, with `faces` (F x k vertex indices), "
         "vertices (V x 3) in the mesh's unit, or a 3-D array (index (i, j, k) the voxel (x, y, z), solid where not "

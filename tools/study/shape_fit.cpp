@@ -12,6 +12,7 @@
 #include "geometry/model/particle.hpp"
 #include "geometry/base/error.hpp"
 #include "geometry/shape/mesh_reader.hpp"
+#include "geometry/shape/shape_distances.hpp"
 #include "geometry/shape/solid_mesh.hpp"
 #include "geometry/statistics/mass_properties.hpp"
 
@@ -106,6 +107,13 @@ ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const S
     curve.push_back({{"n", s.n}, {"symmetric_difference", s.symmetric_difference}, {"evaluations", s.evaluations}});
     out.curve_csv += std::to_string(s.n) + "," + format_double(s.symmetric_difference) + "," + std::to_string(s.evaluations) + "\n";
   }
+  // How far they stray: the Hausdorff brackets and the surface within the tolerance (mesh units).
+  ShapeDistanceOptions dop;
+  dop.surface_tolerance = o.surface_tolerance > 0 ? o.surface_tolerance : 1e-2 * r_eq;
+  const ShapeDistances dist = shape_distances(r.spheres, mesh, SolidOverlapper(mesh), dop);
+  const auto bracket = [&](const HausdorffBracket& b) {
+    return nlohmann::json{{"lower", b.lower}, {"upper", b.upper}, {"at", vec(b.at)}};
+  };
   nlohmann::json repairs = mesh.repairs;
   out.record = {
       {"format", "qsphere-fit/1"},
@@ -119,7 +127,7 @@ ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const S
                  "(x, y, z, r) per step, on the exact |U △ M| / |M|"},
       {"options",
        {{"n", o.n}, {"target", o.target}, {"max_n", o.max_n}, {"evals_per_n", o.evals_per_n}, {"seconds_per_n", o.seconds_per_n},
-        {"seed", o.seed}, {"candidates", o.candidates}}},
+        {"seed", o.seed}, {"candidates", o.candidates}, {"surface_tolerance", o.surface_tolerance}}},
       {"n", r.spheres.size()},
       {"stop_reason", r.stop_reason},
       {"errors",
@@ -131,7 +139,16 @@ ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const S
         {"volume", (u.volume - V) / V},
         {"centroid_offset", (u.centroid + origin - mp.centroid).norm() / r_eq},
         {"principal_moments", moment_errors},
-        {"principal_axes_angle_deg", angle_deg}}},
+        {"principal_axes_angle_deg", angle_deg},
+        {"hausdorff_union_to_solid", {{"value", dist.union_to_solid.lower / r_eq}, {"upper", dist.union_to_solid.upper / r_eq}}},
+        {"hausdorff_solid_to_union", {{"value", dist.solid_to_union.lower / r_eq}, {"upper", dist.solid_to_union.upper / r_eq}}},
+        {"surface_within",
+         {{"tolerance", dist.surface.tolerance / r_eq}, {"fraction", dist.surface.fraction}, {"undecided", dist.surface.undecided}}}}},
+      {"distances",
+       {{"unit", "the mesh's"},
+        {"union_to_solid", bracket(dist.union_to_solid)},
+        {"solid_to_union", bracket(dist.solid_to_union)},
+        {"surface_tolerance", dist.surface.tolerance}}},
       {"solid", {{"volume", V}, {"centroid", vec(mp.centroid)}, {"principal_moments", vec(m_moments)}}},
       {"union", {{"volume", u.volume}, {"centroid", vec(u.centroid + origin)}, {"principal_moments", vec(u.principal_moments)}}},
       {"curve", curve}};
