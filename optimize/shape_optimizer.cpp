@@ -41,10 +41,10 @@ ReferenceHistogram reference_histogram(const ParticleGeometry& ref, int bins) {
 std::shared_ptr<const ContactMatch> contact_match(const dem::Scene& scene, const Particle& reference,
                                                   const ReferenceHistogram& h, const ShapeOptions& shape, Match match,
                                                   double weight, std::uint64_t directions) {
-  if (scene.mass_model == dem::MassModel::solid)
+  if (scene.mass_model == dem::MassModel::solid || scene.mass_model == dem::MassModel::shape)
     throw InputError(scene.source, scene.where("particle.mass"),
-                     "the contact goal needs a mass model that does not change with the shape (enveloping-sphere "
-                     "or given), not solid");
+                     std::string("the contact goal needs a mass model that does not change with the shape (enveloping-sphere "
+                                 "or given), not ") + dem::name(scene.mass_model));
   require(weight >= 0 && std::isfinite(weight), "ContactMatch", "weight", "must be finite and >= 0");
   auto m = std::make_shared<ContactMatch>();
   m->match = match;

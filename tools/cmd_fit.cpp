@@ -30,7 +30,8 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
       "(x, y, z, r) per step, for --evals-per-n evaluations (the same result on any machine)\n"
       "or --seconds-per-n. With --n the count is fixed (and --target, if given, stops early); with\n"
       "--target alone the count grows from 1, one ball at a time, until the error reaches it\n"
-      "(--max-n at most), and the curve of the error against N is written (--curve, CSV).\n"
+      "(--max-n at most), and the curve of the error against N is written (--curve, CSV;\n"
+      "--curve-figure, SVG).\n"
       "Writes the particle (qsphere JSON, O at the mesh solid's centroid, meta.file_origin giving\n"
       "it in the mesh's frame, so props, mesh and export report in the mesh's frame) and prints the\n"
       "qsphere-fit/1 record (or writes it with --record): |U △ M|, |U ∩ M|, |U \\ M|, |M \\ U| over\n"
@@ -42,7 +43,7 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
       "The particle carries the shape's own exact mass properties (meta.shape_mass) for props,\n"
       "export --mass shape and impact's mass = \"shape\".");
   struct Args {
-    std::string shape, output, record, curve;
+    std::string shape, output, record, curve, figure;
     std::vector<double> voxel_size;
     optimize::SolidFitOptions o;
   };
@@ -71,6 +72,7 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
       ->check(CLI::Range(0.0, 1e300));
   cmd->add_option("--record", a->record, "write the qsphere-fit/1 record here (atomically) instead of printing it");
   cmd->add_option("--curve", a->curve, "write the error-against-N curve here (CSV: n, symmetric_difference, evaluations)");
+  cmd->add_option("--curve-figure", a->figure, "and as a figure here (SVG: the error in % on a log scale against N, the target dashed)");
   cmd->callback([a, &g, &action, evals] {
     action = [a, &g, evals] {
       const StopOnSignal stop;
@@ -91,6 +93,7 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
       const optimize::ShapeFitReport r = optimize::fit_shape_file(a->shape, a->o, voxel_size);
       write_file_atomic(a->output, particle_to_json(r.particle));
       if (!a->curve.empty()) write_file_atomic(a->curve, r.curve_csv);
+      if (!a->figure.empty()) write_file_atomic(a->figure, r.curve_svg);
       const std::string record = json_text(r.record, 2) + "\n";
       if (!a->record.empty()) write_file_atomic(a->record, record);
       else write_stdout(record);

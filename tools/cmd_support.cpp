@@ -71,10 +71,11 @@ void add_support(CLI::App& app, const GlobalOptions&, Action& action) {
       const auto t0 = std::chrono::steady_clock::now();
       if (a->o.random && a->o.normals == 0) throw InputError("--random", "", "needs --rays: it draws the sampled directions");
       const dem::Scene scene = dem::load_scene(a->scene);
-      const Particle p = normalised(read_any_clump(a->particle).file.particle);
+      const ParticleFile file = read_any_clump(a->particle).file;
+      const Particle p = normalised(file.particle);
       optimize::SupportReportOptions o = a->o;
       o.measure = a->measure;
-      const optimize::SupportReport report = optimize::support_report(p, a->particle, scene, o);
+      const optimize::SupportReport report = optimize::support_report(p, a->particle, scene, o, &file);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool sampled = report.sampled, paper = report.paper;
       const optimize::ContactStatistics& c = report.contact;

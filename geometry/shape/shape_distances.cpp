@@ -132,20 +132,42 @@ HausdorffBracket bracket(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, d
   std::priority_queue<Cell> q;
   const double half = 0.5 * (hi - lo).maxCoeff() * (1 + 1e-12) + 1e-300;
   const double root3 = std::sqrt(3.0);
-  const auto visit = [&](const Eigen::Vector3d& c, double h) {
-    ++out.cells;
-    const auto [f, in_a, upper] = value(c, root3 * h);
-    if (in_a && f > out.lower) out.lower = f, out.at = c;
-    if (upper > 0) q.push({upper, c, h});
+  struct Valued {
+    double f, upper;
+    bool in_a;
   };
-  visit(0.5 * (lo + hi), half);
+  // Cells are split in batches of up to 64, their children valued in parallel and taken in
+  // order: the same bracket on any thread count.
+  std::vector<Cell> batch, children;
+  std::vector<Valued> values;
+  const auto take = [&](const std::vector<Cell>& cells) {
+    values.assign(cells.size(), {});
+    tbb::parallel_for(std::size_t(0), cells.size(), [&](std::size_t i) {
+      const auto [f, in_a, upper] = value(cells[i].centre, root3 * cells[i].half);
+      values[i] = {f, upper, in_a};
+    });
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      ++out.cells;
+      if (values[i].in_a && values[i].f > out.lower) out.lower = values[i].f, out.at = cells[i].centre;
+      if (values[i].upper > 0) q.push({values[i].upper, cells[i].centre, cells[i].half});
+    }
+  };
+  take({Cell{0, 0.5 * (lo + hi), half}});
   while (!q.empty()) {
-    const Cell top = q.top();
-    if (top.upper <= out.lower + std::max(tol, rel * out.lower) || out.cells + 8 > max_cells) break;
-    q.pop();
-    const double h = 0.5 * top.half;
-    for (int i = 0; i < 8; ++i)
-      visit(top.centre + h * Eigen::Vector3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1), h);
+    batch.clear();
+    while (!q.empty() && batch.size() < 64 && q.top().upper > out.lower + std::max(tol, rel * out.lower) &&
+           out.cells + 8 * (batch.size() + 1) <= max_cells) {
+      batch.push_back(q.top());
+      q.pop();
+    }
+    if (batch.empty()) break;
+    children.clear();
+    for (const Cell& c : batch) {
+      const double h = 0.5 * c.half;
+      for (int i = 0; i < 8; ++i)
+        children.push_back({0, c.centre + h * Eigen::Vector3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1), h});
+    }
+    take(children);
   }
   out.upper = q.empty() ? out.lower : std::max(out.lower, q.top().upper);
   return out;

@@ -38,9 +38,9 @@ struct ShapeDistanceOptions {
   double tol = 0;                  ///< upper − lower at which a bracket stops (unit; 0: 1e-3 of the solid's size) …
   double rel_tol = 1e-2;           ///< … or this fraction of its lower value, whichever is larger
   double surface_tolerance = 0;    ///< the tolerance of `surface` (unit; 0: 1e-2 of the solid's size)
-  std::size_t max_cells = 100000;  ///< per Hausdorff bracket: the bracket is then as wide as it got
+  std::size_t max_cells = 50000;   ///< per Hausdorff bracket: the bracket is then as wide as it got
   int max_depth = 12;              ///< triangle subdivisions for `surface` at most (a piece smaller than 5 % of the tolerance is not split)
-  std::size_t max_pieces = 300000;   ///< triangle pieces `surface` values at most (at least each triangle once)
+  std::size_t max_pieces = 150000;   ///< triangle pieces `surface` values at most (at least each triangle once)
 };
 
 /// The distances between the union of `balls` and the solid of `m` (its SolidOverlapper

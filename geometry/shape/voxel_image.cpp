@@ -353,15 +353,26 @@ VoxelImage parse_nrrd(std::string_view text, const std::string& source, const De
     } else if (field == "byte skip") {
       if (value == "-1") skip_to_end = true;
       else byte_skip = count(value, w, line, "byte skip");
+      if (byte_skip > (std::size_t(1) << 40)) w.fail(line, "byte skip must be at most 2^40");
     } else if (field == "line skip") line_skip = count(value, w, line, "line skip");
-    else if (field == "space") {
+    else if (field == "axis mins" || field == "axismins" || field == "axis maxs" || field == "axismaxs") {
+      // They would place the grid (with `centers`); taken as descriptive, the frame would shift.
+      w.fail(line, "'" + field + "' places the grid, which is not supported: give space origin and spacings (or space directions)");
+    } else if (field == "space") {
       // Which anatomical or world frame the axes name: the coordinates are taken as given.
     } else if (field == "space dimension") {
       if (count(value, w, line, "space dimension") != 3) w.fail(line, "space dimension must be 3");
+    } else if (field == "units") {
+      // Per-axis units (with spacings): the record's unit when space units gives none.
+      const auto u = words(value);
+      if (im.unit.empty() && !u.empty()) {
+        std::string v(u[0]);
+        if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
+        im.unit = v;
+      }
     } else if (field == "kinds" || field == "content" || field == "centers" || field == "centerings" || field == "labels" ||
-               field == "units" || field == "min" || field == "max" || field == "old min" || field == "oldmin" ||
-               field == "old max" || field == "oldmax" || field == "thicknesses" || field == "axis mins" || field == "axismins" ||
-               field == "axis maxs" || field == "axismaxs" || field == "sample units" || field == "sampleunits" ||
+               field == "min" || field == "max" || field == "old min" || field == "oldmin" ||
+               field == "old max" || field == "oldmax" || field == "thicknesses" || field == "sample units" || field == "sampleunits" ||
                field == "measurement frame" || field == "number") {
       // Descriptive fields that do not place or size the voxels.
     } else
@@ -529,10 +540,12 @@ VoxelImage parse_metaimage(std::string_view text, const std::string& source, con
     } else if (key == "elementdatafile") {
       data_file = std::string(value);
       have_data = true;  // the last field: the data follows (LOCAL)
+    } else if (key == "distanceunits") {
+      im.unit = std::string(value);
     } else if (key == "comment" || key == "objectsubtype" || key == "name" || key == "id" || key == "parentid" || key == "color" ||
                key == "elementmin" || key == "elementmax" || key == "centerofrotation" || key == "anatomicalorientation" ||
                key == "compresseddatasize" || key == "modality" || key == "acquisitiondate" || key == "formtypename" ||
-               key == "elementnbits" || key == "distanceunits" || key == "elementtoparenttransform") {
+               key == "elementnbits" || key == "elementtoparenttransform") {
       // Descriptive fields that do not place or size the voxels.
     } else
       w.fail(line, "unknown field '" + std::string(trim(l.substr(0, eq))) + "'");
@@ -710,7 +723,7 @@ SolidMesh voxel_solid_mesh(const VoxelImage& im, const std::string& source) {
       if (c[a] < 0 || c[a] >= long(n[a])) return false;
     return im.solid[flat(std::size_t(c[0]), std::size_t(c[1]), std::size_t(c[2]))] != 0;
   };
-  const std::size_t solid_count = std::size_t(std::count(im.solid.begin(), im.solid.end(), std::uint8_t(1)));
+  const std::size_t solid_count = im.solid.size() - std::size_t(std::count(im.solid.begin(), im.solid.end(), std::uint8_t(0)));
   if (solid_count == 0) throw InputError(source, "", "no voxel is solid (a voxel is solid where its value is not 0)");
   // The faces first counted, so a noisy image is refused before its mesh is built.
   std::size_t faces = 0;
@@ -780,15 +793,17 @@ SolidMesh voxel_solid_mesh(const VoxelImage& im, const std::string& source) {
   }
   // Pieces (solid, 26-connected: a shared face, edge or corner joins the closed voxels) and
   // cavities (empty, 6-connected, not reaching the border: the complement's pairing).
+  // Breadth first: the queue holds a front (a compact solid's is O(n²) voxels), where a
+  // depth-first stack could hold most of the image.
   std::vector<std::uint8_t> seen(im.solid.size(), 0);
-  std::vector<std::size_t> stack;
+  std::deque<std::uint32_t> stack;  // 2³⁰ voxels at most: 32-bit indices
   const auto fill = [&](std::size_t start, bool solid, bool corners) {
     bool border = false;
-    stack.assign(1, start);
+    stack.assign(1, std::uint32_t(start));
     seen[start] = 1;
     while (!stack.empty()) {
-      const std::size_t f = stack.back();
-      stack.pop_back();
+      const std::size_t f = stack.front();
+      stack.pop_front();
       const long i = long(f % n[0]), j = long((f / n[0]) % n[1]), k = long(f / (n[0] * n[1]));
       for (long dk = -1; dk <= 1; ++dk)
         for (long dj = -1; dj <= 1; ++dj)
@@ -803,7 +818,7 @@ SolidMesh voxel_solid_mesh(const VoxelImage& im, const std::string& source) {
             const std::size_t g = flat(std::size_t(x), std::size_t(y), std::size_t(z));
             if (seen[g] || (im.solid[g] != 0) != solid) continue;
             seen[g] = 1;
-            stack.push_back(g);
+            stack.push_back(std::uint32_t(g));
           }
     }
     return border;

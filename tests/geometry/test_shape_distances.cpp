@@ -59,6 +59,7 @@ TEST(ShapeDistances, ABallInACubeHasItsClosedForms) {
   o.tol = 1e-4;
   o.rel_tol = 2e-3;
   o.max_cells = 2000000;
+  o.max_pieces = 2000000;
   o.surface_tolerance = 0.1;
   const ShapeDistances d = shape_distances(balls, m, solid, o);
   EXPECT_LE(d.union_to_solid.lower, 0.5 + 1e-12);

@@ -513,7 +513,7 @@ py::dict support(const py::object& particle, const PyScene& ps, const std::strin
   const auto t0 = std::chrono::steady_clock::now();
   const Particle np = normalised(p->particle());
   nlohmann::json j = run_interruptible(threads, control, py::none(), [&] {
-    return optimize::support_report(np, p->source(), ps.scene, o).json;
+    return optimize::support_report(np, p->source(), ps.scene, o, &p->file()).json;
   });
   j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return to_python(j);
@@ -599,10 +599,20 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
   // or a 3-D array (index (i, j, k) the voxel (x, y, z); solid where not 0) with voxel_size.
   std::optional<Eigen::Vector3d> voxel_size;
   if (!voxel_size_py.is_none()) {
-    if (py::isinstance<py::float_>(voxel_size_py) || py::isinstance<py::int_>(voxel_size_py))
-      voxel_size = Eigen::Vector3d::Constant(voxel_size_py.cast<double>());
-    else {
-      const auto h = voxel_size_py.cast<std::vector<double>>();
+    if (!py::isinstance<py::sequence>(voxel_size_py) && !py::isinstance<py::array>(voxel_size_py)) {
+      // a number of any kind (float, int, numpy scalar)
+      try {
+        voxel_size = Eigen::Vector3d::Constant(py::float_(voxel_size_py).cast<double>());
+      } catch (const py::error_already_set&) {
+        throw InputError("fit", "voxel_size", "must be a number or three numbers");
+      }
+    } else {
+      std::vector<double> h;
+      try {
+        h = py::array_t<double, py::array::forcecast>::ensure(voxel_size_py).cast<std::vector<double>>();
+      } catch (const std::exception&) {
+        throw InputError("fit", "voxel_size", "must be a number or three numbers");
+      }
       if (h.size() != 3) throw InputError("fit", "voxel_size", "give one side or three (x, y, z)");
       voxel_size = Eigen::Vector3d(h[0], h[1], h[2]);
     }
@@ -612,6 +622,8 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
   std::string source;
   const bool is_array = py::isinstance<py::array>(shape);
   if (faces.is_none() && is_array && shape.cast<py::array>().ndim() == 3) {
+    const py::array raw = shape.cast<py::array>();
+    if (std::size_t(raw.size()) > (std::size_t(1) << 30)) throw InputError("fit", "volume", "more than 2^30 voxels: crop or downsample it");
     const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(shape);
     if (!a) throw InputError("fit", "volume", "must be a numeric or boolean 3-D array");
     VoxelImage im;
@@ -622,6 +634,7 @@ py::tuple fit_py(const py::object& shape, const py::object& faces, std::size_t n
       if (im.size[d] == 0) throw InputError("fit", "volume", "every axis must have at least one voxel");
       total *= im.size[d];
     }
+    if (total > (std::size_t(1) << 30)) throw InputError("fit", "volume", "more than 2^30 voxels: crop or downsample it");
     im.solid.resize(total);
     const auto r = a.unchecked<3>();
     for (std::size_t i = 0; i < im.size[0]; ++i)

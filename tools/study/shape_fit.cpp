@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <numbers>
+#include <sstream>
 
 #include "geometry/base/version.hpp"
 #include "geometry/model/particle.hpp"
@@ -26,6 +29,52 @@ nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 std::pair<Eigen::Vector3d, Eigen::Matrix3d> principal(const Eigen::Matrix3d& I) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
   return {es.eigenvalues(), es.eigenvectors()};
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// The error-against-N curve as an SVG: |U △ M| / |M| (%, log scale) against N, the target dashed.
+std::string curve_svg(const std::vector<SolidFitStep>& curve, double target, const std::string& shape) {
+  const double W = 640, H = 420, L = 70, R = 20, T = 40, B = 60;
+  double lo = target > 0 ? target : INFINITY, hi = target > 0 ? target : 0;
+  std::size_t nmax = 1;
+  for (const SolidFitStep& st : curve)
+    if (st.symmetric_difference > 0) lo = std::min(lo, st.symmetric_difference), hi = std::max(hi, st.symmetric_difference), nmax = std::max(nmax, st.n);
+  if (!(lo < INFINITY) || !(hi > 0)) lo = 1e-3, hi = 1;
+  const double l0 = std::floor(std::log10(100 * lo)), l1 = std::max(l0 + 1, std::ceil(std::log10(100 * hi)));
+  const auto X = [&](double n) { return L + (W - L - R) * (nmax > 1 ? (n - 1) / double(nmax - 1) : 0.5); };
+  const auto Y = [&](double e) { return H - B - (H - T - B) * (std::log10(100 * e) - l0) / (l1 - l0); };
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">qsphere fit: exact |U \u25B3 M| / |M| against N ("
+    << std::filesystem::path(shape).filename().string() << ")</text>\n"
+    << "<line x1=\"" << L << "\" y1=\"" << H - B << "\" x2=\"" << W - R << "\" y2=\"" << H - B << "\" stroke=\"black\"/>\n"
+    << "<line x1=\"" << L << "\" y1=\"" << T << "\" x2=\"" << L << "\" y2=\"" << H - B << "\" stroke=\"black\"/>\n";
+  for (double d = l0; d <= l1 + 1e-9; d += 1)
+    s << "<text x=\"" << L - 8 << "\" y=\"" << Y(std::pow(10.0, d) / 100) + 4 << "\" text-anchor=\"end\">" << fmt("%g", std::pow(10.0, d))
+      << "</text>\n";
+  const std::size_t step = std::max<std::size_t>(1, (nmax + 9) / 10);
+  for (std::size_t n = 1; n <= nmax; n += step)
+    s << "<text x=\"" << X(double(n)) << "\" y=\"" << H - B + 18 << "\" text-anchor=\"middle\">" << n << "</text>\n";
+  s << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 18 << "\" text-anchor=\"middle\">N (spheres)</text>\n"
+    << "<text transform=\"translate(18," << (T + H - B) / 2 << ") rotate(-90)\" text-anchor=\"middle\">symmetric difference (%)</text>\n";
+  if (target > 0)
+    s << "<line x1=\"" << L << "\" y1=\"" << Y(target) << "\" x2=\"" << W - R << "\" y2=\"" << Y(target)
+      << "\" stroke=\"grey\" stroke-dasharray=\"4 4\"/><text x=\"" << W - R - 4 << "\" y=\"" << Y(target) - 6
+      << "\" text-anchor=\"end\">target " << fmt("%g", 100 * target) << " %</text>\n";
+  s << "<polyline fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"2\" points=\"";
+  for (const SolidFitStep& st : curve)
+    if (st.symmetric_difference > 0) s << X(double(st.n)) << "," << Y(st.symmetric_difference) << " ";
+  s << "\"/>\n";
+  for (const SolidFitStep& st : curve)
+    if (st.symmetric_difference > 0) s << "<circle cx=\"" << X(double(st.n)) << "\" cy=\"" << Y(st.symmetric_difference) << "\" r=\"3\" fill=\"#1f77b4\"/>\n";
+  s << "</svg>\n";
+  return s.str();
 }
 
 }  // namespace
@@ -49,7 +98,7 @@ ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o,
 ShapeFitReport fit_voxel_image(const VoxelImage& image, const std::string& source, const SolidFitOptions& o) {
   const SolidMesh mesh = voxel_solid_mesh(image, source);
   ShapeFitReport r = fit_shape(mesh, source, o);
-  const std::size_t solid = std::size_t(std::count(image.solid.begin(), image.solid.end(), std::uint8_t(1)));
+  const std::size_t solid = image.solid.size() - std::size_t(std::count(image.solid.begin(), image.solid.end(), std::uint8_t(0)));
   r.record["voxels"] = {{"format", image.format},
                         {"sizes", {image.size[0], image.size[1], image.size[2]}},
                         {"spacing", vec(image.spacing)},
@@ -101,6 +150,7 @@ ShapeFitReport fit_shape(const SolidMesh& mesh, const std::string& path, const S
   for (int i = 0; i < 3; ++i) moment_errors.push_back((u.principal_moments[i] - m_moments[i]) / m_moments[i]);
   const double V = mp.volume;
   const UnionSolidOverlap& ov = r.overlap;
+  out.curve_svg = curve_svg(r.curve, o.target, path);
   nlohmann::json curve = nlohmann::json::array();
   out.curve_csv = "n,symmetric_difference,evaluations\n";
   for (const SolidFitStep& s : r.curve) {

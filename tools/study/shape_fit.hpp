@@ -17,6 +17,7 @@ struct ShapeFitReport {
   ParticleFile particle;  ///< O at the solid's centroid; meta.file_origin places it in the mesh's frame
   nlohmann::json record;  ///< qsphere-fit/1
   std::string curve_csv;  ///< n,symmetric_difference,evaluations
+  std::string curve_svg;  ///< the same as a figure (log scale, the target dashed)
   bool interrupted = false;
 };
 

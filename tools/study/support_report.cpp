@@ -1,6 +1,9 @@
 // The record of `qsphere support`. Geometry /R, forces N, times s. Thread-safety: pure functions.
 #include "tools/study/support_report.hpp"
 
+#include <cmath>
+#include <numbers>
+
 #include "dem/single_contact.hpp"
 #include "geometry/base/counter_rng.hpp"
 #include "geometry/base/error.hpp"
@@ -18,7 +21,7 @@ nlohmann::json histogram(const std::vector<double>& edges, const std::vector<dou
 }  // namespace
 
 SupportReport support_report(const Particle& p, const std::string& particle_source, const dem::Scene& scene,
-                             const SupportReportOptions& o) {
+                             const SupportReportOptions& o, const ParticleFile* file) {
   if (!o.measure.empty() && o.measure != "uniform" && o.measure != "paper-angles")
     throw InputError("measure", o.measure, "must be uniform or paper-angles");
   if (o.bins < 1 || o.bins > 100000) throw InputError("bins", std::to_string(o.bins), "must be an integer from 1 to 100000");
@@ -27,7 +30,7 @@ SupportReport support_report(const Particle& p, const std::string& particle_sour
   if (o.multi_contact_directions < 1 || o.multi_contact_directions > 1000000000)
     throw InputError("multi_contact_directions", "", "must be an integer from 1 to 1e9");
   if (o.random && o.normals == 0) throw InputError("random", "", "needs normals (sampled directions)");
-  const dem::ImpactOptions engine = scene_impact_options(scene, p, particle_source);
+  const dem::ImpactOptions engine = file ? scene_impact_options(scene, *file, particle_source) : scene_impact_options(scene, p, particle_source);
   SupportReport r;
   r.paper = o.measure.empty() ? scene.orientation == dem::OrientationSampling::paper_angles : o.measure == "paper-angles";
   const bool paper = r.paper;
@@ -44,6 +47,15 @@ SupportReport support_report(const Particle& p, const std::string& particle_sour
   } else {
     r.regions = support_regions(p);
     r.contact = contact_statistics(r.regions, engine, co);
+    // The owners' regions tile the sphere: their probabilities sum to 1 and solid angles to 4π.
+    // Where they do not (a region lost in a degenerate arrangement), no statistic of them holds:
+    // refuse rather than print values that look exact (the sampled mode does not build regions).
+    const double gap = std::max(std::abs(r.contact.support.probability_total - 1),
+                                std::abs(r.contact.support.solid_angle_total / (4 * std::numbers::pi) - 1));
+    if (!(gap <= 1e-6))
+      throw Error(particle_source + ": the exact support regions do not tile the sphere (their probabilities sum to " +
+                  std::to_string(r.contact.support.probability_total) +
+                  "), so the exact statistics would be wrong; use the sampled mode (--rays N) for this particle");
   }
   const SupportStatistics& s = r.contact.support;
   const ContactStatistics& c = r.contact;

@@ -35,8 +35,9 @@ struct SupportReport {
 
 /// The support statistics of the normalised particle `p` (read from `particle_source`) under
 /// `scene` (its materials, v0, mass and rotation models). InputError for options out of range
-/// (naming the option) and the scene's errors.
+/// (naming the option) and the scene's errors. `file`, the particle's file as read (any R), gives
+/// the scene's mass = "shape" the fitted shape's mass properties it carries.
 SupportReport support_report(const Particle& p, const std::string& particle_source, const dem::Scene& scene,
-                             const SupportReportOptions& o);
+                             const SupportReportOptions& o, const ParticleFile* file = nullptr);
 
 }  // namespace qsphere::optimize
