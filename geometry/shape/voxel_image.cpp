@@ -213,6 +213,17 @@ void expect_complete(const Decoder& d, const VoxelImage& im, const Where& w) {
                   std::to_string(im.size[0] * im.size[1] * im.size[2]));
 }
 
+// The header line at `pos` without its '\n' (or "\r\n"), `pos` moved past it.
+std::string_view next_line(std::string_view text, std::size_t& pos) {
+  std::size_t end = text.find('\n', pos);
+  const bool last = end == std::string_view::npos;
+  if (last) end = text.size();
+  std::string_view l = text.substr(pos, end - pos);
+  pos = last ? text.size() : end + 1;
+  if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+  return l;
+}
+
 double number(std::string_view s, const Where& w, std::size_t line, const char* what) {
   s = trim(s);
   double v = 0;
@@ -288,13 +299,8 @@ VoxelImage parse_nrrd(std::string_view text, const std::string& source, const De
   std::size_t sizes_line = 0, spacing_line = 0, directions_line = 0;
   bool data_attached = false;
   while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    const bool last = end == std::string_view::npos;
-    if (last) end = text.size();
-    std::string_view l = text.substr(pos, end - pos);
-    pos = last ? text.size() : end + 1;
+    const std::string_view l = next_line(text, pos);
     ++line;
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
     if (l.empty()) {
       data_attached = true;
       break;
@@ -481,13 +487,8 @@ VoxelImage parse_metaimage(std::string_view text, const std::string& source, con
   std::string data_file;
   std::vector<std::string_view> dims;
   while (pos < text.size() && !have_data) {
-    std::size_t end = text.find('\n', pos);
-    const bool last = end == std::string_view::npos;
-    if (last) end = text.size();
-    std::string_view l = text.substr(pos, end - pos);
-    pos = last ? text.size() : end + 1;
+    const std::string_view l = next_line(text, pos);
     ++line;
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
     if (trim(l).empty()) continue;
     const std::size_t eq = l.find('=');
     if (eq == std::string_view::npos) w.fail(line, "a header line must be written 'Key = Value'");
