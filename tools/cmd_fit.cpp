@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "geometry/base/error.hpp"
@@ -44,14 +46,13 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
       "export --mass shape and impact's mass = \"shape\".");
   struct Args {
     std::string shape, output, record, curve, figure;
-    std::vector<double> voxel_size;
+    std::string voxel_size;  // "h" or "hx,hy,hz" (one token, so it cannot take the shape's name)
     optimize::SolidFitOptions o;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("shape", a->shape, "closed triangle mesh (.stl, .obj, .off, .ply) or voxel image (.nrrd, .nhdr, .mha, .mhd, .npy)")
       ->required();
-  cmd->add_option("--voxel-size", a->voxel_size, "voxel side(s) in the length unit wanted: one number, or x y z (a voxel image; 1: voxel units)")
-      ->expected(1, 3);
+  cmd->add_option("--voxel-size", a->voxel_size, "voxel side(s) in the length unit wanted: one number, or x,y,z (a voxel image; 1: voxel units)");
   cmd->add_option("-o,--output", a->output, "particle file to write (qsphere JSON)")->required();
   cmd->add_option("--n", a->o.n, "number of spheres (0: grow until --target; at most 10000)")->capture_default_str()->check(CLI::Range(0, 10000));
   cmd->add_option("--target", a->o.target, "stop at |U △ M| / |M| <= this (e.g. 0.02)")->capture_default_str()->check(CLI::Range(0.0, 1.9));
@@ -87,9 +88,24 @@ void add_fit(CLI::App& app, const GlobalOptions& g, Action& action) {
                        (unsigned long long)s.evaluations);
       };
       std::optional<Eigen::Vector3d> voxel_size;
-      if (a->voxel_size.size() == 1) voxel_size = Eigen::Vector3d::Constant(a->voxel_size[0]);
-      else if (a->voxel_size.size() == 3) voxel_size = Eigen::Vector3d(a->voxel_size[0], a->voxel_size[1], a->voxel_size[2]);
-      else if (!a->voxel_size.empty()) throw InputError("--voxel-size", "", "give one side or three (x y z), not 2");
+      if (!a->voxel_size.empty()) {
+        std::vector<double> h;
+        std::stringstream in(a->voxel_size);
+        for (std::string part; std::getline(in, part, ',');) {
+          std::size_t used = 0;
+          double v = 0;
+          try {
+            v = std::stod(part, &used);
+          } catch (const std::exception&) {
+            used = 0;
+          }
+          if (used == 0 || used != part.size()) throw InputError("--voxel-size", "", "'" + part + "' is not a number (give h or hx,hy,hz)");
+          h.push_back(v);
+        }
+        if (h.size() == 1) voxel_size = Eigen::Vector3d::Constant(h[0]);
+        else if (h.size() == 3) voxel_size = Eigen::Vector3d(h[0], h[1], h[2]);
+        else throw InputError("--voxel-size", "", "give one side or three (hx,hy,hz), not " + std::to_string(h.size()));
+      }
       const optimize::ShapeFitReport r = optimize::fit_shape_file(a->shape, a->o, voxel_size);
       write_file_atomic(a->output, particle_to_json(r.particle));
       if (!a->curve.empty()) write_file_atomic(a->curve, r.curve_csv);

@@ -250,6 +250,34 @@ void check_spacing(const Eigen::Vector3d& h, const Where& w, std::size_t line) {
 
 // --- NRRD (teem's format, http://teem.sourceforge.net/nrrd/format.html) ---
 
+// The one unit of NRRD's per-axis units ("mm" "mm" "mm", quoted, a unit may hold spaces; "???"
+// or "none" for an axis without one): the axes that have one must agree.
+std::string axis_units(std::string_view value, const Where& w, std::size_t line, const char* field) {
+  std::vector<std::string> units;
+  for (std::size_t i = 0; i < value.size();) {
+    if (value[i] == '"') {
+      const std::size_t j = value.find('"', i + 1);
+      if (j == std::string_view::npos) w.fail(line, std::string(field) + ": an unclosed quote");
+      units.emplace_back(value.substr(i + 1, j - i - 1));
+      i = j + 1;
+    } else if (std::isspace(static_cast<unsigned char>(value[i]))) {
+      ++i;
+    } else {
+      std::size_t j = i;
+      while (j < value.size() && !std::isspace(static_cast<unsigned char>(value[j]))) ++j;
+      units.emplace_back(value.substr(i, j - i));
+      i = j;
+    }
+  }
+  std::string unit;
+  for (const std::string& u : units) {
+    if (u.empty() || u == "???" || u == "none") continue;
+    if (!unit.empty() && u != unit) w.fail(line, std::string(field) + ": the axes' units must agree ('" + unit + "', '" + u + "')");
+    unit = u;
+  }
+  return unit;
+}
+
 std::optional<Scalar> nrrd_type(std::string t) {
   t = lower(std::string(trim(t)));
   for (const char* s : {"signed char", "int8", "int8_t"}) if (t == s) return Scalar::i8;
@@ -344,14 +372,7 @@ VoxelImage parse_nrrd(std::string_view text, const std::string& source, const De
       if (!o) w.fail(line, "space origin must be a vector");
       im.origin = *o;
     } else if (field == "space units") {
-      const auto u = words(value);
-      if (!u.empty()) im.unit = std::string(trim(u[0]));
-      for (std::string_view s : u) {
-        if (s.size() >= 2 && s.front() == '"') s = s.substr(1, s.size() - 2);
-        const std::string v = std::string(s);
-        if (u.size() && v != im.unit && std::string("\"" + v + "\"") != im.unit) w.fail(line, "the axes' space units must agree");
-      }
-      if (im.unit.size() >= 2 && im.unit.front() == '"') im.unit = im.unit.substr(1, im.unit.size() - 2);
+      im.unit = axis_units(value, w, line, "space units");
     } else if (field == "data file" || field == "datafile") {
       data_file = std::string(value);
       if (data_file.rfind("LIST", 0) == 0 || data_file.find('%') != std::string::npos || words(value).size() > 1)
@@ -370,12 +391,8 @@ VoxelImage parse_nrrd(std::string_view text, const std::string& source, const De
       if (count(value, w, line, "space dimension") != 3) w.fail(line, "space dimension must be 3");
     } else if (field == "units") {
       // Per-axis units (with spacings): the record's unit when space units gives none.
-      const auto u = words(value);
-      if (im.unit.empty() && !u.empty()) {
-        std::string v(u[0]);
-        if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
-        im.unit = v;
-      }
+      const std::string u = axis_units(value, w, line, "units");
+      if (im.unit.empty()) im.unit = u;
     } else if (field == "kinds" || field == "content" || field == "centers" || field == "centerings" || field == "labels" ||
                field == "min" || field == "max" || field == "old min" || field == "oldmin" ||
                field == "old max" || field == "oldmax" || field == "thicknesses" || field == "sample units" || field == "sampleunits" ||
@@ -542,7 +559,7 @@ VoxelImage parse_metaimage(std::string_view text, const std::string& source, con
       data_file = std::string(value);
       have_data = true;  // the last field: the data follows (LOCAL)
     } else if (key == "distanceunits") {
-      im.unit = std::string(value);
+      im.unit = lower(std::string(value)) == "unknown" ? "" : std::string(value);
     } else if (key == "comment" || key == "objectsubtype" || key == "name" || key == "id" || key == "parentid" || key == "color" ||
                key == "elementmin" || key == "elementmax" || key == "centerofrotation" || key == "anatomicalorientation" ||
                key == "compresseddatasize" || key == "modality" || key == "acquisitiondate" || key == "formtypename" ||
@@ -716,6 +733,8 @@ VoxelImage read_voxel_image(const std::string& path) {
 
 SolidMesh voxel_solid_mesh(const VoxelImage& im, const std::string& source) {
   const std::array<std::size_t, 3> n = im.size;
+  if (n[0] == 0 || n[1] == 0 || n[2] == 0 || n[0] > voxel_io::kMaxVoxels || n[1] > voxel_io::kMaxVoxels / n[0] || n[2] > voxel_io::kMaxVoxels / (n[0] * n[1]))
+    throw InputError(source, "", "the image must have 1 to 2^30 voxels");
   if (im.solid.size() != n[0] * n[1] * n[2]) throw InputError(source, "", "the image's flags do not match its sizes");
   const auto flat = [&](std::size_t i, std::size_t j, std::size_t k) { return i + n[0] * (j + n[1] * k); };
   // solid at integer voxel coordinates c (outside the image: empty)

@@ -167,7 +167,7 @@ TEST_F(FitCli, FitsAVoxelImageInItsFramesAndUnits) {
   EXPECT_NEAR(e["common"].get<double>() + e["solid_only"].get<double>(), 1.0, 1e-12);
   // The same file with its voxel size given again (agreeing) gives the same bytes; a
   // contradicting size, a .npy without one, and a truncated file are refused, nothing written.
-  ok("fit block.nrrd -o q.json --n 2 --evals-per-n 100 --candidates 200 --voxel-size 0.5 0.5 1");
+  ok("fit block.nrrd -o q.json --n 2 --evals-per-n 100 --candidates 200 --voxel-size 0.5,0.5,1");
   EXPECT_EQ(slurp(dir_ / "p.json"), slurp(dir_ / "q.json"));
   Outcome bad = run("fit block.nrrd -o x.json --n 2 --voxel-size 0.5");
   EXPECT_EQ(bad.code, 2);

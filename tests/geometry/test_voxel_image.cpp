@@ -175,6 +175,8 @@ TEST(VoxelImage, MalformedFilesAreRefusedWithTheirRule) {
   has(refusal(head + "colour: red\n\n" + raw8, ".nrrd"), "line 6: unknown field 'colour'");
   has(refusal(head + "space directions: (1,0,0) (0,0.7,0.7) (0,0,1)\n\n" + raw8, ".nrrd"), "rotated or sheared");
   has(refusal(head + "spacings: 1 0 1\n\n" + raw8, ".nrrd"), "finite and positive");
+  has(refusal(head + "space units: \"mm\" \"m\" \"mm\"\n\n" + raw8, ".nrrd"), "the axes' units must agree ('mm', 'm')");
+  EXPECT_EQ(parse(head + "spacings: 1 1 1\nunits: \"micro m\" \"micro m\" \"???\"\n\n" + raw8, ".nrrd").unit, "micro m");
   has(refusal("NRRD0004\ndimension: 3\nsizes: 3 1 1\ntype: ushort\nencoding: raw\n\n" + raw8.substr(0, 6), ".nrrd"), "needs the endian");
   has(refusal("NRRD0004\ndimension: 3\nsizes: 2 1 1\ntype: double\nendian: little\nencoding: raw\n\n" + bytes_of(1.0, false) +
                   bytes_of(std::nan(""), false),

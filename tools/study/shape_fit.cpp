@@ -37,6 +37,21 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+// Text for an XML document: & < > " escaped, bytes outside printable ASCII as '?' (a file name
+// need not be UTF-8).
+std::string xml_escaped(const std::string& s) {
+  std::string o;
+  for (const char c : s) {
+    if (c == '&') o += "&amp;";
+    else if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '"') o += "&quot;";
+    else if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) o += '?';
+    else o += c;
+  }
+  return o;
+}
+
 // The error-against-N curve as an SVG: |U △ M| / |M| (%, log scale) against N, the target dashed.
 std::string curve_svg(const std::vector<SolidFitStep>& curve, double target, const std::string& shape) {
   const double W = 640, H = 420, L = 70, R = 20, T = 40, B = 60;
@@ -52,7 +67,7 @@ std::string curve_svg(const std::vector<SolidFitStep>& curve, double target, con
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">qsphere fit: exact |U \u25B3 M| / |M| against N ("
-    << std::filesystem::path(shape).filename().string() << ")</text>\n"
+    << xml_escaped(std::filesystem::path(shape).filename().string()) << ")</text>\n"
     << "<line x1=\"" << L << "\" y1=\"" << H - B << "\" x2=\"" << W - R << "\" y2=\"" << H - B << "\" stroke=\"black\"/>\n"
     << "<line x1=\"" << L << "\" y1=\"" << T << "\" x2=\"" << L << "\" y2=\"" << H - B << "\" stroke=\"black\"/>\n";
   for (double d = l0; d <= l1 + 1e-9; d += 1)

@@ -52,7 +52,7 @@ SupportReport support_report(const Particle& p, const std::string& particle_sour
     // refuse rather than print values that look exact (the sampled mode does not build regions).
     const double gap = std::max(std::abs(r.contact.support.probability_total - 1),
                                 std::abs(r.contact.support.solid_angle_total / (4 * std::numbers::pi) - 1));
-    if (!(gap <= 1e-6))
+    if (!(gap <= std::max(1e-6, 10 * std::max(o.tol, r.contact.support.error))))
       throw Error(particle_source + ": the exact support regions do not tile the sphere (their probabilities sum to " +
                   std::to_string(r.contact.support.probability_total) +
                   "), so the exact statistics would be wrong; use the sampled mode (--rays N) for this particle");
