@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "geometry/base/error.hpp"
+#include "geometry/mesh/triangle_measures.hpp"
 
 namespace qsphere {
 
@@ -79,6 +80,20 @@ class BallGrid {
       if (!any && ring > 0 && best < INFINITY) break;
     }
     return {best, at};
+  }
+  /// The balls k with |p − x_k| − r_k < radius (each once, in index order): every one has a point
+  /// within `radius` of p, in a cell at most ⌊radius / h⌋ + 1 rings from p's.
+  void near(const Eigen::Vector3d& p, double radius, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    const auto c = index(p);
+    const int rings = int(std::min(std::floor(std::max(radius, 0.0) / h_) + 1, double(n_[0] + n_[1] + n_[2])));
+    for (int i = std::max(0, c[0] - rings); i <= std::min(n_[0] - 1, c[0] + rings); ++i)
+      for (int j = std::max(0, c[1] - rings); j <= std::min(n_[1] - 1, c[1] + rings); ++j)
+        for (int l = std::max(0, c[2] - rings); l <= std::min(n_[2] - 1, c[2] + rings); ++l)
+          for (std::uint32_t k : cells_[flat(i, j, l)])
+            if ((p - balls_[k].centre).norm() - balls_[k].radius < radius) out.push_back(k);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
   }
   /// For p inside U: where the ray p + t d (|d| = 1) leaves U. From ball to ball: the farthest
   /// exit among the balls holding the current point (all listed in its cell), until none holds
@@ -229,6 +244,33 @@ ShapeDistances shape_distances(std::span<const Sphere> balls, const SolidMesh& m
     // deepest ball (∂U lies outside every ball) and the nearest exit along three rays
     const auto [s, deepest] = grid.reach(g);
     double low = s, high = s;
+    if (s >= 0) {
+      // Outside U at g: the piece's exact least s (the balls that can come within reach of it,
+      // each by its distance to the triangle) and, s ≤ |p − x_k| − r_k being convex on the
+      // piece for each k, its largest no more than the least over the nearest balls of their
+      // values at the corners. Where the whole piece is outside U, d(p, ∂U) = s(p) on it, and
+      // this bracket is far tighter than g's value ± ρ (s varies little along a piece that
+      // follows ∂U).
+      thread_local std::vector<std::uint32_t> cand;
+      grid.near(g, s + rho, cand);
+      double least = INFINITY;
+      for (std::uint32_t k : cand) least = std::min(least, point_triangle_distance(balls[k].centre, P.a, P.b, P.c) - balls[k].radius);
+      const bool settle = P.depth >= o.max_depth || rho < 5e-2 * tau;
+      if (least >= 0) {
+        double most = INFINITY;
+        for (const std::uint32_t k : {deepest, grid.reach(P.a).second, grid.reach(P.b).second, grid.reach(P.c).second}) {
+          const Sphere& b = balls[k];
+          most = std::min(most, std::max({(P.a - b.centre).norm(), (P.b - b.centre).norm(), (P.c - b.centre).norm()}) - b.radius);
+        }
+        if (most <= tau) return within;
+        if (least > tau) return outside;
+        return settle ? settled_open : open;
+      }
+      // s < 0 somewhere on the piece and ≥ 0 at g: it crosses ∂U (where s = 0), so no point of
+      // it is farther from ∂U than the piece's longest edge.
+      const double edge = std::max({(P.b - P.a).norm(), (P.c - P.b).norm(), (P.a - P.c).norm()});
+      if (edge <= tau) return within;  // else g's value ± ρ, below
+    }
     if (s < 0) {
       const auto& T = m.triangles[P.triangle];
       const Eigen::Vector3d normal = (m.vertices[T[1]] - m.vertices[T[0]]).cross(m.vertices[T[2]] - m.vertices[T[0]]).normalized();

@@ -50,11 +50,14 @@ struct ShapeDistanceOptions {
 /// the triangles) and
 /// bounded by that plus its half-diagonal (the distance is 1-Lipschitz), cells that miss the
 /// first set or lie wholly in the second dropped, the cell of largest bound split first. The
-/// surface fraction: a piece of ∂M is within when an upper bound on its centre's distance to ∂U
-/// plus its radius is at most the tolerance, outside when a lower bound less its radius exceeds
-/// it, else split, the largest undecided pieces first, until it is smaller than 5 % of the
-/// tolerance or max_pieces are spent (what is left undecided is bracketed) (inside U, the lower bound is the depth in the deepest ball, the upper the
-/// exit from U along three rays). InputError("ShapeDistanceOptions") for a negative option, a
+/// surface fraction: a piece of ∂M is within τ of ∂U when a bound on its points' distance to ∂U
+/// is at most τ, outside when a lower bound exceeds it, else split, the largest undecided pieces
+/// first, until it is smaller than 5 % of τ or max_pieces are spent (what is left undecided is
+/// bracketed). The bounds: on a piece wholly outside U, its exact least distance to the balls
+/// and the least over the nearest balls of their largest corner distance (each convex); on a
+/// piece that crosses ∂U, its longest edge; else its centre's bracket ± its radius (inside U:
+/// the depth in the deepest ball, and the exit from U along three rays). InputError
+/// ("ShapeDistanceOptions") for a negative option, a
 /// max_cells under 9 or a max_depth over 16.
 ShapeDistances shape_distances(std::span<const Sphere> balls, const SolidMesh& m, const SolidOverlapper& solid,
                                const ShapeDistanceOptions& o = {});
