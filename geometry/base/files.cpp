@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -116,6 +117,14 @@ void write_files_atomic(const std::string& dir, const std::vector<std::pair<std:
       discard();
       throw InputError(target, "", "cannot move the finished file into place");
     }
+}
+
+std::string file_extension(const std::string& path) {
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || path.find('/', dot) != std::string::npos) return "";
+  std::string e = path.substr(dot);
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e;
 }
 
 std::string read_text(const std::string& path) {

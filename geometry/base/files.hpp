@@ -20,6 +20,9 @@ void write_file_atomic(const std::string& path, const std::string& content);
 /// are removed, and `dir` too if this call created it. Throws InputError naming the file.
 void write_files_atomic(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files);
 
+/// The extension of the path's last component, lower case with its dot (".stl"; "" when none).
+std::string file_extension(const std::string& path);
+
 /// Reads a whole file ("-" for stdin). Throws InputError naming `path` when it cannot be read.
 std::string read_text(const std::string& path);
 

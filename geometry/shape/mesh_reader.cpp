@@ -480,9 +480,8 @@ PolygonSoup parse_polygon_soup(std::string_view text, const std::string& extensi
 }
 
 PolygonSoup read_polygon_soup(const std::string& path) {
-  const std::size_t dot = path.find_last_of('.');
-  const std::string ext = dot == std::string::npos || path.find('/', dot) != std::string::npos ? "" : path.substr(dot);
-  if (!is_mesh_extension(lower(ext))) throw InputError(path, "", "not a mesh file: the extension must be .stl, .obj, .off or .ply");
+  const std::string ext = file_extension(path);
+  if (!is_mesh_extension(ext)) throw InputError(path, "", "not a mesh file: the extension must be .stl, .obj, .off or .ply");
   return parse_polygon_soup(read_text(path), ext, path);
 }
 

@@ -66,17 +66,20 @@ class BallGrid {
       if (best < INFINITY && (ring - 1) * h_ >= best) break;
       if (ring > n_[0] + n_[1] + n_[2] + int(outside / h_) + 2) break;
       bool any = false;
-      for (int i = c[0] - ring; i <= c[0] + ring; ++i)
-        for (int j = c[1] - ring; j <= c[1] + ring; ++j)
-          for (int l = c[2] - ring; l <= c[2] + ring; ++l) {
-            if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(l - c[2])}) != ring) continue;
-            if (i < 0 || j < 0 || l < 0 || i >= n_[0] || j >= n_[1] || l >= n_[2]) continue;
+      // the ring's shell only, clipped to the grid: O(ring²) cells, not the whole cube's
+      for (int i = std::max(0, c[0] - ring); i <= std::min(n_[0] - 1, c[0] + ring); ++i)
+        for (int j = std::max(0, c[1] - ring); j <= std::min(n_[1] - 1, c[1] + ring); ++j) {
+          const bool side = std::abs(i - c[0]) == ring || std::abs(j - c[1]) == ring;
+          const int step = side || ring == 0 ? 1 : 2 * ring;  // inside the shell's walls: its two caps
+          for (int l = c[2] - ring; l <= c[2] + ring; l += step) {
+            if (l < 0 || l >= n_[2]) continue;
             any = true;
             for (std::uint32_t k : cells_[flat(i, j, l)]) {
               const double v = (p - balls_[k].centre).norm() - balls_[k].radius;
               if (v < best || (v == best && k < at)) best = v, at = k;
             }
           }
+        }
       if (!any && ring > 0 && best < INFINITY) break;
     }
     return {best, at};

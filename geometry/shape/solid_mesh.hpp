@@ -33,6 +33,13 @@ struct SolidMesh {
   std::vector<std::string> repairs;  ///< each repair that was applied, worded for the user
 };
 
+/// Refuses (InputError(source, entry, …), `what` the mesh or image in the message) a solid whose
+/// box `lo`–`hi` spans less than 1e-60 or reaches beyond 1e60 from the origin (its volume and
+/// inertia would under- or overflow), or spans less than 1e-9 of its distance from the origin
+/// (rounding would blur its shape).
+void check_solid_extent(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::string& source, const std::string& entry,
+                        const char* what);
+
 /// Makes `soup` a solid's boundary, or throws InputError(source, entry, rule) at the first rule
 /// broken. Repairs, each stated in SolidMesh::repairs: vertices at bit-identical positions become
 /// one (STL lists each facet's corners apart; other writers split vertices at texture seams);

@@ -698,10 +698,6 @@ VoxelImage parse_npy(std::string_view bytes, const std::string& source) {
   return im;
 }
 
-std::string extension_of(const std::string& path) {
-  const std::size_t dot = path.find_last_of('.');
-  return dot == std::string::npos || path.find('/', dot) != std::string::npos ? "" : lower(path.substr(dot));
-}
 
 }  // namespace voxel_io
 
@@ -721,7 +717,7 @@ VoxelImage parse_voxel_image(std::string_view bytes, const std::string& extensio
 }
 
 VoxelImage read_voxel_image(const std::string& path) {
-  const std::string e = voxel_io::extension_of(path);
+  const std::string e = file_extension(path);
   if (!is_voxel_extension(e)) throw InputError(path, "", "not a voxel image: the extension must be .nrrd, .nhdr, .mha, .mhd or .npy");
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   const DetachedReader beside = [&](const std::string& name) {
@@ -743,6 +739,12 @@ SolidMesh voxel_solid_mesh(const VoxelImage& im, const std::string& source) {
       if (c[a] < 0 || c[a] >= long(n[a])) return false;
     return im.solid[flat(std::size_t(c[0]), std::size_t(c[1]), std::size_t(c[2]))] != 0;
   };
+  if (!im.origin.allFinite()) throw InputError(source, "origin", "must be finite");
+  {
+    const Eigen::Vector3d half = 0.5 * im.spacing, lo = im.origin - half;
+    const Eigen::Vector3d hi = im.origin + im.spacing.cwiseProduct(Eigen::Vector3d(double(n[0]), double(n[1]), double(n[2]))) - half;
+    check_solid_extent(lo.cwiseMin(hi), lo.cwiseMax(hi), source, "origin and spacing", "image");
+  }
   const std::size_t solid_count = im.solid.size() - std::size_t(std::count(im.solid.begin(), im.solid.end(), std::uint8_t(0)));
   if (solid_count == 0) throw InputError(source, "", "no voxel is solid (a voxel is solid where its value is not 0)");
   // The faces first counted, so a noisy image is refused before its mesh is built.

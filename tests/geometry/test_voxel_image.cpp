@@ -429,3 +429,26 @@ TEST(VoxelImage, TheOverlapOfABallWithAVoxelisedBallMatchesASlabQuadrature) {
   EXPECT_NEAR(solid(two).common, ball_voxel_common(im, two[0].centre, two[0].radius) + ball_voxel_common(im, two[1].centre, two[1].radius),
               1e-9 * V);
 }
+
+TEST(VoxelImage, AnImageTooFarOrTooLargeForDoublesIsRefusedNotBlurred) {
+  // Its volume and inertia go as size³ and size⁵; and 1e17 from the origin a unit voxel is below
+  // the coordinates' rounding (2e-16 × 1e17 = 22): refused with the reason, not fitted.
+  VoxelImage im = pattern();
+  const auto refused = [&](const Eigen::Vector3d& origin, double h, const std::string& rule) {
+    im.origin = origin;
+    im.spacing = Eigen::Vector3d::Constant(h);
+    try {
+      voxel_solid_mesh(im, "img");
+      ADD_FAILURE() << "accepted origin " << origin.transpose() << " spacing " << h;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(rule), std::string::npos) << e.what();
+    }
+  };
+  refused({1e300, 0, 0}, 1, "sizes from 1e-60 to 1e60 are supported");
+  refused({0, 0, 0}, 5e59, "sizes from 1e-60 to 1e60 are supported");  // 4.5 voxels: 2.25e60
+  refused({0, 1e17, 0}, 1, "rounding would blur it");
+  im.origin = {0, 1e6, 0};  // a grain in micrometres a metre away: fine
+  im.spacing = Eigen::Vector3d::Constant(1);
+  EXPECT_NEAR(solid_mass_properties(voxel_solid_mesh(im, "img")).volume,
+              double(std::count(im.solid.begin(), im.solid.end(), 1)), 1e-6);
+}

@@ -14,6 +14,7 @@
 #include "geometry/base/version.hpp"
 #include "geometry/model/particle.hpp"
 #include "geometry/base/error.hpp"
+#include "geometry/base/files.hpp"
 #include "geometry/shape/mesh_reader.hpp"
 #include "geometry/shape/shape_distances.hpp"
 #include "geometry/shape/solid_mesh.hpp"
@@ -95,9 +96,7 @@ std::string curve_svg(const std::vector<SolidFitStep>& curve, double target, con
 }  // namespace
 
 ShapeFitReport fit_shape_file(const std::string& path, const SolidFitOptions& o, const std::optional<Eigen::Vector3d>& voxel_size) {
-  const std::size_t dot = path.find_last_of('.');
-  std::string ext = dot == std::string::npos || path.find('/', dot) != std::string::npos ? "" : path.substr(dot);
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = file_extension(path);
   if (is_voxel_extension(ext)) {
     VoxelImage image = read_voxel_image(path);
     set_voxel_size(image, voxel_size, path);
