@@ -60,25 +60,6 @@ struct UnionFind {
 
 }  // namespace
 
-void check_solid_extent(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::string& source, const std::string& entry,
-                        const char* what) {
-  // Volumes and inertia go as size³ and size⁵: outside [1e-60, 1e60] they under- or overflow.
-  // And a solid far from the origin for its size keeps too few bits of its shape (double
-  // resolves 2e-16 of the distance: a span under 1e-9 of it is refused).
-  const double size = (hi - lo).maxCoeff(), far = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
-  char b[200];
-  if (!(size >= 1e-60 && far <= 1e60)) {
-    std::snprintf(b, sizeof b, "the %s spans %.3g and reaches %.3g from the origin: sizes from 1e-60 to 1e60 are supported (rescale the file)",
-                  what, size, far);
-    throw InputError(source, entry, b);
-  }
-  if (size < 1e-9 * far) {
-    std::snprintf(b, sizeof b, "the %s spans %.3g at %.3g from the origin: rounding would blur it (shift it nearer the origin)", what,
-                  size, far);
-    throw InputError(source, entry, b);
-  }
-}
-
 SolidMesh make_solid_mesh(const PolygonSoup& soup, const std::string& source) {
   const std::size_t nv = soup.vertices.size();
   auto entry = [&](std::size_t f) { return f < soup.face_entry.size() ? soup.face_entry[f] : "face " + std::to_string(f); };

@@ -5,10 +5,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
+
+#include "geometry/base/error.hpp"
 
 namespace qsphere {
 
@@ -37,8 +41,25 @@ struct SolidMesh {
 /// box `lo`–`hi` spans less than 1e-60 or reaches beyond 1e60 from the origin (its volume and
 /// inertia would under- or overflow), or spans less than 1e-9 of its distance from the origin
 /// (rounding would blur its shape).
-void check_solid_extent(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::string& source, const std::string& entry,
-                        const char* what);
+/// (Inline: the readers' fuzz targets link it without the mesh checks.)
+inline void check_solid_extent(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::string& source, const std::string& entry,
+                               const char* what) {
+  // Volumes and inertia go as size³ and size⁵: outside [1e-60, 1e60] they under- or overflow.
+  // And a solid far from the origin for its size keeps too few bits of its shape (double
+  // resolves 2e-16 of the distance: a span under 1e-9 of it is refused).
+  const double size = (hi - lo).maxCoeff(), far = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+  char b[200];
+  if (!(size >= 1e-60 && far <= 1e60)) {
+    std::snprintf(b, sizeof b, "the %s spans %.3g and reaches %.3g from the origin: sizes from 1e-60 to 1e60 are supported (rescale the file)",
+                  what, size, far);
+    throw InputError(source, entry, b);
+  }
+  if (size < 1e-9 * far) {
+    std::snprintf(b, sizeof b, "the %s spans %.3g at %.3g from the origin: rounding would blur it (shift it nearer the origin)", what,
+                  size, far);
+    throw InputError(source, entry, b);
+  }
+}
 
 /// Makes `soup` a solid's boundary, or throws InputError(source, entry, rule) at the first rule
 /// broken. Repairs, each stated in SolidMesh::repairs: vertices at bit-identical positions become
